@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.22)
+project(nauplius VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(NAUPLIUS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NAUPLIUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# Dependencies: Debian 12 packages only (scripts/install-dependencies.sh installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvodes nvecserial sunmatrixdense
+             sunlinsoldense)
+find_package(Ceres 2.1 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3.11 CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+
+# Everything includes headers as "module/file.h" from the source root.
+set(NAUPLIUS_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+add_compile_definitions(NAUPLIUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                        NAUPLIUS_VERSION="${PROJECT_VERSION}")
+
+add_subdirectory(core)
+add_subdirectory(shooting)
+add_subdirectory(cli)
+
+if(NAUPLIUS_BUILD_TESTS)
+  find_package(GTest CONFIG REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(NAUPLIUS_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

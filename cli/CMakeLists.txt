@@ -1,0 +1,6 @@
+add_executable(nauplius
+  main.cc
+  command_support.cc
+  brackets_command.cc)
+target_link_libraries(nauplius PRIVATE nauplius_core nauplius_shooting CLI11::CLI11
+                      nlohmann_json::nlohmann_json fmt::fmt)

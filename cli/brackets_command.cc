@@ -1,0 +1,103 @@
+// `nauplius brackets --at PHI,THETA1,THETA2`: F1..F10, det[F1..F5], the small growth vector
+// and the singular set at a state with x = y = 0 (CLI.md; MODEL.md §4).
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+#include <memory>
+
+#include "cli/command_support.h"
+#include "core/growth_vector.h"
+#include "core/lie_brackets.h"
+#include "shooting/value_expression.h"
+
+namespace nauplius::cli {
+
+namespace {
+
+struct BracketsOptions {
+  OutputOptions output;
+  std::string at;
+};
+
+// Tolerance in ψ for the paper's angle description, only used to cross-check the rank-based
+// set (the two agree away from a ~1e-8 neighbourhood of S1 ∪ S2, see kRankTolerance).
+constexpr double kAngleSetTolerance = 1e-8;
+
+nlohmann::json Vector(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(x);
+  return a;
+}
+
+int RunBrackets(const BracketsOptions& options) {
+  const std::vector<double> at =
+      shooting::ParseNumberList(options.at, "--at", 3, "phi,theta1,theta2");
+  const core::SwimmerModel model;
+  Eigen::VectorXd q(5);
+  q << 0.0, 0.0, at[0], at[1], at[2];
+  const Eigen::Matrix<double, 5, 10> fields = core::PaperFields(model, q);
+  const double det = core::FrameDeterminant(model, q);
+  const double psi = at[1] - at[2];
+  const double factor = core::PaperDeterminantFactor(psi);
+  const core::GrowthVector growth = core::SmallGrowthVector(model, q);
+  const core::SingularSet set = core::ClassifyByGrowth(growth);
+  const core::SingularSet set_by_angle = core::ClassifyByAngle(psi, kAngleSetTolerance);
+
+  if (!options.output.text()) {
+    nlohmann::json doc;
+    doc["state"] = Vector(q);
+    nlohmann::json f;
+    for (int k = 0; k < 10; ++k) f[core::PaperFieldName(k)] = Vector(fields.col(k));
+    doc["fields"] = f;
+    doc["det"] = det;
+    doc["growth_vector"] = growth.dims;
+    doc["set"] = core::SingularSetName(set);
+    doc["convention"] = core::kBracketConvention;
+    doc["psi"] = psi;
+    doc["set_by_angle"] = core::SingularSetName(set_by_angle);
+    doc["det_paper_factor"] = factor;
+    doc["det_over_paper_factor"] = factor != 0.0 ? nlohmann::json(det / factor) : nlohmann::json();
+    doc["rank_tolerance"] = core::kRankTolerance;
+    doc["rank_margins"] = {{"smallest_kept", growth.smallest_kept},
+                           {"largest_dropped", growth.largest_dropped}};
+    EmitJson(options.output, doc);
+    return kExitSuccess;
+  }
+  std::cout << fmt::format("state (x, y, phi, theta1, theta2) = (0, 0, {:.15g}, {:.15g}, {:.15g})",
+                           at[0], at[1], at[2])
+            << fmt::format("   psi = theta1 - theta2 = {:.15g}\n", psi);
+  std::cout << "bracket convention: " << core::kBracketConvention << "\n\n";
+  std::cout << fmt::format("{:>5} {:>23} {:>23} {:>23} {:>8} {:>8}\n", "", "x", "y", "phi",
+                           "theta1", "theta2");
+  for (int k = 0; k < 10; ++k) {
+    std::cout << fmt::format("{:>5} {:>23.15e} {:>23.15e} {:>23.15e} {:>8.3g} {:>8.3g}\n",
+                             core::PaperFieldName(k), fields(0, k), fields(1, k), fields(2, k),
+                             fields(3, k), fields(4, k));
+  }
+  std::cout << fmt::format("\ndet[F1..F5]                              = {:.15e}\n", det);
+  std::cout << fmt::format("sin^4(psi/2)(25 cos 2psi + 120 cos psi + 79) = {:.15e}\n", factor);
+  std::string dims;
+  for (std::size_t i = 0; i < growth.dims.size(); ++i) {
+    dims += (i ? "," : "") + std::to_string(growth.dims[i]);
+  }
+  std::cout << fmt::format("small growth vector ({})   set: {}   (paper's angle test: {})\n",
+                           dims, core::SingularSetName(set), core::SingularSetName(set_by_angle));
+  return kExitSuccess;
+}
+
+}  // namespace
+
+void RegisterBracketsCommand(CLI::App& app, int& exit_status) {
+  auto options = std::make_shared<BracketsOptions>();
+  CLI::App* command = app.add_subcommand(
+      "brackets", "Control fields F1..F10, det[F1..F5], growth vector and singular set");
+  command->add_option("--at", options->at,
+                      "State PHI,THETA1,THETA2 (x = y = 0); numbers or expressions with pi")
+      ->required()
+      ->type_name("PHI,THETA1,THETA2");
+  AddOutputOptions(*command, options->output);
+  command->callback([options, &exit_status] { exit_status = RunBrackets(*options); });
+}
+
+}  // namespace nauplius::cli

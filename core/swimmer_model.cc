@@ -1,0 +1,60 @@
+#include "core/swimmer_model.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace nauplius::core {
+
+void ValidateModel(const SwimmerModel& model) {
+  if (model.legs < 1 || model.legs > kMaxLegs) {
+    throw std::invalid_argument("number of legs must be in 1.." + std::to_string(kMaxLegs) +
+                                ", got " + std::to_string(model.legs));
+  }
+  if (!(model.rotational_resistance > 0.0)) {
+    throw std::invalid_argument("rotational resistance M33 must be positive");
+  }
+}
+
+namespace {
+void CheckStateSize(const SwimmerModel& model, Eigen::Index size) {
+  ValidateModel(model);
+  if (size != model.state_dim()) {
+    throw std::invalid_argument("state must have " + std::to_string(model.state_dim()) +
+                                " components for " + std::to_string(model.legs) +
+                                " legs, got " + std::to_string(size));
+  }
+}
+}  // namespace
+
+Eigen::MatrixXd ControlFields(const SwimmerModel& model,
+                              const Eigen::Ref<const Eigen::VectorXd>& q) {
+  CheckStateSize(model, q.size());
+  const int dim = model.state_dim();
+  Eigen::MatrixXd fields(dim, model.legs);
+  Eigen::VectorXd column(dim);
+  for (int leg = 0; leg < model.legs; ++leg) {
+    ControlField(model, leg, q.data(), column.data());
+    fields.col(leg) = column;
+  }
+  return fields;
+}
+
+Eigen::Matrix3d ResistanceMatrix(const SwimmerModel& model,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q) {
+  CheckStateSize(model, q.size());
+  const ResistanceSystem<double> m = AssembleResistanceSystem(model, q[kPhi], q.data() + 3);
+  Eigen::Matrix3d matrix;
+  matrix << m.m11, m.m12, m.m13, m.m12, m.m22, m.m23, m.m13, m.m23, m.m33;
+  return matrix;
+}
+
+Eigen::MatrixXd ForcingVectors(const SwimmerModel& model,
+                               const Eigen::Ref<const Eigen::VectorXd>& q) {
+  CheckStateSize(model, q.size());
+  const ResistanceSystem<double> m = AssembleResistanceSystem(model, q[kPhi], q.data() + 3);
+  Eigen::MatrixXd k(3, model.legs);
+  for (int i = 0; i < model.legs; ++i) k.col(i) << m.k1[i], m.k2[i], kLegTorque;
+  return k;
+}
+
+}  // namespace nauplius::core

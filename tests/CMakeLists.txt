@@ -1,0 +1,23 @@
+include(GoogleTest)
+
+# nauplius_add_test(<name> SOURCES <files...> LIBS <targets...>)
+function(nauplius_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_include_directories(${name} PRIVATE ${NAUPLIUS_SOURCE_ROOT})
+  target_compile_definitions(${name} PRIVATE
+    NAUPLIUS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    NAUPLIUS_EXECUTABLE="$<TARGET_FILE:nauplius>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+nauplius_add_test(core_tests
+  SOURCES core/dual_test.cc core/swimmer_model_test.cc core/lie_brackets_test.cc
+          core/growth_vector_test.cc core/leg_box_test.cc
+  LIBS nauplius_core)
+
+nauplius_add_test(cli_tests
+  SOURCES cli/brackets_cli_test.cc cli/cli_test_support.cc
+  LIBS nauplius_core)
+add_dependencies(cli_tests nauplius)
