@@ -30,6 +30,7 @@ add_compile_definitions(NAUPLIUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                         NAUPLIUS_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(core)
+add_subdirectory(hamiltonian)
 add_subdirectory(shooting)
 add_subdirectory(cli)
 

@@ -1,6 +1,9 @@
 add_executable(nauplius
   main.cc
   command_support.cc
-  brackets_command.cc)
-target_link_libraries(nauplius PRIVATE nauplius_core nauplius_shooting CLI11::CLI11
+  brackets_command.cc
+  csv_table.cc
+  flow_command.cc
+  simulate_command.cc)
+target_link_libraries(nauplius PRIVATE nauplius_core nauplius_hamiltonian nauplius_shooting CLI11::CLI11
                       nlohmann_json::nlohmann_json fmt::fmt)

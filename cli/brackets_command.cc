@@ -24,12 +24,6 @@ struct BracketsOptions {
 // set (the two agree away from a ~1e-8 neighbourhood of S1 ∪ S2, see kRankTolerance).
 constexpr double kAngleSetTolerance = 1e-8;
 
-nlohmann::json Vector(const Eigen::VectorXd& v) {
-  nlohmann::json a = nlohmann::json::array();
-  for (double x : v) a.push_back(x);
-  return a;
-}
-
 int RunBrackets(const BracketsOptions& options) {
   const std::vector<double> at =
       shooting::ParseNumberList(options.at, "--at", 3, "phi,theta1,theta2");
@@ -46,9 +40,9 @@ int RunBrackets(const BracketsOptions& options) {
 
   if (!options.output.text()) {
     nlohmann::json doc;
-    doc["state"] = Vector(q);
+    doc["state"] = JsonArray(q);
     nlohmann::json f;
-    for (int k = 0; k < 10; ++k) f[core::PaperFieldName(k)] = Vector(fields.col(k));
+    for (int k = 0; k < 10; ++k) f[core::PaperFieldName(k)] = JsonArray(fields.col(k));
     doc["fields"] = f;
     doc["det"] = det;
     doc["growth_vector"] = growth.dims;

@@ -3,8 +3,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "hamiltonian/ode_solver.h"
 
 namespace nauplius::cli {
 
@@ -26,7 +29,27 @@ void AddOutputOptions(CLI::App& command, OutputOptions& options);
 // the file cannot be written.
 void EmitJson(const OutputOptions& options, const nlohmann::json& document);
 
+// --rtol, --atol, --method, --max-steps for subcommands that integrate (defaults: hamiltonian/ode_solver.h).
+struct IntegrationOptions {
+  double rtol = hamiltonian::kDefaultRtol;
+  double atol = hamiltonian::kDefaultAtol;
+  std::string method = "adams";
+  long max_steps = hamiltonian::kDefaultMaxSteps;
+  // Throws std::invalid_argument for non-positive tolerances or an unknown method.
+  hamiltonian::IntegratorOptions ToIntegrator() const;
+};
+void AddIntegrationOptions(CLI::App& command, IntegrationOptions& options);
+
+// A number option given as an expression ("2*pi"); throws std::invalid_argument naming it.
+double ParseValue(const std::string& text, const std::string& option);
+
+// The JSON array of an Eigen vector or of a matrix's rows.
+nlohmann::json JsonArray(const Eigen::VectorXd& v);
+nlohmann::json JsonRows(const Eigen::MatrixXd& m);
+
 // Each subcommand file registers itself; `exit_status` receives the command's status.
 void RegisterBracketsCommand(CLI::App& app, int& exit_status);
+void RegisterFlowCommand(CLI::App& app, int& exit_status);
+void RegisterSimulateCommand(CLI::App& app, int& exit_status);
 
 }  // namespace nauplius::cli

@@ -32,6 +32,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_status = kExitSuccess;
   RegisterBracketsCommand(app, exit_status);
+  RegisterFlowCommand(app, exit_status);
+  RegisterSimulateCommand(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

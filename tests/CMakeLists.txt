@@ -18,6 +18,14 @@ nauplius_add_test(core_tests
   LIBS nauplius_core)
 
 nauplius_add_test(cli_tests
-  SOURCES cli/brackets_cli_test.cc cli/cli_test_support.cc
+  SOURCES cli/brackets_cli_test.cc cli/flow_simulate_cli_test.cc cli/cli_test_support.cc
   LIBS nauplius_core)
 add_dependencies(cli_tests nauplius)
+
+nauplius_add_test(hamiltonian_tests
+  SOURCES hamiltonian/normal_hamiltonian_test.cc hamiltonian/normal_flow_test.cc
+          hamiltonian/prescribed_stroke_test.cc hamiltonian/abnormal_flow_test.cc
+  LIBS nauplius_hamiltonian)
+nauplius_add_test(allocation_tests
+  SOURCES hamiltonian/allocation_test.cc
+  LIBS nauplius_hamiltonian)

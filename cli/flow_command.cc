@@ -1,0 +1,161 @@
+// `nauplius flow`: the normal extremal flow (exponential map) of MODEL.md §3 from (q0, p0)
+// over [0, T], with the state-transition matrix on request (CLI.md).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <numbers>
+
+#include "cli/command_support.h"
+#include "cli/csv_table.h"
+#include "hamiltonian/normal_flow.h"
+#include "shooting/value_expression.h"
+
+namespace nauplius::cli {
+
+namespace {
+
+struct FlowCommandOptions {
+  OutputOptions output;
+  IntegrationOptions integration;
+  std::string q0, p0, horizon = "2*pi", sensitivity_method = "augmented", csv;
+  bool sensitivities = false;
+  int samples = 200;
+};
+
+int RunFlow(const FlowCommandOptions& options) {
+  const std::vector<double> q0 =
+      shooting::ParseNumberList(options.q0, "--q0", 5, "x,y,phi,theta1,theta2");
+  const std::vector<double> p0 = shooting::ParseNumberList(options.p0, "--p0", 5, "p1,...,p5");
+  const double horizon = ParseValue(options.horizon, "--T");
+  if (!(horizon > 0.0)) throw std::invalid_argument("--T must be positive");
+  if (options.samples < 1) throw std::invalid_argument("--samples must be at least 1");
+  hamiltonian::FlowOptions flow_options;
+  flow_options.integrator = options.integration.ToIntegrator();
+  if (options.sensitivity_method == "augmented") {
+    flow_options.sensitivity_method = hamiltonian::SensitivityMethod::kAugmented;
+  } else if (options.sensitivity_method == "staggered") {
+    flow_options.sensitivity_method = hamiltonian::SensitivityMethod::kStaggered;
+  } else {
+    throw std::invalid_argument("--sensitivity-method must be 'augmented' or 'staggered'");
+  }
+  hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
+  const auto& h = flow.hamiltonian();
+  Eigen::VectorXd z0(10);
+  for (int i = 0; i < 5; ++i) z0[i] = q0[i], z0[5 + i] = p0[i];
+  const double h0 = h.Value(z0.data());
+
+  // Trajectory pass: H drift at every internal step, energy quadrature, optional CSV rows.
+  Eigen::VectorXd z = z0;
+  double drift = 0.0, quadrature = 0.0;
+  std::vector<std::vector<double>> rows;
+  hamiltonian::OutputRequest output;
+  output.every_step = true;
+  if (!options.csv.empty()) {
+    for (int k = 0; k <= options.samples; ++k) output.times.push_back(horizon * k / options.samples);
+  }
+  output.observer = [&](double t, const double* y) {
+    drift = std::max(drift, std::abs(h.Value(y) - h0));
+    if (options.csv.empty()) return;
+    const bool sample = std::find(output.times.begin(), output.times.end(), t) != output.times.end();
+    // A step may land exactly on a sample time, which is then reported twice.
+    if (!sample || (!rows.empty() && rows.back()[0] == t)) return;
+    double u[2];
+    h.Controls(y, u);
+    std::vector<double> row = {t};
+    row.insert(row.end(), y, y + 10);
+    row.push_back(u[0]);
+    row.push_back(u[1]);
+    row.push_back(h.Value(y));
+    rows.push_back(std::move(row));
+  };
+  const hamiltonian::IntegrationStatus status = flow.Trace(0.0, horizon, z.data(), output, &quadrature);
+  if (!status.ok()) {
+    std::cerr << "nauplius: integration failed at t = " << status.t_reached << ": "
+              << status.message << '\n';
+    return kExitNotConverged;
+  }
+  Eigen::MatrixXd stm;
+  hamiltonian::IntegrationStatus stm_status;
+  if (options.sensitivities) {
+    Eigen::VectorXd zs = z0;
+    stm_status = flow.Propagate(0.0, horizon, zs, &stm);
+    if (!stm_status.ok()) {
+      std::cerr << "nauplius: sensitivity integration failed: " << stm_status.message << '\n';
+      return kExitNotConverged;
+    }
+  }
+  if (!options.csv.empty()) {
+    WriteCsv(options.csv,
+             {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
+              "u1", "u2", "H"},
+             rows);
+  }
+  const double energy = 2.0 * h0 * horizon;
+  if (!options.output.text()) {
+    nlohmann::json doc;
+    doc["qT"] = JsonArray(z.head(5));
+    doc["pT"] = JsonArray(z.tail(5));
+    doc["H0"] = h0;
+    doc["H_drift"] = drift;
+    doc["H_drift_relative"] = h0 > 0.0 ? drift / h0 : 0.0;
+    doc["energy"] = energy;
+    doc["energy_quadrature"] = quadrature;
+    doc["T"] = horizon;
+    doc["rtol"] = options.integration.rtol;
+    doc["atol"] = options.integration.atol;
+    doc["steps"] = status.steps;
+    doc["rhs_evaluations"] = status.rhs_evaluations;
+    if (options.sensitivities) doc["stm"] = JsonRows(stm);
+    EmitJson(options.output, doc);
+    return kExitSuccess;
+  }
+  std::cout << fmt::format("q(T) = ({:.12g}, {:.12g}, {:.12g}, {:.12g}, {:.12g})\n", z[0], z[1],
+                           z[2], z[3], z[4]);
+  std::cout << fmt::format("p(T) = ({:.12g}, {:.12g}, {:.12g}, {:.12g}, {:.12g})\n", z[5], z[6],
+                           z[7], z[8], z[9]);
+  std::cout << fmt::format("H0 = {:.15g}   max |H(t) - H0| = {:.3e}\n", h0, drift);
+  std::cout << fmt::format("energy 2*H*T = {:.15g}   quadrature of |u|^2 = {:.15g}\n", energy,
+                           quadrature);
+  std::cout << fmt::format("{} steps, {} right-hand-side evaluations (rtol {:g}, atol {:g})\n",
+                           status.steps, status.rhs_evaluations, options.integration.rtol,
+                           options.integration.atol);
+  if (options.sensitivities) {
+    std::cout << "state-transition matrix dz(T)/dz(0) (row i = dz_i(T)/dz_j(0)):\n";
+    for (int i = 0; i < 10; ++i) {
+      for (int j = 0; j < 10; ++j) std::cout << fmt::format(" {:12.5e}", stm(i, j));
+      std::cout << '\n';
+    }
+  }
+  return kExitSuccess;
+}
+
+}  // namespace
+
+void RegisterFlowCommand(CLI::App& app, int& exit_status) {
+  auto options = std::make_shared<FlowCommandOptions>();
+  CLI::App* command =
+      app.add_subcommand("flow", "Normal extremal flow (exponential map) from (q0, p0)");
+  command->add_option("--q0", options->q0, "Initial state x,y,phi,theta1,theta2")
+      ->required()
+      ->type_name("X,Y,PHI,T1,T2");
+  command->add_option("--p0", options->p0, "Initial costate (5 numbers)")
+      ->required()
+      ->type_name("P1,...,P5");
+  command->add_option("--T", options->horizon, "Time horizon (expression)")->default_val("2*pi");
+  command->add_flag("--sensitivities", options->sensitivities,
+                    "Also compute the state-transition matrix dz(T)/dz(0)");
+  command->add_option("--sensitivity-method", options->sensitivity_method,
+                      "augmented (one plain ODE for (z, STM), default) or staggered (CVODES)")
+      ->default_val("augmented");
+  command->add_option("--csv", options->csv, "Write the trajectory t,q,p,u,H to FILE")
+      ->type_name("FILE");
+  command->add_option("--samples", options->samples, "Number of CSV intervals")->default_val(200);
+  AddIntegrationOptions(*command, options->integration);
+  AddOutputOptions(*command, options->output);
+  command->callback([options, &exit_status] { exit_status = RunFlow(*options); });
+}
+
+}  // namespace nauplius::cli

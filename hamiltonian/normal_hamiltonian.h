@@ -1,0 +1,50 @@
+// The normal Hamiltonian of MODEL.md §3, H_n(q, p) = ½ (P1² + … + Pn²) with P_i = ⟨p, F_i(q)⟩,
+// its Hamiltonian vector field (∂H/∂p, −∂H/∂q) and the exact Jacobian of that field.
+//
+// Derivatives: the control fields and their first and second derivatives in (φ, θ) come from
+// the one model of core/ evaluated in nested dual numbers (exact); the Hamiltonian's own
+// derivatives follow from H = ½ΣP_i² by the product rule (H is quadratic in p). Tests check
+// both against a brute-force nested-dual Hessian of H and against finite differences.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "core/swimmer_model.h"
+
+namespace nauplius::hamiltonian {
+
+// z = (q, p) ∈ R^{2(3+n)}; q = (x, y, φ, θ1..θn).
+class NormalHamiltonian {
+ public:
+  // Throws std::invalid_argument for an invalid model (legs outside 1..6).
+  explicit NormalHamiltonian(const core::SwimmerModel& model);
+
+  const core::SwimmerModel& model() const { return model_; }
+  int state_dim() const { return model_.state_dim(); }
+  int dim() const { return 2 * model_.state_dim(); }
+
+  // H_n(z). z: dim() values.
+  double Value(const double* z) const;
+
+  // The extremal controls u_i = P_i(z) = ⟨p, F_i(q)⟩. u: n values.
+  void Controls(const double* z, double* u) const;
+
+  // f(z) = (∂H/∂p, −∂H/∂q). z, f: dim() values. Allocation-free.
+  void VectorField(const double* z, double* f) const;
+
+  // f(z) and its Jacobian J = ∂f/∂z (dim()×dim(), column-major, J[i + dim*j] = ∂f_i/∂z_j).
+  // Allocation-free.
+  void VectorFieldAndJacobian(const double* z, double* f, double* jacobian) const;
+
+  // Largest number of legs supported by the Hamiltonian kernels.
+  static constexpr int kMaxLegs = 6;
+
+ private:
+  core::SwimmerModel model_;
+};
+
+// Convenience wrappers for tests and the CLI (allocate; not for hot paths).
+Eigen::VectorXd HamiltonianVectorField(const NormalHamiltonian& h, const Eigen::VectorXd& z);
+Eigen::MatrixXd HamiltonianJacobian(const NormalHamiltonian& h, const Eigen::VectorXd& z);
+
+}  // namespace nauplius::hamiltonian
