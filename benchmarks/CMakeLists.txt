@@ -6,3 +6,4 @@ function(nauplius_add_benchmark name source)
 endfunction()
 
 nauplius_add_benchmark(flow_benchmark flow_benchmark.cc nauplius_hamiltonian)
+nauplius_add_benchmark(shooting_benchmark shooting_benchmark.cc nauplius_shooting nlohmann_json::nlohmann_json)

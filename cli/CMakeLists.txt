@@ -3,6 +3,10 @@ add_executable(nauplius
   command_support.cc
   brackets_command.cc
   csv_table.cc
+  extremal_report.cc
+  guess_file.cc
+  problem_options.cc
+  shoot_command.cc
   flow_command.cc
   simulate_command.cc)
 target_link_libraries(nauplius PRIVATE nauplius_core nauplius_hamiltonian nauplius_shooting CLI11::CLI11

@@ -43,9 +43,9 @@ hamiltonian::IntegratorOptions IntegrationOptions::ToIntegrator() const {
 
 void AddIntegrationOptions(CLI::App& command, IntegrationOptions& options) {
   command.add_option("--rtol", options.rtol, "Relative tolerance of the integrator")
-      ->default_val(hamiltonian::kDefaultRtol);
+      ->default_val(options.rtol);
   command.add_option("--atol", options.atol, "Absolute tolerance of the integrator")
-      ->default_val(hamiltonian::kDefaultAtol);
+      ->default_val(options.atol);
   command.add_option("--method", options.method, "Integrator: adams (non-stiff) or bdf")
       ->default_val("adams");
   command.add_option("--max-steps", options.max_steps,

@@ -38,6 +38,7 @@ struct IntegrationOptions {
   // Throws std::invalid_argument for non-positive tolerances or an unknown method.
   hamiltonian::IntegratorOptions ToIntegrator() const;
 };
+// The current values of `options` are the documented defaults.
 void AddIntegrationOptions(CLI::App& command, IntegrationOptions& options);
 
 // A number option given as an expression ("2*pi"); throws std::invalid_argument naming it.
@@ -51,5 +52,6 @@ nlohmann::json JsonRows(const Eigen::MatrixXd& m);
 void RegisterBracketsCommand(CLI::App& app, int& exit_status);
 void RegisterFlowCommand(CLI::App& app, int& exit_status);
 void RegisterSimulateCommand(CLI::App& app, int& exit_status);
+void RegisterShootCommand(CLI::App& app, int& exit_status);
 
 }  // namespace nauplius::cli

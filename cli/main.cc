@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   RegisterBracketsCommand(app, exit_status);
   RegisterFlowCommand(app, exit_status);
   RegisterSimulateCommand(app, exit_status);
+  RegisterShootCommand(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,3 +1,10 @@
 add_library(nauplius_shooting STATIC
-  value_expression.cc)
-target_link_libraries(nauplius_shooting PUBLIC nauplius_core)
+  boundary_conditions.cc
+  extremal.cc
+  flow_pool.cc
+  multiple_shooting.cc
+  shooting_problem.cc
+  value_expression.cc
+  verification.cc)
+target_link_libraries(nauplius_shooting PUBLIC nauplius_hamiltonian nauplius_core fmt::fmt
+  PRIVATE Ceres::ceres Threads::Threads)

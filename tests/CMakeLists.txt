@@ -18,7 +18,8 @@ nauplius_add_test(core_tests
   LIBS nauplius_core)
 
 nauplius_add_test(cli_tests
-  SOURCES cli/brackets_cli_test.cc cli/flow_simulate_cli_test.cc cli/cli_test_support.cc
+  SOURCES cli/brackets_cli_test.cc cli/flow_simulate_cli_test.cc cli/shoot_cli_test.cc
+          cli/cli_test_support.cc
   LIBS nauplius_core)
 add_dependencies(cli_tests nauplius)
 
@@ -29,3 +30,7 @@ nauplius_add_test(hamiltonian_tests
 nauplius_add_test(allocation_tests
   SOURCES hamiltonian/allocation_test.cc
   LIBS nauplius_hamiltonian)
+
+nauplius_add_test(shooting_tests
+  SOURCES shooting/boundary_conditions_test.cc shooting/multiple_shooting_test.cc
+  LIBS nauplius_shooting)
