@@ -11,6 +11,7 @@
 #include "cli/guess_file.h"
 #include "cli/problem_options.h"
 #include "shooting/extremal.h"
+#include "shooting/global_search.h"
 
 namespace nauplius::cli {
 
@@ -21,8 +22,12 @@ struct ShootOptions {
   ProblemOptions problem;
   IntegrationOptions integration;
   std::string guess, csv, plot;
-  int starts = 0;
+  int starts = shooting::kDefaultStarts;
+  int shoot_best = shooting::kDefaultShootBest;
+  double energy_window = shooting::kDefaultEnergyWindow;
+  int random_starts = -1;
   int max_iterations = 100;
+  int threads = 2;
   unsigned seed = 1;
   double max_seconds = 0.0;
 };
@@ -33,6 +38,7 @@ shooting::ExtremalOptions MakeExtremalOptions(const ShootOptions& options, bool 
   extremal.verification.require_box = box;
   if (options.max_iterations < 1) throw std::invalid_argument("--max-iterations must be at least 1");
   extremal.shooting.max_iterations = options.max_iterations;
+  extremal.shooting.threads = options.threads;
   // Verification stays 100× tighter than the solve.
   extremal.verification.rtol = extremal.shooting.flow.integrator.rtol / 100.0;
   extremal.verification.atol = extremal.shooting.flow.integrator.atol / 100.0;
@@ -45,32 +51,92 @@ shooting::ExtremalOptions MakeExtremalOptions(const ShootOptions& options, bool 
   return extremal;
 }
 
-int RunShoot(const ShootOptions& options) {
-  const ResolvedProblem problem = ResolveProblem(options.problem);
-  const shooting::ExtremalOptions extremal_options = MakeExtremalOptions(options, problem.box);
-  if (options.guess.empty()) {
-    throw std::invalid_argument("the global search is not available yet: give --guess FILE");
-  }
-  shooting::Nodes guess = ReadGuess(options.guess, problem.problem);
-  const shooting::Extremal extremal =
-      shooting::SolveExtremal(problem.problem, std::move(guess), extremal_options);
-  if (extremal_options.shooting.progress) std::cerr << '\n';
-  if (!options.csv.empty()) WriteTrajectoryCsv(options.csv, extremal);
-  if (!options.plot.empty()) PlotExtremal(options.plot, problem, extremal);
+nlohmann::json SummaryJson(const ResolvedProblem& problem, const shooting::Extremal& extremal) {
+  nlohmann::json summary = ExtremalJson(problem, extremal, false);
+  for (const char* key : {"verification", "solve", "T", "bc", "qT", "H_drift"}) summary.erase(key);
+  return summary;
+}
+
+// Writes the requested outputs for the reported extremal and the list of distinct ones.
+int Report(const ShootOptions& options, const ResolvedProblem& problem,
+           const shooting::Extremal& best, const std::vector<const shooting::Extremal*>& all,
+           nlohmann::json search) {
+  if (!options.csv.empty()) WriteTrajectoryCsv(options.csv, best);
+  if (!options.plot.empty()) PlotExtremal(options.plot, problem, best);
   if (!options.output.text()) {
-    nlohmann::json doc = ExtremalJson(problem, extremal, true);
-    nlohmann::json summary = ExtremalJson(problem, extremal, false);
-    for (const char* key : {"verification", "solve", "T", "bc", "qT", "H_drift"}) summary.erase(key);
-    doc["extremals"] = nlohmann::json::array({summary});
+    nlohmann::json doc = ExtremalJson(problem, best, true);
+    doc["extremals"] = nlohmann::json::array();
+    for (const shooting::Extremal* e : all) doc["extremals"].push_back(SummaryJson(problem, *e));
     if (!problem.name.empty()) doc["case"] = problem.name;
     if (problem.paper_energy) doc["paper_energy"] = *problem.paper_energy;
     if (problem.peer_energy) doc["peer_energy"] = *problem.peer_energy;
     doc["box"] = problem.box;
+    if (!search.is_null()) doc["search"] = std::move(search);
     EmitJson(options.output, doc);
   } else {
-    PrintExtremal(std::cout, problem, extremal);
+    PrintExtremal(std::cout, problem, best);
+    if (all.size() > 1) {
+      std::cout << fmt::format("{} distinct converged extremals (energy):", all.size());
+      for (const shooting::Extremal* e : all) std::cout << fmt::format(" {:.8g}", e->energy());
+      std::cout << '\n';
+    }
   }
-  return extremal.converged() ? kExitSuccess : kExitNotConverged;
+  return best.converged() ? kExitSuccess : kExitNotConverged;
+}
+
+int RunShoot(const ShootOptions& options) {
+  const ResolvedProblem problem = ResolveProblem(options.problem);
+  const shooting::ExtremalOptions extremal_options = MakeExtremalOptions(options, problem.box);
+  if (!options.guess.empty()) {
+    shooting::Nodes guess = ReadGuess(options.guess, problem.problem);
+    const shooting::Extremal extremal =
+        shooting::SolveExtremal(problem.problem, std::move(guess), extremal_options);
+    if (extremal_options.shooting.progress) std::cerr << '\n';
+    return Report(options, problem, extremal, {&extremal}, nullptr);
+  }
+  shooting::GlobalSearchOptions search;
+  search.starts = options.starts;
+  search.shoot_best = options.shoot_best;
+  search.energy_window = options.energy_window;
+  if (!(options.energy_window >= 0.0)) throw std::invalid_argument("--energy-window must be >= 0");
+  search.random_costate_starts = options.random_starts;
+  search.seed = options.seed;
+  if (options.threads < 1) throw std::invalid_argument("--threads must be at least 1");
+  search.threads = options.threads;
+  search.max_seconds = options.max_seconds;
+  search.extremal = extremal_options;
+  if (search.shoot_best < 1) throw std::invalid_argument("--shoot-best must be at least 1");
+  const bool tty = isatty(STDERR_FILENO);
+  if (tty) {
+    search.progress = [](const shooting::SearchProgress& p) {
+      std::cerr << fmt::format("\r  global search: {} {}/{}   converged {}   best E {:.8g}   ",
+                               p.stage, p.done, p.total, p.converged, p.best_energy)
+                << std::flush;
+    };
+  }
+  const shooting::GlobalSearchResult found = shooting::FindExtremals(problem.problem, search);
+  if (tty) std::cerr << '\n';
+  nlohmann::json stats = {{"starts", found.candidates},
+                          {"seed", options.seed},
+                          {"direct_solutions", found.direct_converged},
+                          {"shooting_runs", found.shooting_runs},
+                          {"converged_runs", found.converged_runs},
+                          {"distinct", found.extremals.size()},
+                          {"seconds", found.seconds},
+                          {"direct_seconds", found.direct_seconds},
+                          {"time_limited", found.time_limited}};
+  if (!found.outside_box.empty()) {
+    stats["outside_box"] = nlohmann::json::array();
+    for (const auto& e : found.outside_box) stats["outside_box"].push_back(SummaryJson(problem, e));
+  }
+  std::vector<const shooting::Extremal*> all;
+  for (const auto& e : found.extremals) all.push_back(&e);
+  if (!found.extremals.empty()) return Report(options, problem, found.extremals.front(), all, stats);
+  if (!found.outside_box.empty()) return Report(options, problem, found.outside_box.front(), {}, stats);
+  if (found.any_attempt) return Report(options, problem, found.best_failed, {}, stats);
+  std::cerr << "nauplius: the global search found no usable start (" << found.candidates
+            << " candidates" << (found.time_limited ? ", time limit reached" : "") << ")\n";
+  return kExitNotConverged;
 }
 
 }  // namespace
@@ -86,8 +152,21 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
                       "Local solve from a guess: JSON of an earlier shoot, or a CSV trajectory "
                       "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2")
       ->type_name("FILE");
-  command->add_option("--starts", options->starts, "Global search: number of cold starts");
+  command->add_option("--starts", options->starts,
+                      "Global search: candidate leg motions for the direct stage")
+      ->default_val(shooting::kDefaultStarts);
+  command->add_option("--shoot-best", options->shoot_best,
+                      "Global search: distinct direct solutions passed to shooting")
+      ->default_val(shooting::kDefaultShootBest);
+  command->add_option("--energy-window", options->energy_window,
+                      "Global search: shoot direct solutions within this fraction of the best")
+      ->default_val(shooting::kDefaultEnergyWindow);
+  command->add_option("--random-starts", options->random_starts,
+                      "Global search: random costate starts (-1: automatic)")
+      ->default_val(-1);
   command->add_option("--seed", options->seed, "Global search: random seed")->default_val(1);
+  command->add_option("--threads", options->threads, "Worker threads (both cores by default)")
+      ->default_val(2);
   command->add_option("--max-seconds", options->max_seconds, "Global search: time budget");
   command->add_option("--max-iterations", options->max_iterations,
                       "Levenberg-Marquardt iterations per local solve")

@@ -1,5 +1,8 @@
 add_library(nauplius_shooting STATIC
   boundary_conditions.cc
+  direct_transcription.cc
+  global_search.cc
+  search_candidates.cc
   extremal.cc
   flow_pool.cc
   multiple_shooting.cc

@@ -119,18 +119,23 @@ class BoundaryResidual final : public ceres::CostFunction {
 
 class ProgressCallback final : public ceres::IterationCallback {
  public:
-  ProgressCallback(double target, const std::function<void(int, double)>& progress)
-      : target_(target), progress_(progress) {}
+  ProgressCallback(double target, const ShootingOptions& options)
+      : target_(target), options_(options) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     // cost = ½‖r‖², so ‖r‖∞ ≤ √(2·cost).
     const double bound = std::sqrt(2.0 * summary.cost);
-    if (progress_) progress_(summary.iteration, bound);
-    return bound <= target_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+    if (options_.progress) options_.progress(summary.iteration, bound);
+    if (bound <= target_) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    if (options_.abandon_after > 0 && summary.iteration >= options_.abandon_after &&
+        bound > options_.abandon_above) {
+      return ceres::SOLVER_ABORT;
+    }
+    return ceres::SOLVER_CONTINUE;
   }
 
  private:
   double target_;
-  const std::function<void(int, double)>& progress_;
+  const ShootingOptions& options_;
 };
 
 }  // namespace
@@ -201,7 +206,7 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
   solver_options.initial_trust_region_radius = kInitialTrustRegionRadius;
   solver_options.logging_type = ceres::SILENT;
   solver_options.minimizer_progress_to_stdout = false;
-  ProgressCallback callback(options.target_residual, options.progress);
+  ProgressCallback callback(options.target_residual, options);
   solver_options.callbacks.push_back(&callback);
   solver_options.update_state_every_iteration = false;
 
@@ -210,13 +215,13 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
                          nullptr);
   ceres::Solver::Summary ceres_summary;
   ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
-  summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
+  summary.iterations += static_cast<int>(ceres_summary.iterations.size()) - 1;
   summary.message = ceres_summary.message;
   if (std::sqrt(2.0 * ceres_summary.final_cost) <= options.target_residual) {
     // Polish on one consistent numerical map: residual-only evaluations otherwise integrate
     // without Φ on other steps, a ~1e-10 noise that LM cannot get below.
     consistent = true;
-    ProgressCallback polish_callback(options.polish_residual, options.progress);
+    ProgressCallback polish_callback(options.polish_residual, options);
     solver_options.callbacks = {&polish_callback};
     solver_options.max_num_iterations = kPolishIterations;
     ceres::Solver::Summary polish;

@@ -38,6 +38,10 @@ struct ShootingOptions {
   // Then a few iterations on one consistent map (every evaluation with Φ) aim at this.
   double polish_residual = 1e-12;
   int threads = 2;
+  // Give up early on hopeless starts (the global search tries many): stop after
+  // `abandon_after` iterations if the residual is still above `abandon_above`. 0 = never.
+  int abandon_after = 0;
+  double abandon_above = 1e-3;
   // Called after each LM iteration with (iteration, max scaled residual); may be empty.
   std::function<void(int, double)> progress;
 };
