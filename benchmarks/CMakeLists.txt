@@ -7,3 +7,4 @@ endfunction()
 
 nauplius_add_benchmark(flow_benchmark flow_benchmark.cc nauplius_hamiltonian)
 nauplius_add_benchmark(shooting_benchmark shooting_benchmark.cc nauplius_shooting nlohmann_json::nlohmann_json)
+nauplius_add_benchmark(global_search_benchmark global_search_benchmark.cc nauplius_shooting)

@@ -33,4 +33,5 @@ nauplius_add_test(allocation_tests
 
 nauplius_add_test(shooting_tests
   SOURCES shooting/boundary_conditions_test.cc shooting/multiple_shooting_test.cc
+          shooting/direct_transcription_test.cc shooting/global_search_test.cc
   LIBS nauplius_shooting)

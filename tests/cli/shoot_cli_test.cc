@@ -144,3 +144,38 @@ INSTANTIATE_TEST_SUITE_P(
 
 }  // namespace
 }  // namespace nauplius::testing
+
+namespace nauplius::testing {
+namespace {
+
+TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
+  const std::string png = TempPath("elastica.png");
+  const CommandResult r = RunNauplius("shoot --case elastica --plot " + png + " --json -");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(doc["converged"].get<bool>());
+  EXPECT_LE(doc["energy"].get<double>(), 45.2);  // issue target; peers 45.1266
+  ASSERT_GE(doc["extremals"].size(), 1u);
+  for (std::size_t i = 1; i < doc["extremals"].size(); ++i) {
+    EXPECT_LE(doc["extremals"][i - 1]["energy"].get<double>(), doc["extremals"][i]["energy"].get<double>());
+  }
+  EXPECT_EQ(doc["search"]["starts"].get<int>(), 12);
+  EXPECT_TRUE(std::ifstream(png).good());
+}
+
+TEST(ShootCliTest, SearchOptionsAreValidated) {
+  for (const auto& [arguments, message] :
+       {std::pair{"shoot --case a --starts 0", "--starts must be at least 1"},
+        std::pair{"shoot --case a --max-seconds -1", "--max-seconds must not be negative"},
+        std::pair{"shoot --case a --energy-window -0.5", "--energy-window must be >= 0"},
+        std::pair{"shoot --case a --threads 0", "--threads must be at least 1"},
+        std::pair{"shoot --case a --shoot-best 0", "--shoot-best must be at least 1"}}) {
+    const CommandResult r = RunNauplius(arguments);
+    EXPECT_EQ(r.status, 2) << arguments;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_EQ(LineCount(r.err), 1);
+  }
+}
+
+}  // namespace
+}  // namespace nauplius::testing
