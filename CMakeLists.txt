@@ -32,6 +32,7 @@ add_compile_definitions(NAUPLIUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
 add_subdirectory(core)
 add_subdirectory(hamiltonian)
 add_subdirectory(shooting)
+add_subdirectory(abnormal)
 add_subdirectory(cli)
 
 if(NAUPLIUS_BUILD_TESTS)

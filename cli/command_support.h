@@ -53,5 +53,7 @@ void RegisterBracketsCommand(CLI::App& app, int& exit_status);
 void RegisterFlowCommand(CLI::App& app, int& exit_status);
 void RegisterSimulateCommand(CLI::App& app, int& exit_status);
 void RegisterShootCommand(CLI::App& app, int& exit_status);
+void RegisterAbnormalCommand(CLI::App& app, int& exit_status);
+void RegisterPaperCommand(CLI::App& app, int& exit_status);
 
 }  // namespace nauplius::cli

@@ -35,6 +35,8 @@ int main(int argc, char** argv) {
   RegisterFlowCommand(app, exit_status);
   RegisterSimulateCommand(app, exit_status);
   RegisterShootCommand(app, exit_status);
+  RegisterAbnormalCommand(app, exit_status);
+  RegisterPaperCommand(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,238 @@
+// `nauplius abnormal verify` (checks of MODEL.md §5, JSON as in CLI.md plus a table) and
+// `nauplius abnormal flow` (the reduced abnormal Hamiltonian flow from a given (q0, p0)).
+#include <fmt/format.h>
+
+#include <Eigen/SVD>
+#include <iostream>
+#include <memory>
+
+#include "abnormal/abnormal_report.h"
+#include "cli/command_support.h"
+#include "core/lie_brackets.h"
+#include "hamiltonian/abnormal_flow.h"
+#include "shooting/value_expression.h"
+
+namespace nauplius::cli {
+
+namespace {
+
+using abnormal::CurveFamily;
+
+nlohmann::json ParamsJson(CurveFamily family, const abnormal::CurveParameters& p) {
+  nlohmann::json j = {{"k", p.k}, {"phi0", p.phi0}, {"x0", p.x0}, {"y0", p.y0}};
+  j["c1"] = p.c1;
+  j["c2"] = p.c2;
+  if (family == CurveFamily::kQ2) j["C"] = p.c;
+  return j;
+}
+
+// One-line findings derived from the verdicts (not hard-coded: each names what was measured).
+std::vector<std::string> Findings(const abnormal::AbnormalReport& report) {
+  std::vector<std::string> findings;
+  for (CurveFamily family : {CurveFamily::kQ2, CurveFamily::kQ1Plus, CurveFamily::kQ1Minus}) {
+    int printed = 0, printed_ok = 0, corrected = 0, corrected_ok = 0;
+    bool curve_ok = true;
+    for (const auto& v : report.curves) {
+      if (v.family != family) continue;
+      curve_ok &= v.checks.horizontality <= abnormal::kExactTolerance &&
+                  v.checks.radius <= abnormal::kIntegrationTolerance &&
+                  v.checks.rate <= abnormal::kIntegrationTolerance;
+      if (v.formula == abnormal::CostateFormula::kPrinted) {
+        ++printed;
+        printed_ok += v.checks.holds();
+      } else {
+        ++corrected;
+        corrected_ok += v.checks.holds();
+      }
+    }
+    std::string line = fmt::format("{}: the curve {} (horizontal, printed radius and rate); printed costate holds for {}/{} parameter sets",
+                                   abnormal::CurveName(family), curve_ok ? "holds" : "FAILS", printed_ok, printed);
+    if (corrected > 0) {
+      line += fmt::format("; {} costate holds for {}/{}",
+                          family == CurveFamily::kQ2 ? "general" : "corrected", corrected_ok, corrected);
+    }
+    findings.push_back(line);
+  }
+  for (const auto& s : report.spaces) {
+    findings.push_back(fmt::format(
+        "{}: abnormal covectors along the curve form a {}-dimensional space; the printed formula spans {}, the {} one {}",
+        abnormal::CurveName(s.family), s.dimension, s.printed_span,
+        s.family == CurveFamily::kQ2 ? "general" : "corrected", s.corrected_span));
+  }
+  return findings;
+}
+
+struct VerifyOptions {
+  OutputOptions output;
+};
+
+int RunVerify(const VerifyOptions& options) {
+  const abnormal::AbnormalReport report = abnormal::VerifyAbnormalClaims();
+  bool all_corrected_hold = true;
+  for (const auto& v : report.curves) {
+    if (v.formula == abnormal::CostateFormula::kCorrected) all_corrected_hold &= v.checks.holds();
+  }
+  const auto findings = Findings(report);
+  if (!options.output.text()) {
+    nlohmann::json doc;
+    doc["curves"] = nlohmann::json::array();
+    for (const auto& v : report.curves) {
+      doc["curves"].push_back(
+          {{"name", abnormal::CurveName(v.family)},
+           {"formula", v.formula_name},
+           {"params", ParamsJson(v.family, v.params)},
+           {"checks",
+            {{"horizontality", v.checks.horizontality},
+             {"costate", v.checks.costate},
+             {"constraints", v.checks.constraints},
+             {"integration", v.checks.integration},
+             {"radius", v.checks.radius},
+             {"rate", v.checks.rate}}},
+           {"fitted", {{"radius", v.checks.fitted_radius}, {"rate", v.checks.fitted_rate}}},
+           {"holds", v.checks.holds()}});
+    }
+    const auto& f = report.reduced_flow;
+    doc["reduced_flow"] = {{"constraint_drift", f.constraint_drift},
+                           {"hamiltonian_drift", f.hamiltonian_drift},
+                           {"annihilator_dimension", f.annihilator_dimension},
+                           {"control_norm_range", {f.control_min, f.control_max}},
+                           {"a_control_vanishes_identically", f.a_control_vanishes_identically},
+                           {"off_annihilator_epsilon", f.off_annihilator_epsilon},
+                           {"off_annihilator_growth", f.off_annihilator_growth},
+                           {"horizon", 20.0},
+                           {"runs", f.runs}};
+    doc["covector_spaces"] = nlohmann::json::array();
+    for (const auto& s : report.spaces) {
+      doc["covector_spaces"].push_back({{"name", abnormal::CurveName(s.family)},
+                                        {"dimension", s.dimension},
+                                        {"printed_span", s.printed_span},
+                                        {"corrected_span", s.corrected_span}});
+    }
+    doc["singular_stroke_net_motion"] = report.singular_stroke_net_motion;
+    doc["tolerances"] = {{"horizontality", abnormal::kExactTolerance},
+                         {"costate", abnormal::kExactTolerance},
+                         {"constraints", abnormal::kExactTolerance},
+                         {"integration", abnormal::kIntegrationTolerance},
+                         {"radius", abnormal::kIntegrationTolerance},
+                         {"rate", abnormal::kIntegrationTolerance},
+                         {"horizon", abnormal::kCheckHorizon}};
+    doc["findings"] = findings;
+    EmitJson(options.output, doc);
+  } else {
+    std::cout << fmt::format("{:5} {:9} {:>3} {:>6} {:>6} {:>6} {:>5} {:>5} | {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} | {}\n",
+                             "curve", "formula", "k", "phi0", "x0", "y0", "c1", "c2", "horiz", "costate",
+                             "constr", "integr", "radius", "rate", "holds");
+    for (const auto& v : report.curves) {
+      const auto& c = v.checks;
+      std::cout << fmt::format("{:5} {:9} {:>3} {:>6.2f} {:>6.2f} {:>6.2f} {:>5.1f} {:>5.1f} | {:8.1e} {:8.1e} {:8.1e} {:8.1e} {:8.1e} {:8.1e} | {}\n",
+                               abnormal::CurveName(v.family), v.formula_name, v.params.k, v.params.phi0,
+                               v.params.x0, v.params.y0, v.params.c1, v.params.c2, c.horizontality,
+                               c.costate, c.constraints, c.integration, c.radius, c.rate,
+                               c.holds() ? "yes" : "NO");
+    }
+    std::cout << fmt::format("tolerances: horizontality, costate, constraints {:.0e}; integration, radius, rate {:.0e} (t in [0, {:g}])\n\n",
+                             abnormal::kExactTolerance, abnormal::kIntegrationTolerance, abnormal::kCheckHorizon);
+    for (const auto& line : findings) std::cout << line << '\n';
+    const auto& f = report.reduced_flow;
+    std::cout << fmt::format(
+        "reduced abnormal flow (off S, annihilator of F1,F2,F3 of dimension {}): constraints drift {:.1e} over t in [0, 20], H drift {:.1e}, |u| in [{:.3g}, {:.3g}], a control vanishing identically: {}; started {:.0e} off the annihilator the constraints grow at most {:.2f}x\n",
+        f.annihilator_dimension, f.constraint_drift, f.hamiltonian_drift, f.control_min, f.control_max,
+        f.a_control_vanishes_identically ? "yes" : "no", f.off_annihilator_epsilon, f.off_annihilator_growth);
+    std::cout << fmt::format("strokes inside S1 and S2 (forth and back along the line): net motion {:.1e}\n",
+                             report.singular_stroke_net_motion);
+  }
+  return all_corrected_hold ? kExitSuccess : kExitNotConverged;
+}
+
+struct FlowOptions {
+  OutputOptions output;
+  IntegrationOptions integration;
+  std::string q0, p0, horizon = "20";
+  bool project = false;
+};
+
+int RunAbnormalFlow(const FlowOptions& options) {
+  const std::vector<double> q = shooting::ParseNumberList(options.q0, "--q0", 5, "x,y,phi,theta1,theta2");
+  std::vector<double> p = shooting::ParseNumberList(options.p0, "--p0", 5, "p1,...,p5");
+  const double horizon = ParseValue(options.horizon, "--T");
+  if (!(horizon > 0.0)) throw std::invalid_argument("--T must be positive");
+  hamiltonian::ReducedAbnormalFlow flow(core::SwimmerModel{2}, options.integration.ToIntegrator());
+  Eigen::VectorXd qv = Eigen::Map<const Eigen::VectorXd>(q.data(), 5);
+  if (options.project) {
+    // Project p0 onto the annihilator of F1, F2, F3 at q0.
+    const auto fields = core::PaperFields(core::SwimmerModel{2}, qv);
+    Eigen::Matrix<double, 3, 5> c;
+    c << fields.col(0).transpose(), fields.col(1).transpose(), fields.col(2).transpose();
+    Eigen::VectorXd pv = Eigen::Map<const Eigen::VectorXd>(p.data(), 5);
+    pv -= c.transpose() * (c * c.transpose()).ldlt().solve(c * pv);
+    for (int i = 0; i < 5; ++i) p[i] = pv[i];
+  }
+  double z[10];
+  for (int i = 0; i < 5; ++i) z[i] = q[i], z[5 + i] = p[i];
+  const auto start = flow.Momenta(z);
+  const double h0 = flow.Value(z);
+  double drift = 0.0, h_drift = 0.0, u_min = std::numeric_limits<double>::infinity(), u_max = 0.0;
+  hamiltonian::OutputRequest output;
+  output.every_step = true;
+  output.observer = [&](double, const double* y) {
+    const auto m = flow.Momenta(y);
+    drift = std::max({drift, std::abs(m[0]), std::abs(m[1]), std::abs(m[2])});
+    h_drift = std::max(h_drift, std::abs(flow.Value(y) - h0));
+    const double u = std::hypot(m[4], m[3]);
+    u_min = std::min(u_min, u);
+    u_max = std::max(u_max, u);
+  };
+  const hamiltonian::IntegrationStatus status = flow.Trace(0.0, horizon, z, &output);
+  if (!status.ok()) {
+    std::cerr << "nauplius: integration failed at t = " << status.t_reached << ": " << status.message << '\n';
+    return kExitNotConverged;
+  }
+  const double initial = std::max({std::abs(start[0]), std::abs(start[1]), std::abs(start[2])});
+  if (!options.output.text()) {
+    nlohmann::json doc;
+    doc["qT"] = std::vector<double>(z, z + 5);
+    doc["pT"] = std::vector<double>(z + 5, z + 10);
+    doc["p0"] = p;
+    doc["initial_constraints"] = {start[0], start[1], start[2]};
+    doc["constraint_drift"] = drift;
+    doc["hamiltonian"] = h0;
+    doc["hamiltonian_drift"] = h_drift;
+    doc["control_norm_range"] = {u_min, u_max};
+    doc["T"] = horizon;
+    EmitJson(options.output, doc);
+  } else {
+    if (initial > 1e-8) {
+      std::cout << fmt::format("note: p0 is not in the annihilator of F1, F2, F3 (max |<p,Fi>| = {:.2e}); --project projects it\n", initial);
+    }
+    std::cout << fmt::format("q(T) = ({:.10g}, {:.10g}, {:.10g}, {:.10g}, {:.10g})\n", z[0], z[1], z[2], z[3], z[4]);
+    std::cout << fmt::format("p(T) = ({:.10g}, {:.10g}, {:.10g}, {:.10g}, {:.10g})\n", z[5], z[6], z[7], z[8], z[9]);
+    std::cout << fmt::format("max |<p,F1>|, |<p,F2>|, |<p,F3>| over [0, T]: {:.2e}; H drift {:.2e}; |u| in [{:.4g}, {:.4g}]\n",
+                             drift, h_drift, u_min, u_max);
+  }
+  return kExitSuccess;
+}
+
+}  // namespace
+
+void RegisterAbnormalCommand(CLI::App& app, int& exit_status) {
+  CLI::App* command = app.add_subcommand("abnormal", "Abnormal extremals (MODEL.md section 5)");
+  command->require_subcommand(1);
+  auto verify = std::make_shared<VerifyOptions>();
+  CLI::App* v = command->add_subcommand("verify", "Check the paper's abnormal curves and costates");
+  AddOutputOptions(*v, verify->output);
+  v->callback([verify, &exit_status] { exit_status = RunVerify(*verify); });
+
+  auto flow = std::make_shared<FlowOptions>();
+  flow->integration.rtol = 1e-12;
+  flow->integration.atol = 1e-14;
+  CLI::App* f = command->add_subcommand("flow", "Reduced abnormal Hamiltonian flow from (q0, p0)");
+  f->add_option("--q0", flow->q0, "Initial state x,y,phi,theta1,theta2")->required()->type_name("X,Y,PHI,T1,T2");
+  f->add_option("--p0", flow->p0, "Initial costate (5 numbers)")->required()->type_name("P1,...,P5");
+  f->add_option("--T", flow->horizon, "Time horizon (expression)")->default_val("20");
+  f->add_flag("--project", flow->project, "Project p0 onto the annihilator of F1, F2, F3 first");
+  AddIntegrationOptions(*f, flow->integration);
+  AddOutputOptions(*f, flow->output);
+  f->callback([flow, &exit_status] { exit_status = RunAbnormalFlow(*flow); });
+}
+
+}  // namespace nauplius::cli
