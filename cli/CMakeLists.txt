@@ -10,6 +10,7 @@ add_executable(nauplius
   problem_options.cc
   shoot_command.cc
   flow_command.cc
-  simulate_command.cc)
+  simulate_command.cc
+  sweep_command.cc)
 target_link_libraries(nauplius PRIVATE nauplius_core nauplius_hamiltonian nauplius_shooting nauplius_abnormal CLI11::CLI11
                       nlohmann_json::nlohmann_json fmt::fmt)

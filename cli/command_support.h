@@ -55,5 +55,6 @@ void RegisterSimulateCommand(CLI::App& app, int& exit_status);
 void RegisterShootCommand(CLI::App& app, int& exit_status);
 void RegisterAbnormalCommand(CLI::App& app, int& exit_status);
 void RegisterPaperCommand(CLI::App& app, int& exit_status);
+void RegisterSweepCommand(CLI::App& app, int& exit_status);
 
 }  // namespace nauplius::cli

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   RegisterShootCommand(app, exit_status);
   RegisterAbnormalCommand(app, exit_status);
   RegisterPaperCommand(app, exit_status);
+  RegisterSweepCommand(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -230,11 +230,14 @@ void BoundaryConditions::Validate() const {
 
 BoundarySystem BoundaryConditions::System() const {
   BoundarySystem system;
+  system.equation_row.assign(equations_.size(), -1);
   int row = 0;
   for (int c = 0; c < kComponents; ++c) {
     const ComponentSpan span = SpanOf(equations_, c);
-    for (const auto& e : equations_) {
+    for (std::size_t j = 0; j < equations_.size(); ++j) {
+      const BoundaryEquation& e = equations_[j];
       if (e.component != c) continue;
+      system.equation_row[j] = row;
       system.start(row, c) = e.at_start;
       system.end(row, c) = e.at_end;
       system.rhs[row] = e.value;

@@ -39,6 +39,7 @@ struct BoundarySystem {
   Eigen::Matrix<double, 10, 1> rhs = Eigen::Matrix<double, 10, 1>::Zero();
   std::vector<std::string> labels;
   std::vector<bool> transversality;  // row is a transversality condition
+  std::vector<int> equation_row;     // row of BoundaryConditions::equations()[j]
 };
 
 class BoundaryConditions {

@@ -8,9 +8,9 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
-#include <thread>
 
 #include "shooting/direct_transcription.h"
+#include "shooting/parallel_for.h"
 #include "shooting/search_candidates.h"
 
 namespace nauplius::shooting {
@@ -23,24 +23,6 @@ using Clock = std::chrono::steady_clock;
 // SQP iteration) and their costate fits (~1e-2) still led shooting to the same extremals.
 constexpr int kSearchDirectIntervals = 40;
 
-
-// Runs task(i) for i = 0..count−1 on `threads` workers; stops handing out new tasks once
-// `stop()` is true. Results go to caller-owned slots, so order never depends on timing.
-template <typename Task, typename Stop>
-void RunParallel(int count, int threads, Task&& task, Stop&& stop) {
-  std::atomic<int> next{0};
-  auto worker = [&] {
-    for (;;) {
-      const int i = next++;
-      if (i >= count || stop()) return;
-      task(i);
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < std::max(1, threads); ++t) pool.emplace_back(worker);
-  worker();
-  for (auto& thread : pool) thread.join();
-}
 
 struct DirectCandidate {
   bool usable = false;
@@ -144,7 +126,7 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
       CandidateLegMotions(problem, options.starts, options.seed, direct_options.intervals);
   result.candidates = static_cast<int>(motions.size());
   std::vector<DirectCandidate> direct(motions.size());
-  RunParallel(
+  ParallelFor(
       result.candidates, options.threads,
       [&](int i) {
         const DirectSolution solution = SolveDirect(
@@ -210,7 +192,7 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
   extremal_options.shooting.progress = nullptr;
   std::vector<Extremal> attempts(starts.size());
   std::vector<bool> attempted(starts.size(), false);
-  RunParallel(
+  ParallelFor(
       static_cast<int>(starts.size()), parallel_runs,
       [&](int i) {
         attempts[i] = SolveExtremal(problem, starts[i], extremal_options);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "shooting/flow_pool.h"
+#include "shooting/shooting_residuals.h"
 
 namespace nauplius::shooting {
 
@@ -22,9 +23,7 @@ constexpr double kInitialTrustRegionRadius = 1e8;
 // Gauss–Newton steps allowed for polishing (it needs 1–2 from the 1e-9 level).
 constexpr int kPolishIterations = 5;
 
-using Vector10 = Eigen::Matrix<double, 10, 1>;
-
-// r = w ⊙ (z_{k+1} − Φ(z_k)); ∂r/∂z_k = −diag(w)·STM, ∂r/∂z_{k+1} = diag(w).
+// Ceres view of SegmentMismatch (shooting_residuals.h) on the blocks (z_k, z_{k+1}).
 class SegmentResidual final : public ceres::SizedCostFunction<10, 10, 10> {
  public:
   // consistent: integrate with Φ also when only residuals are needed, so that residual and
@@ -40,16 +39,13 @@ class SegmentResidual final : public ceres::SizedCostFunction<10, 10, 10> {
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    double z[10];
-    std::copy(parameters[0], parameters[0] + 10, z);
     const bool need_stm = consistent_ || (jacobians != nullptr && jacobians[0] != nullptr);
     double stm[100];
     auto flow = pool_.Acquire();
-    const hamiltonian::IntegrationStatus status =
-        flow->Propagate(t0_, t1_, z, need_stm ? stm : nullptr);
+    const hamiltonian::IntegrationStatus status = SegmentMismatch(
+        *flow, t0_, t1_, parameters[0], parameters[1], weights_, residuals, need_stm ? stm : nullptr);
     ++integrations_;
     if (!status.ok()) return false;  // Ceres rejects the step and shrinks the trust region
-    for (int i = 0; i < 10; ++i) residuals[i] = weights_[i] * (parameters[1][i] - z[i]);
     if (jacobians == nullptr) return true;
     // Ceres Jacobians are row-major: J[i * 10 + j] = ∂r_i/∂x_j; stm is column-major.
     if (jacobians[0]) {
@@ -72,49 +68,36 @@ class SegmentResidual final : public ceres::SizedCostFunction<10, 10, 10> {
   const bool& consistent_;
 };
 
-// The linear boundary/transversality rows W(A0·z(0) + AT·z(T) − b), plus the phase row
-// ⟨z(0) − z_ref, g⟩ when present.
+// Ceres view of BoundaryMismatch on the blocks (z(0), z(T)).
 class BoundaryResidual final : public ceres::CostFunction {
  public:
-  BoundaryResidual(const BoundarySystem& system, const Vector10& row_weights, bool phase,
-                   const Vector10& reference, const Vector10& phase_direction)
-      : system_(system),
-        weights_(row_weights),
-        phase_(phase),
-        reference_(reference),
-        direction_(phase_direction) {
-    set_num_residuals(10 + (phase ? 1 : 0));
+  explicit BoundaryResidual(const ShootingEquations& equations)
+      : equations_(equations),
+        start_(BoundaryJacobian(equations, false)),
+        end_(BoundaryJacobian(equations, true)) {
+    set_num_residuals(equations.boundary_rows());
     mutable_parameter_block_sizes()->push_back(10);
     mutable_parameter_block_sizes()->push_back(10);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const Eigen::Map<const Vector10> z0(parameters[0]), zT(parameters[1]);
-    const Vector10 r = weights_.asDiagonal() * (system_.start * z0 + system_.end * zT - system_.rhs);
-    for (int i = 0; i < 10; ++i) residuals[i] = r[i];
-    if (phase_) residuals[10] = direction_.dot(z0 - reference_);
+    BoundaryMismatch(equations_, Eigen::Map<const Vector10>(parameters[0]),
+                     Eigen::Map<const Vector10>(parameters[1]), residuals);
     if (jacobians == nullptr) return true;
-    const int rows = num_residuals();
     for (int block = 0; block < 2; ++block) {
       if (!jacobians[block]) continue;
-      const auto& a = block == 0 ? system_.start : system_.end;
-      for (int i = 0; i < 10; ++i) {
-        for (int j = 0; j < 10; ++j) jacobians[block][i * 10 + j] = weights_[i] * a(i, j);
+      const Eigen::MatrixXd& d = block == 0 ? start_ : end_;
+      for (int i = 0; i < d.rows(); ++i) {
+        for (int j = 0; j < 10; ++j) jacobians[block][i * 10 + j] = d(i, j);
       }
-      if (phase_) {
-        for (int j = 0; j < 10; ++j) jacobians[block][10 * 10 + j] = block == 0 ? direction_[j] : 0.0;
-      }
-      (void)rows;
     }
     return true;
   }
 
  private:
-  BoundarySystem system_;
-  Vector10 weights_;
-  bool phase_;
-  Vector10 reference_, direction_;
+  const ShootingEquations& equations_;
+  Eigen::MatrixXd start_, end_;
 };
 
 class ProgressCallback final : public ceres::IterationCallback {
@@ -151,15 +134,10 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
   if (!nodes.allFinite()) throw std::invalid_argument("shooting guess is not finite");
   const auto started = std::chrono::steady_clock::now();
   ShootingSummary summary;
-  const Gauges gauges = ChooseGauges(problem.bc);
   ApplyFixedStartValues(problem.bc, nodes);
 
-  // Scales fixed from the guess for the whole solve.
-  const Vector10 scales = ResidualScales(nodes);
-  const Vector10 weights = scales.cwiseInverse();
-  const BoundarySystem system = problem.bc.System();
-  const Vector10 row_weights = BoundaryRowScales(system, scales).cwiseInverse();
-
+  // Weights and phase condition fixed from the guess for the whole solve.
+  const ShootingEquations equations = ShootingEquations::For(problem, nodes);
   FlowPool pool(core::SwimmerModel{2}, options.flow);
   std::atomic<long> integrations{0};
   bool consistent = false;
@@ -167,24 +145,13 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
   ceres::Problem ceres_problem(problem_options);
   for (int k = 0; k < segments; ++k) {
     ceres_problem.AddResidualBlock(
-        new SegmentResidual(pool, problem.node_time(k), problem.node_time(k + 1), weights,
+        new SegmentResidual(pool, problem.node_time(k), problem.node_time(k + 1), equations.weights,
                             integrations, consistent),
         nullptr, nodes.col(k).data(), nodes.col(k + 1).data());
   }
-  // Phase condition: ⟨z(0) − z_ref, g⟩ with g = f(z_ref) on (φ, θ, p), normalized.
-  Vector10 reference = nodes.col(0), direction = Vector10::Zero();
-  if (gauges.time_shift_phase) {
-    hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
-    h.VectorField(reference.data(), direction.data());
-    direction[core::kX] = direction[core::kY] = 0.0;
-    for (int index : gauges.held) direction[index] = 0.0;
-    const double norm = (direction.cwiseProduct(weights)).norm();
-    if (norm > 0.0) direction = direction.cwiseProduct(weights).cwiseProduct(weights) / norm;
-  }
-  const bool phase = gauges.time_shift_phase && direction.norm() > 0.0;
-  ceres_problem.AddResidualBlock(
-      new BoundaryResidual(system, row_weights, phase, reference, direction), nullptr,
-      nodes.col(0).data(), nodes.col(segments).data());
+  ceres_problem.AddResidualBlock(new BoundaryResidual(equations), nullptr, nodes.col(0).data(),
+                                 nodes.col(segments).data());
+  const Gauges& gauges = equations.gauges;
   if (!gauges.held.empty()) {
     std::vector<int> held = gauges.held;
     std::sort(held.begin(), held.end());

@@ -169,6 +169,7 @@ Gauges ChooseGauges(const BoundaryConditions& bc) {
   }
   for (int index : chosen) {
     gauges.held.push_back(2 + index);
+    gauges.symmetry_held.push_back(2 + index);
     gauges.why.push_back(std::string(ComponentName(2 + index)) +
                          "(0) held: gauge of a continuous symmetry (body-label shift / rotation)");
   }

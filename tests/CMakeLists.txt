@@ -19,7 +19,7 @@ nauplius_add_test(core_tests
 
 nauplius_add_test(cli_tests
   SOURCES cli/brackets_cli_test.cc cli/flow_simulate_cli_test.cc cli/shoot_cli_test.cc
-          cli/abnormal_cli_test.cc
+          cli/abnormal_cli_test.cc cli/sweep_cli_test.cc
           cli/cli_test_support.cc
   LIBS nauplius_core)
 add_dependencies(cli_tests nauplius)
@@ -35,6 +35,7 @@ nauplius_add_test(allocation_tests
 nauplius_add_test(shooting_tests
   SOURCES shooting/boundary_conditions_test.cc shooting/multiple_shooting_test.cc
           shooting/direct_transcription_test.cc shooting/global_search_test.cc
+          shooting/continuation_test.cc
   LIBS nauplius_shooting)
 
 nauplius_add_test(abnormal_tests
