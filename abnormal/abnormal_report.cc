@@ -6,6 +6,7 @@
 #include <random>
 
 #include "core/lie_brackets.h"
+#include "abnormal/reduced_flow_run.h"
 #include "hamiltonian/abnormal_flow.h"
 
 namespace nauplius::abnormal {
@@ -39,9 +40,7 @@ ReducedFlowVerdict RunReducedFlow() {
   for (int run = 0; run < 3; ++run) {
     Eigen::VectorXd q(5);
     q << 0.0, 0.0, angle(rng), angle(rng), angle(rng) + 3.14159;
-    const auto fields = core::PaperFields(model, q);
-    Eigen::Matrix<double, 3, 5> constraints;
-    constraints << fields.col(0).transpose(), fields.col(1).transpose(), fields.col(2).transpose();
+    const Eigen::Matrix<double, 3, 5> constraints = AbnormalConstraintRows(q);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(constraints, Eigen::ComputeFullV);
     const Eigen::VectorXd sigma = svd.singularValues();
     int rank = 0;
@@ -54,30 +53,17 @@ ReducedFlowVerdict RunReducedFlow() {
     for (double epsilon : {0.0, verdict.off_annihilator_epsilon}) {
       double z[10];
       for (int i = 0; i < 5; ++i) z[i] = q[i], z[5 + i] = p[i] + epsilon * off[i];
-      const double h0 = flow.Value(z);
-      double drift = 0.0, h_drift = 0.0, u1_max = 0.0, u2_max = 0.0;
-      hamiltonian::OutputRequest output;
-      output.every_step = true;
-      output.observer = [&](double, const double* y) {
-        const auto m = flow.Momenta(y);
-        drift = std::max({drift, std::abs(m[0]), std::abs(m[1]), std::abs(m[2])});
-        h_drift = std::max(h_drift, std::abs(flow.Value(y) - h0));
-        if (epsilon == 0.0) {
-          const double u = std::hypot(m[4], m[3]);
-          verdict.control_min = std::min(verdict.control_min, u);
-          verdict.control_max = std::max(verdict.control_max, u);
-          u1_max = std::max(u1_max, std::abs(m[4]));
-          u2_max = std::max(u2_max, std::abs(m[3]));
-        }
-      };
-      const hamiltonian::IntegrationStatus status = flow.Trace(0.0, 20.0, z, &output);
-      if (!status.ok()) throw std::runtime_error("reduced abnormal flow failed: " + status.message);
+      const ReducedFlowRun r = TraceReducedFlow(flow, 20.0, z);
+      if (!r.status.ok()) throw std::runtime_error("reduced abnormal flow failed: " + r.status.message);
       if (epsilon == 0.0) {
-        verdict.constraint_drift = std::max(verdict.constraint_drift, drift);
-        verdict.hamiltonian_drift = std::max(verdict.hamiltonian_drift, h_drift);
-        verdict.a_control_vanishes_identically |= u1_max < 1e-10 || u2_max < 1e-10;
+        verdict.constraint_drift = std::max(verdict.constraint_drift, r.constraint_drift);
+        verdict.hamiltonian_drift = std::max(verdict.hamiltonian_drift, r.hamiltonian_drift);
+        verdict.control_min = std::min(verdict.control_min, r.control_min);
+        verdict.control_max = std::max(verdict.control_max, r.control_max);
+        verdict.a_control_vanishes_identically |= r.u1_max < 1e-10 || r.u2_max < 1e-10;
       } else {
-        verdict.off_annihilator_growth = std::max(verdict.off_annihilator_growth, drift / epsilon);
+        verdict.off_annihilator_growth =
+            std::max(verdict.off_annihilator_growth, r.constraint_drift / epsilon);
       }
     }
     ++verdict.runs;

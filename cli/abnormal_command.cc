@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "abnormal/abnormal_report.h"
+#include "abnormal/reduced_flow_run.h"
 #include "cli/command_support.h"
 #include "core/lie_brackets.h"
 #include "hamiltonian/abnormal_flow.h"
@@ -157,36 +158,24 @@ int RunAbnormalFlow(const FlowOptions& options) {
   const double horizon = ParseValue(options.horizon, "--T");
   if (!(horizon > 0.0)) throw std::invalid_argument("--T must be positive");
   hamiltonian::ReducedAbnormalFlow flow(core::SwimmerModel{2}, options.integration.ToIntegrator());
-  Eigen::VectorXd qv = Eigen::Map<const Eigen::VectorXd>(q.data(), 5);
+  const Eigen::Matrix<double, 5, 1> qv = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(q.data());
   if (options.project) {
     // Project p0 onto the annihilator of F1, F2, F3 at q0.
-    const auto fields = core::PaperFields(core::SwimmerModel{2}, qv);
-    Eigen::Matrix<double, 3, 5> c;
-    c << fields.col(0).transpose(), fields.col(1).transpose(), fields.col(2).transpose();
+    const Eigen::Matrix<double, 3, 5> c = abnormal::AbnormalConstraintRows(qv);
     Eigen::VectorXd pv = Eigen::Map<const Eigen::VectorXd>(p.data(), 5);
     pv -= c.transpose() * (c * c.transpose()).ldlt().solve(c * pv);
     for (int i = 0; i < 5; ++i) p[i] = pv[i];
   }
   double z[10];
   for (int i = 0; i < 5; ++i) z[i] = q[i], z[5 + i] = p[i];
-  const auto start = flow.Momenta(z);
-  const double h0 = flow.Value(z);
-  double drift = 0.0, h_drift = 0.0, u_min = std::numeric_limits<double>::infinity(), u_max = 0.0;
-  hamiltonian::OutputRequest output;
-  output.every_step = true;
-  output.observer = [&](double, const double* y) {
-    const auto m = flow.Momenta(y);
-    drift = std::max({drift, std::abs(m[0]), std::abs(m[1]), std::abs(m[2])});
-    h_drift = std::max(h_drift, std::abs(flow.Value(y) - h0));
-    const double u = std::hypot(m[4], m[3]);
-    u_min = std::min(u_min, u);
-    u_max = std::max(u_max, u);
-  };
-  const hamiltonian::IntegrationStatus status = flow.Trace(0.0, horizon, z, &output);
-  if (!status.ok()) {
-    std::cerr << "nauplius: integration failed at t = " << status.t_reached << ": " << status.message << '\n';
+  const abnormal::ReducedFlowRun run = abnormal::TraceReducedFlow(flow, horizon, z);
+  if (!run.status.ok()) {
+    std::cerr << "nauplius: integration failed at t = " << run.status.t_reached << ": " << run.status.message << '\n';
     return kExitNotConverged;
   }
+  const auto& start = run.initial_constraints;
+  const double drift = run.constraint_drift, h_drift = run.hamiltonian_drift, h0 = run.hamiltonian;
+  const double u_min = run.control_min, u_max = run.control_max;
   const double initial = std::max({std::abs(start[0]), std::abs(start[1]), std::abs(start[2])});
   if (!options.output.text()) {
     nlohmann::json doc;

@@ -26,12 +26,10 @@ void MultiplySquare(int d, const double* a, const double* b, double* c) {
   }
 }
 
-// dz/dt = f(z), optionally with the energy quadrature ∫ Σ P_i².
-class PlainFlowProblem final : public OdeProblem {
+// dz/dt = f(z) with its exact Jacobian (for BDF's Newton iteration).
+class VectorFieldProblem : public OdeProblem {
  public:
-  explicit PlainFlowProblem(const NormalHamiltonian& h)
-      : h_(h), f_(h.dim()), u_(h.model().legs) {}
-  bool with_energy = false;
+  explicit VectorFieldProblem(const NormalHamiltonian& h) : h_(h), f_(h.dim()) {}
   int dim() const override { return h_.dim(); }
   int Rhs(double, const double* z, double* f) override {
     h_.VectorField(z, f);
@@ -42,6 +40,17 @@ class PlainFlowProblem final : public OdeProblem {
     h_.VectorFieldAndJacobian(z, f_.data(), jacobian);
     return 0;
   }
+
+ protected:
+  const NormalHamiltonian& h_;
+  std::vector<double> f_;  // scratch for the field when only the Jacobian is wanted
+};
+
+// The flow, optionally with the energy quadrature ∫ Σ P_i².
+class PlainFlowProblem final : public VectorFieldProblem {
+ public:
+  explicit PlainFlowProblem(const NormalHamiltonian& h) : VectorFieldProblem(h), u_(h.model().legs) {}
+  bool with_energy = false;
   int quadrature_dim() const override { return with_energy ? 1 : 0; }
   int QuadratureRhs(double, const double* z, double* q) override {
     h_.Controls(z, u_.data());
@@ -51,8 +60,7 @@ class PlainFlowProblem final : public OdeProblem {
   }
 
  private:
-  const NormalHamiltonian& h_;
-  std::vector<double> f_, u_;
+  std::vector<double> u_;
 };
 
 // y = (z, Φ_RC): dz/dt = f(z), dΦ/dt = J(z) Φ, where only the block Φ_RC is integrated.
@@ -109,20 +117,10 @@ class AugmentedFlowProblem final : public OdeProblem {
 };
 
 // CVODES forward sensitivities: s_j' = J(z) s_j for the d columns of Φ.
-class StaggeredFlowProblem final : public OdeProblem {
+class StaggeredFlowProblem final : public VectorFieldProblem {
  public:
   explicit StaggeredFlowProblem(const NormalHamiltonian& h)
-      : h_(h), d_(h.dim()), f_(d_), jacobian_(std::size_t(d_) * d_) {}
-  int dim() const override { return d_; }
-  int Rhs(double, const double* z, double* f) override {
-    h_.VectorField(z, f);
-    return 0;
-  }
-  bool has_jacobian() const override { return true; }
-  int Jacobian(double, const double* z, double* jacobian) override {
-    h_.VectorFieldAndJacobian(z, f_.data(), jacobian);
-    return 0;
-  }
+      : VectorFieldProblem(h), d_(h.dim()), jacobian_(std::size_t(d_) * d_) {}
   int sensitivity_count() const override { return d_; }
   int SensitivityRhs(double, const double* z, int count, const double* const* s,
                      double* const* sdot) override {
@@ -138,9 +136,8 @@ class StaggeredFlowProblem final : public OdeProblem {
   }
 
  private:
-  const NormalHamiltonian& h_;
   int d_;
-  std::vector<double> f_, jacobian_;
+  std::vector<double> jacobian_;
 };
 
 }  // namespace

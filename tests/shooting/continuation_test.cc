@@ -93,8 +93,9 @@ TEST(ContinuationTest, RowAPositionSweepIsSmoothAndConverged) {
   ASSERT_TRUE(r.completed) << r.status;
   for (std::size_t i = 0; i < r.points.size(); ++i) {
     EXPECT_TRUE(r.points[i].extremal.converged()) << i;
-    if (i > 0) EXPECT_GT(r.points[i].value, r.points[i - 1].value);  // no fold, no jump back
-    if (i > 0) EXPECT_GT(r.points[i].extremal.energy(), r.points[i - 1].extremal.energy());
+    if (i == 0) continue;
+    EXPECT_GT(r.points[i].value, r.points[i - 1].value);  // no fold, no jump back
+    EXPECT_GT(r.points[i].extremal.energy(), r.points[i - 1].extremal.energy());
   }
   // The end point against an independent cold start at x(T) = 0.3.
   ShootingProblem end = problem;
