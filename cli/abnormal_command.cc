@@ -76,9 +76,12 @@ int RunVerify(const VerifyOptions& options) {
   const auto findings = Findings(report);
   if (!options.output.text()) {
     nlohmann::json doc;
+    // CLI.md allows "printed"|"corrected" in `curves`; the general q² covector (the printed p²
+    // holds but is a special case) is an extension and goes to its own list.
     doc["curves"] = nlohmann::json::array();
+    doc["general_curves"] = nlohmann::json::array();
     for (const auto& v : report.curves) {
-      doc["curves"].push_back(
+      doc[v.formula_name == "general" ? "general_curves" : "curves"].push_back(
           {{"name", abnormal::CurveName(v.family)},
            {"formula", v.formula_name},
            {"params", ParamsJson(v.family, v.params)},

@@ -59,6 +59,7 @@ Eigen::Matrix<double, 5, 10> PaperFields(const SwimmerModel& model,
   return fields;
 }
 
-std::string PaperFieldName(int k) { return "F" + std::to_string(k + 1); }
+// (append, not "F" + to_string: GCC 12 warns falsely on that form, bug 105329)
+std::string PaperFieldName(int k) { return std::string("F").append(std::to_string(k + 1)); }
 
 }  // namespace nauplius::core

@@ -22,8 +22,13 @@ TEST(AbnormalCliTest, VerifyJsonFollowsContract) {
     }
     for (const char* key : {"k", "phi0", "x0", "y0", "c1", "c2"}) EXPECT_TRUE(curve["params"].contains(key));
     EXPECT_TRUE(curve["holds"].is_boolean());
+    const std::string formula = curve["formula"].get<std::string>();
+    EXPECT_TRUE(formula == "printed" || formula == "corrected") << formula;
   }
   EXPECT_EQ(names, (std::set<std::string>{"q2", "q1+", "q1-"}));
+  // The general q² covector family is reported apart from the contract's list.
+  ASSERT_FALSE(doc["general_curves"].empty());
+  for (const auto& curve : doc["general_curves"]) EXPECT_EQ(curve["name"], "q2");
   // A corrected entry for each printed formula that fails (q1+, q1-).
   EXPECT_TRUE(formulas.count("q1+/corrected"));
   EXPECT_TRUE(formulas.count("q1-/corrected"));

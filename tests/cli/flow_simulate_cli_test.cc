@@ -17,7 +17,8 @@ std::string Join(const Eigen::VectorXd& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     char buffer[40];
     std::snprintf(buffer, sizeof buffer, "%.17g", v[i]);
-    s += (i ? "," : "") + std::string(buffer);
+    if (i) s += ',';
+    s += buffer;
   }
   return s;
 }
