@@ -109,8 +109,9 @@ int RunShoot(const ShootOptions& options) {
   const bool tty = isatty(STDERR_FILENO);
   if (tty) {
     search.progress = [](const shooting::SearchProgress& p) {
-      std::cerr << fmt::format("\r  global search: {} {}/{}   converged {}   best E {:.8g}   ",
-                               p.stage, p.done, p.total, p.converged, p.best_energy)
+      const std::string best = p.converged > 0 ? fmt::format("{:.8g}", p.best_energy) : "-";
+      std::cerr << fmt::format("\r  global search: {:<8} {}/{}   converged {}   best E {}   ",
+                               p.stage, p.done, p.total, p.converged, best)
                 << std::flush;
     };
   }

@@ -113,6 +113,7 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
   auto report = [&](const std::string& stage, int total) {
     if (!options.progress) return;
     std::lock_guard<std::mutex> lock(mutex);
+    if (progress.stage != stage) progress.done = 0;
     progress.stage = stage;
     progress.total = total;
     ++progress.done;
@@ -197,13 +198,16 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
       [&](int i) {
         attempts[i] = SolveExtremal(problem, starts[i], extremal_options);
         attempted[i] = true;
-        std::lock_guard<std::mutex> lock(mutex);
-        if (attempts[i].converged()) {
-          ++progress.converged;
-          if (progress.best_energy == 0.0 || attempts[i].energy() < progress.best_energy) {
-            progress.best_energy = attempts[i].energy();
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (attempts[i].converged()) {
+            ++progress.converged;
+            if (progress.best_energy == 0.0 || attempts[i].energy() < progress.best_energy) {
+              progress.best_energy = attempts[i].energy();
+            }
           }
         }
+        report("shooting", static_cast<int>(starts.size()));
       },
       out_of_time);
 
