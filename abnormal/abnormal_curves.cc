@@ -4,9 +4,12 @@ namespace nauplius::abnormal {
 
 std::string CurveName(CurveFamily family) {
   switch (family) {
-    case CurveFamily::kQ2: return "q2";
-    case CurveFamily::kQ1Plus: return "q1+";
-    case CurveFamily::kQ1Minus: return "q1-";
+    case CurveFamily::kQ2:
+      return "q2";
+    case CurveFamily::kQ1Plus:
+      return "q1+";
+    case CurveFamily::kQ1Minus:
+      return "q1-";
   }
   return "?";
 }

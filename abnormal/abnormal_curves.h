@@ -23,8 +23,8 @@ namespace nauplius::abnormal {
 enum class CurveFamily { kQ2, kQ1Plus, kQ1Minus };
 enum class CostateFormula { kPrinted, kCorrected };
 
-std::string CurveName(CurveFamily family);           // "q2", "q1+", "q1-"
-std::string FormulaName(CostateFormula formula);     // "printed", "corrected"
+std::string CurveName(CurveFamily family);        // "q2", "q1+", "q1-"
+std::string FormulaName(CostateFormula formula);  // "printed", "corrected"
 
 struct CurveParameters {
   int k = 0;
@@ -40,8 +40,8 @@ double PrintedRate(CurveFamily family);
 // q(t) and p(t) of the closed forms; S is double or a dual number (for exact d/dt).
 // q, p: 5 values each.
 template <typename S>
-void EvaluateCurve(CurveFamily family, CostateFormula formula, const CurveParameters& a,
-                   const S& t, S* q, S* p) {
+void EvaluateCurve(CurveFamily family, CostateFormula formula, const CurveParameters& a, const S& t,
+                   S* q, S* p) {
   using std::cos;
   using std::sin;
   constexpr double kPi = std::numbers::pi;

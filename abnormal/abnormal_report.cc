@@ -5,8 +5,8 @@
 #include <cmath>
 #include <random>
 
-#include "core/lie_brackets.h"
 #include "abnormal/reduced_flow_run.h"
+#include "core/lie_brackets.h"
 #include "hamiltonian/abnormal_flow.h"
 
 namespace nauplius::abnormal {
@@ -54,7 +54,8 @@ ReducedFlowVerdict RunReducedFlow() {
       double z[10];
       for (int i = 0; i < 5; ++i) z[i] = q[i], z[5 + i] = p[i] + epsilon * off[i];
       const ReducedFlowRun r = TraceReducedFlow(flow, 20.0, z);
-      if (!r.status.ok()) throw std::runtime_error("reduced abnormal flow failed: " + r.status.message);
+      if (!r.status.ok())
+        throw std::runtime_error("reduced abnormal flow failed: " + r.status.message);
       if (epsilon == 0.0) {
         verdict.constraint_drift = std::max(verdict.constraint_drift, r.constraint_drift);
         verdict.hamiltonian_drift = std::max(verdict.hamiltonian_drift, r.hamiltonian_drift);
@@ -80,7 +81,8 @@ AbnormalReport VerifyAbnormalClaims() {
     bool printed_holds = true;
     for (CostateFormula formula : {CostateFormula::kPrinted, CostateFormula::kCorrected}) {
       // A corrected entry only where the printed formula fails; q² gets its general form.
-      if (formula == CostateFormula::kCorrected && printed_holds && family != CurveFamily::kQ2) break;
+      if (formula == CostateFormula::kCorrected && printed_holds && family != CurveFamily::kQ2)
+        break;
       for (const CurveParameters& params : sets) {
         CurveVerdict v{family, formula, NameOf(family, formula), params, {}};
         v.checks = CheckCurve(ClosedForm(family, formula, params), PrintedRadius(family),
@@ -94,7 +96,8 @@ AbnormalReport VerifyAbnormalClaims() {
     CovectorSpaceVerdict space{family};
     auto members = [&](CostateFormula formula) {
       std::vector<CurveFunction> list;
-      for (auto [c1, c2, c] : {std::tuple{1.0, 0.0, 0.0}, std::tuple{0.0, 1.0, 0.0}, std::tuple{0.0, 0.0, 6.0}}) {
+      for (auto [c1, c2, c] :
+           {std::tuple{1.0, 0.0, 0.0}, std::tuple{0.0, 1.0, 0.0}, std::tuple{0.0, 0.0, 6.0}}) {
         CurveParameters m = base;
         m.c1 = c1, m.c2 = c2, m.c = c;
         list.push_back(ClosedForm(family, formula, m));
@@ -103,7 +106,8 @@ AbnormalReport VerifyAbnormalClaims() {
     };
     const CurveFunction curve = ClosedForm(family, CostateFormula::kCorrected, base);
     const CovectorSpace printed = AbnormalCovectorSpace(curve, members(CostateFormula::kPrinted));
-    const CovectorSpace corrected = AbnormalCovectorSpace(curve, members(CostateFormula::kCorrected));
+    const CovectorSpace corrected =
+        AbnormalCovectorSpace(curve, members(CostateFormula::kCorrected));
     space.dimension = printed.dimension;
     space.printed_span = printed.spanned_by_formula;
     space.corrected_span = corrected.spanned_by_formula;

@@ -29,9 +29,9 @@ struct CovectorSpaceVerdict {
 };
 
 struct ReducedFlowVerdict {
-  int annihilator_dimension = 0;      // of span{F1, F2, F3} off S
-  double constraint_drift = 0.0;      // max |⟨p,F1⟩|, |⟨p,F2⟩|, |⟨p,F3⟩| over t ∈ [0, 20]
-  double hamiltonian_drift = 0.0;     // max |H̃_a(t) − H̃_a(0)|
+  int annihilator_dimension = 0;  // of span{F1, F2, F3} off S
+  double constraint_drift = 0.0;  // max |⟨p,F1⟩|, |⟨p,F2⟩|, |⟨p,F3⟩| over t ∈ [0, 20]
+  double hamiltonian_drift = 0.0;               // max |H̃_a(t) − H̃_a(0)|
   double control_min = 0.0, control_max = 0.0;  // range of |u| = |(⟨p,F5⟩, −⟨p,F4⟩)|
   bool a_control_vanishes_identically = false;
   double off_annihilator_epsilon = 1e-6;

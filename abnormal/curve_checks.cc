@@ -32,8 +32,8 @@ S FixedControlHamiltonian(const S* z) {
 }
 
 void FixedControlVectorField(const double* z, double* f) {
-  hamiltonian::HamiltonianVectorFieldByAD<10>([](const auto* zd) { return FixedControlHamiltonian(zd); },
-                                              z, f);
+  hamiltonian::HamiltonianVectorFieldByAD<10>(
+      [](const auto* zd) { return FixedControlHamiltonian(zd); }, z, f);
 }
 
 // dz/dt = (F1 + F2, −∂_q⟨p, F1 + F2⟩), optionally with the costate matrix M (p = M p0 along q).
@@ -84,8 +84,8 @@ double ConstraintViolation(const double* q, const double* p) {
   Eigen::VectorXd qv = Eigen::Map<const Eigen::VectorXd>(q, 5);
   const Eigen::Matrix<double, 5, 10> f = core::PaperFields(kModel, qv);
   const Eigen::Map<const Vector5> pv(p);
-  return std::max({std::abs(pv.dot(f.col(0))), std::abs(pv.dot(f.col(1))), std::abs(pv.dot(f.col(2))),
-                   std::abs(pv.dot(f.col(3) + f.col(4)))});
+  return std::max({std::abs(pv.dot(f.col(0))), std::abs(pv.dot(f.col(1))),
+                   std::abs(pv.dot(f.col(2))), std::abs(pv.dot(f.col(3) + f.col(4)))});
 }
 
 // Least-squares circle through the points (Kåsa fit) and the angular rate about its centre.
@@ -167,14 +167,16 @@ CurveChecks CheckCurve(const CurveFunction& curve, double printed_radius, double
   output.observer = [&](double t, const double* y) {
     double z[10];
     curve(t, z, z + 5, nullptr, nullptr);
-    for (int i = 0; i < 10; ++i) checks.integration = std::max(checks.integration, std::abs(y[i] - z[i]));
+    for (int i = 0; i < 10; ++i)
+      checks.integration = std::max(checks.integration, std::abs(y[i] - z[i]));
     xy.emplace_back(y[0], y[1]);
   };
   double y[10];
   std::copy(z0, z0 + 10, y);
   const hamiltonian::IntegrationStatus status =
       solver.Integrate(problem, 0.0, kCheckHorizon, y, nullptr, nullptr, &output);
-  if (!status.ok()) throw std::runtime_error("abnormal curve integration failed: " + status.message);
+  if (!status.ok())
+    throw std::runtime_error("abnormal curve integration failed: " + status.message);
   FitCircle(times, xy, checks.fitted_radius, checks.fitted_rate);
   checks.radius = std::abs(checks.fitted_radius - printed_radius);
   checks.rate = std::abs(checks.fitted_rate - printed_rate);
@@ -207,7 +209,8 @@ CovectorSpace AbnormalCovectorSpace(const CurveFunction& curve,
   Eigen::Map<Eigen::Matrix<double, 5, 5>>(y + 5).setIdentity();
   const hamiltonian::IntegrationStatus status =
       solver.Integrate(problem, 0.0, kCheckHorizon, y, nullptr, nullptr, &output);
-  if (!status.ok()) throw std::runtime_error("costate matrix integration failed: " + status.message);
+  if (!status.ok())
+    throw std::runtime_error("costate matrix integration failed: " + status.message);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(rows.topRows(r), Eigen::ComputeFullV);
   const Eigen::VectorXd sigma = svd.singularValues();
   int rank = 0;
@@ -247,7 +250,8 @@ double SingularStrokeNetMotion() {
     const hamiltonian::StrokeResult result = hamiltonian::SimulateStroke(
         kModel, path, Eigen::Vector3d(0.2, -0.3, 0.4), TightIntegration());
     if (!result.status.ok()) throw std::runtime_error("singular stroke integration failed");
-    worst = std::max({worst, std::abs(result.net_rotation), result.net_displacement.cwiseAbs().maxCoeff()});
+    worst = std::max(
+        {worst, std::abs(result.net_rotation), result.net_displacement.cwiseAbs().maxCoeff()});
   }
   return worst;
 }

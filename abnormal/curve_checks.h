@@ -21,8 +21,8 @@ namespace nauplius::abnormal {
 // Tolerances. The closed forms and their AD derivatives are exact up to rounding (~1e-15);
 // CVODES at rtol 1e-12 over t ≤ 10 keeps the integration error below ~1e-10; the circle fit
 // inherits it.
-inline constexpr double kExactTolerance = 1e-10;        // horizontality, costate, constraints
-inline constexpr double kIntegrationTolerance = 1e-8;   // integration, radius, rate
+inline constexpr double kExactTolerance = 1e-10;       // horizontality, costate, constraints
+inline constexpr double kIntegrationTolerance = 1e-8;  // integration, radius, rate
 inline constexpr double kCheckHorizon = 10.0;
 inline constexpr int kCheckSamples = 200;
 

@@ -18,8 +18,10 @@ ReducedFlowRun TraceReducedFlow(hamiltonian::ReducedAbnormalFlow& flow, double t
   output.every_step = true;
   output.observer = [&](double, const double* y) {
     const auto m = flow.Momenta(y);
-    run.constraint_drift = std::max({run.constraint_drift, std::abs(m[0]), std::abs(m[1]), std::abs(m[2])});
-    run.hamiltonian_drift = std::max(run.hamiltonian_drift, std::abs(flow.Value(y) - run.hamiltonian));
+    run.constraint_drift =
+        std::max({run.constraint_drift, std::abs(m[0]), std::abs(m[1]), std::abs(m[2])});
+    run.hamiltonian_drift =
+        std::max(run.hamiltonian_drift, std::abs(flow.Value(y) - run.hamiltonian));
     const double u = std::hypot(m[4], m[3]);
     run.control_min = std::min(run.control_min, u);
     run.control_max = std::max(run.control_max, u);

@@ -16,8 +16,8 @@ struct ReducedFlowRun {
   hamiltonian::IntegrationStatus status;
   std::array<double, 3> initial_constraints{};  // ⟨p,F1⟩, ⟨p,F2⟩, ⟨p,F3⟩ at t = 0
   double hamiltonian = 0.0;                     // H̃_a(0)
-  double constraint_drift = 0.0;   // max over the accepted steps of |⟨p,F1⟩|, |⟨p,F2⟩|, |⟨p,F3⟩|
-  double hamiltonian_drift = 0.0;  // max |H̃_a(t) − H̃_a(0)|
+  double constraint_drift = 0.0;  // max over the accepted steps of |⟨p,F1⟩|, |⟨p,F2⟩|, |⟨p,F3⟩|
+  double hamiltonian_drift = 0.0;               // max |H̃_a(t) − H̃_a(0)|
   double control_min = 0.0, control_max = 0.0;  // range of |u|
   double u1_max = 0.0, u2_max = 0.0;            // max |u1| = |⟨p,F5⟩|, max |u2| = |⟨p,F4⟩|
 };

@@ -27,8 +27,15 @@ const double kElasticaNode0[10] = {0.0,
                                    -13.903647533531545};
 
 // Node 0 of reference row (a) (x(T), y(T)) = (0.1, 0.1), stroke: a typical small stroke.
-const double kRowANode0[10] = {0.0, 0.0, -0.8583047250508424, 2.421602520259524, 3.861801406354542,
-                               10.861723914010506, 10.861723914010499, 0.0, -1.4276108712533613,
+const double kRowANode0[10] = {0.0,
+                               0.0,
+                               -0.8583047250508424,
+                               2.421602520259524,
+                               3.861801406354542,
+                               10.861723914010506,
+                               10.861723914010499,
+                               0.0,
+                               -1.4276108712533613,
                                -1.4276108712298434};
 
 // state.range(0): 0 = elastica start, 1 = row (a) start.
@@ -66,7 +73,6 @@ BENCHMARK(BM_FlowWithStmAugmented)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond
 BENCHMARK(BM_FlowWithStmStaggered)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-
 
 namespace {
 void BM_VectorField(benchmark::State& state) {

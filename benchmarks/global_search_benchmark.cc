@@ -25,7 +25,8 @@ void BM_ElasticaColdStart(benchmark::State& state) {
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
     const GlobalSearchResult result = FindExtremals(problem, options);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     energy = result.extremals.empty() ? 1e300 : result.extremals.front().energy();
     wall_times.push_back(seconds);
     energies.push_back(energy);
@@ -35,7 +36,11 @@ void BM_ElasticaColdStart(benchmark::State& state) {
   state.counters["reached"] = energy <= 45.2 ? 1 : 0;
 }
 
-BENCHMARK(BM_ElasticaColdStart)->DenseRange(1, 20)->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ElasticaColdStart)
+    ->DenseRange(1, 20)
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
@@ -46,9 +51,12 @@ int main(int argc, char** argv) {
     std::vector<double> sorted = wall_times;
     std::sort(sorted.begin(), sorted.end());
     const double median = sorted[sorted.size() / 2];
-    const long reached = std::count_if(energies.begin(), energies.end(), [](double e) { return e <= 45.2; });
-    std::printf("elastica cold start over %zu seeds: median wall %.3f s, max %.3f s, E <= 45.2 for %ld/%zu\n",
-                wall_times.size(), median, sorted.back(), reached, wall_times.size());
+    const long reached =
+        std::count_if(energies.begin(), energies.end(), [](double e) { return e <= 45.2; });
+    std::printf(
+        "elastica cold start over %zu seeds: median wall %.3f s, max %.3f s, E <= 45.2 for "
+        "%ld/%zu\n",
+        wall_times.size(), median, sorted.back(), reached, wall_times.size());
   }
   benchmark::Shutdown();
   return 0;

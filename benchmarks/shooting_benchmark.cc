@@ -45,7 +45,8 @@ void BM_ElasticaFromPerturbedGuess(benchmark::State& state) {
   std::normal_distribution<double> normal(0.0, 1.0);
   Nodes guess = exact;
   for (Eigen::Index k = 0; k < guess.cols(); ++k) {
-    for (int i = 0; i < 10; ++i) guess(i, k) += 1e-3 * std::max(1.0, std::abs(guess(i, k))) * normal(rng);
+    for (int i = 0; i < 10; ++i)
+      guess(i, k) += 1e-3 * std::max(1.0, std::abs(guess(i, k))) * normal(rng);
   }
   Extremal extremal;
   for (auto _ : state) {
@@ -59,7 +60,11 @@ void BM_ElasticaFromPerturbedGuess(benchmark::State& state) {
   state.counters["energy"] = extremal.energy();
 }
 
-BENCHMARK(BM_ElasticaFromPerturbedGuess)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_ElasticaFromPerturbedGuess)
+    ->Arg(10)
+    ->Arg(20)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

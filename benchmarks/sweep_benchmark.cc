@@ -53,9 +53,10 @@ void BM_HundredPointSweep(benchmark::State& state) {
   state.counters["per_point_ms"] = 1e3 * sweep_median;
   state.counters["cold_shoot_ms"] = 1e3 * cold_median;
   state.counters["ratio"] = cold_median / sweep_median;
-  std::printf("sweep: %zu points in %.2f s, median %.1f ms per point; cold shoot median %.1f ms (%.1fx)\n",
-              result.points.size(), result.seconds, 1e3 * sweep_median, 1e3 * cold_median,
-              cold_median / sweep_median);
+  std::printf(
+      "sweep: %zu points in %.2f s, median %.1f ms per point; cold shoot median %.1f ms (%.1fx)\n",
+      result.points.size(), result.seconds, 1e3 * sweep_median, 1e3 * cold_median,
+      cold_median / sweep_median);
 }
 
 BENCHMARK(BM_HundredPointSweep)->Iterations(1)->Unit(benchmark::kSecond);

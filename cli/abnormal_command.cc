@@ -46,19 +46,23 @@ std::vector<std::string> Findings(const abnormal::AbnormalReport& report) {
         corrected_ok += v.checks.holds();
       }
     }
-    std::string line = fmt::format("{}: the curve {} (horizontal, printed radius and rate); printed costate holds for {}/{} parameter sets",
-                                   abnormal::CurveName(family), curve_ok ? "holds" : "FAILS", printed_ok, printed);
+    std::string line = fmt::format(
+        "{}: the curve {} (horizontal, printed radius and rate); printed costate holds for {}/{} "
+        "parameter sets",
+        abnormal::CurveName(family), curve_ok ? "holds" : "FAILS", printed_ok, printed);
     if (corrected > 0) {
       line += fmt::format("; {} costate holds for {}/{}",
-                          family == CurveFamily::kQ2 ? "general" : "corrected", corrected_ok, corrected);
+                          family == CurveFamily::kQ2 ? "general" : "corrected", corrected_ok,
+                          corrected);
     }
     findings.push_back(line);
   }
   for (const auto& s : report.spaces) {
-    findings.push_back(fmt::format(
-        "{}: abnormal covectors along the curve form a {}-dimensional space; the printed formula spans {}, the {} one {}",
-        abnormal::CurveName(s.family), s.dimension, s.printed_span,
-        s.family == CurveFamily::kQ2 ? "general" : "corrected", s.corrected_span));
+    findings.push_back(
+        fmt::format("{}: abnormal covectors along the curve form a {}-dimensional space; the "
+                    "printed formula spans {}, the {} one {}",
+                    abnormal::CurveName(s.family), s.dimension, s.printed_span,
+                    s.family == CurveFamily::kQ2 ? "general" : "corrected", s.corrected_span));
   }
   return findings;
 }
@@ -123,27 +127,37 @@ int RunVerify(const VerifyOptions& options) {
     doc["findings"] = findings;
     EmitJson(options.output, doc);
   } else {
-    std::cout << fmt::format("{:5} {:9} {:>3} {:>6} {:>6} {:>6} {:>5} {:>5} | {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} | {}\n",
-                             "curve", "formula", "k", "phi0", "x0", "y0", "c1", "c2", "horiz", "costate",
-                             "constr", "integr", "radius", "rate", "holds");
+    std::cout << fmt::format(
+        "{:5} {:9} {:>3} {:>6} {:>6} {:>6} {:>5} {:>5} | {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} | "
+        "{}\n",
+        "curve", "formula", "k", "phi0", "x0", "y0", "c1", "c2", "horiz", "costate", "constr",
+        "integr", "radius", "rate", "holds");
     for (const auto& v : report.curves) {
       const auto& c = v.checks;
-      std::cout << fmt::format("{:5} {:9} {:>3} {:>6.2f} {:>6.2f} {:>6.2f} {:>5.1f} {:>5.1f} | {:8.1e} {:8.1e} {:8.1e} {:8.1e} {:8.1e} {:8.1e} | {}\n",
-                               abnormal::CurveName(v.family), v.formula_name, v.params.k, v.params.phi0,
-                               v.params.x0, v.params.y0, v.params.c1, v.params.c2, c.horizontality,
-                               c.costate, c.constraints, c.integration, c.radius, c.rate,
-                               c.holds() ? "yes" : "NO");
+      std::cout << fmt::format(
+          "{:5} {:9} {:>3} {:>6.2f} {:>6.2f} {:>6.2f} {:>5.1f} {:>5.1f} | {:8.1e} {:8.1e} {:8.1e} "
+          "{:8.1e} {:8.1e} {:8.1e} | {}\n",
+          abnormal::CurveName(v.family), v.formula_name, v.params.k, v.params.phi0, v.params.x0,
+          v.params.y0, v.params.c1, v.params.c2, c.horizontality, c.costate, c.constraints,
+          c.integration, c.radius, c.rate, c.holds() ? "yes" : "NO");
     }
-    std::cout << fmt::format("tolerances: horizontality, costate, constraints {:.0e}; integration, radius, rate {:.0e} (t in [0, {:g}])\n\n",
-                             abnormal::kExactTolerance, abnormal::kIntegrationTolerance, abnormal::kCheckHorizon);
+    std::cout << fmt::format(
+        "tolerances: horizontality, costate, constraints {:.0e}; integration, radius, rate {:.0e} "
+        "(t in [0, {:g}])\n\n",
+        abnormal::kExactTolerance, abnormal::kIntegrationTolerance, abnormal::kCheckHorizon);
     for (const auto& line : findings) std::cout << line << '\n';
     const auto& f = report.reduced_flow;
     std::cout << fmt::format(
-        "reduced abnormal flow (off S, annihilator of F1,F2,F3 of dimension {}): constraints drift {:.1e} over t in [0, 20], H drift {:.1e}, |u| in [{:.3g}, {:.3g}], a control vanishing identically: {}; started {:.0e} off the annihilator the constraints grow at most {:.2f}x\n",
-        f.annihilator_dimension, f.constraint_drift, f.hamiltonian_drift, f.control_min, f.control_max,
-        f.a_control_vanishes_identically ? "yes" : "no", f.off_annihilator_epsilon, f.off_annihilator_growth);
-    std::cout << fmt::format("strokes inside S1 and S2 (forth and back along the line): net motion {:.1e}\n",
-                             report.singular_stroke_net_motion);
+        "reduced abnormal flow (off S, annihilator of F1,F2,F3 of dimension {}): constraints drift "
+        "{:.1e} over t in [0, 20], H drift {:.1e}, |u| in [{:.3g}, {:.3g}], a control vanishing "
+        "identically: {}; started {:.0e} off the annihilator the constraints grow at most "
+        "{:.2f}x\n",
+        f.annihilator_dimension, f.constraint_drift, f.hamiltonian_drift, f.control_min,
+        f.control_max, f.a_control_vanishes_identically ? "yes" : "no", f.off_annihilator_epsilon,
+        f.off_annihilator_growth);
+    std::cout << fmt::format(
+        "strokes inside S1 and S2 (forth and back along the line): net motion {:.1e}\n",
+        report.singular_stroke_net_motion);
   }
   return all_corrected_hold ? kExitSuccess : kExitNotConverged;
 }
@@ -156,7 +170,8 @@ struct FlowOptions {
 };
 
 int RunAbnormalFlow(const FlowOptions& options) {
-  const std::vector<double> q = shooting::ParseNumberList(options.q0, "--q0", 5, "x,y,phi,theta1,theta2");
+  const std::vector<double> q =
+      shooting::ParseNumberList(options.q0, "--q0", 5, "x,y,phi,theta1,theta2");
   std::vector<double> p = shooting::ParseNumberList(options.p0, "--p0", 5, "p1,...,p5");
   const double horizon = ParseValue(options.horizon, "--T");
   if (!(horizon > 0.0)) throw std::invalid_argument("--T must be positive");
@@ -173,7 +188,8 @@ int RunAbnormalFlow(const FlowOptions& options) {
   for (int i = 0; i < 5; ++i) z[i] = q[i], z[5 + i] = p[i];
   const abnormal::ReducedFlowRun run = abnormal::TraceReducedFlow(flow, horizon, z);
   if (!run.status.ok()) {
-    std::cerr << "nauplius: integration failed at t = " << run.status.t_reached << ": " << run.status.message << '\n';
+    std::cerr << "nauplius: integration failed at t = " << run.status.t_reached << ": "
+              << run.status.message << '\n';
     return kExitNotConverged;
   }
   const auto& start = run.initial_constraints;
@@ -194,12 +210,19 @@ int RunAbnormalFlow(const FlowOptions& options) {
     EmitJson(options.output, doc);
   } else {
     if (initial > 1e-8) {
-      std::cout << fmt::format("note: p0 is not in the annihilator of F1, F2, F3 (max |<p,Fi>| = {:.2e}); --project projects it\n", initial);
+      std::cout << fmt::format(
+          "note: p0 is not in the annihilator of F1, F2, F3 (max |<p,Fi>| = {:.2e}); --project "
+          "projects it\n",
+          initial);
     }
-    std::cout << fmt::format("q(T) = ({:.10g}, {:.10g}, {:.10g}, {:.10g}, {:.10g})\n", z[0], z[1], z[2], z[3], z[4]);
-    std::cout << fmt::format("p(T) = ({:.10g}, {:.10g}, {:.10g}, {:.10g}, {:.10g})\n", z[5], z[6], z[7], z[8], z[9]);
-    std::cout << fmt::format("max |<p,F1>|, |<p,F2>|, |<p,F3>| over [0, T]: {:.2e}; H drift {:.2e}; |u| in [{:.4g}, {:.4g}]\n",
-                             drift, h_drift, u_min, u_max);
+    std::cout << fmt::format("q(T) = ({:.10g}, {:.10g}, {:.10g}, {:.10g}, {:.10g})\n", z[0], z[1],
+                             z[2], z[3], z[4]);
+    std::cout << fmt::format("p(T) = ({:.10g}, {:.10g}, {:.10g}, {:.10g}, {:.10g})\n", z[5], z[6],
+                             z[7], z[8], z[9]);
+    std::cout << fmt::format(
+        "max |<p,F1>|, |<p,F2>|, |<p,F3>| over [0, T]: {:.2e}; H drift {:.2e}; |u| in [{:.4g}, "
+        "{:.4g}]\n",
+        drift, h_drift, u_min, u_max);
   }
   return kExitSuccess;
 }
@@ -218,8 +241,12 @@ void RegisterAbnormalCommand(CLI::App& app, int& exit_status) {
   flow->integration.rtol = 1e-12;
   flow->integration.atol = 1e-14;
   CLI::App* f = command->add_subcommand("flow", "Reduced abnormal Hamiltonian flow from (q0, p0)");
-  f->add_option("--q0", flow->q0, "Initial state x,y,phi,theta1,theta2")->required()->type_name("X,Y,PHI,T1,T2");
-  f->add_option("--p0", flow->p0, "Initial costate (5 numbers)")->required()->type_name("P1,...,P5");
+  f->add_option("--q0", flow->q0, "Initial state x,y,phi,theta1,theta2")
+      ->required()
+      ->type_name("X,Y,PHI,T1,T2");
+  f->add_option("--p0", flow->p0, "Initial costate (5 numbers)")
+      ->required()
+      ->type_name("P1,...,P5");
   f->add_option("--T", flow->horizon, "Time horizon (expression)")->default_val("20");
   f->add_flag("--project", flow->project, "Project p0 onto the annihilator of F1, F2, F3 first");
   AddIntegrationOptions(*f, flow->integration);

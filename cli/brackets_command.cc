@@ -75,8 +75,8 @@ int RunBrackets(const BracketsOptions& options) {
   for (std::size_t i = 0; i < growth.dims.size(); ++i) {
     dims += (i ? "," : "") + std::to_string(growth.dims[i]);
   }
-  std::cout << fmt::format("small growth vector ({})   set: {}   (paper's angle test: {})\n",
-                           dims, core::SingularSetName(set), core::SingularSetName(set_by_angle));
+  std::cout << fmt::format("small growth vector ({})   set: {}   (paper's angle test: {})\n", dims,
+                           core::SingularSetName(set), core::SingularSetName(set_by_angle));
   return kExitSuccess;
 }
 
@@ -86,8 +86,9 @@ void RegisterBracketsCommand(CLI::App& app, int& exit_status) {
   auto options = std::make_shared<BracketsOptions>();
   CLI::App* command = app.add_subcommand(
       "brackets", "Control fields F1..F10, det[F1..F5], growth vector and singular set");
-  command->add_option("--at", options->at,
-                      "State PHI,THETA1,THETA2 (x = y = 0); numbers or expressions with pi")
+  command
+      ->add_option("--at", options->at,
+                   "State PHI,THETA1,THETA2 (x = y = 0); numbers or expressions with pi")
       ->required()
       ->type_name("PHI,THETA1,THETA2");
   AddOutputOptions(*command, options->output);

@@ -9,8 +9,9 @@
 namespace nauplius::cli {
 
 void AddOutputOptions(CLI::App& command, OutputOptions& options) {
-  command.add_option("--json", options.json_path,
-                     "Write the result as JSON to FILE ('-' = standard output)")
+  command
+      .add_option("--json", options.json_path,
+                  "Write the result as JSON to FILE ('-' = standard output)")
       ->type_name("FILE");
 }
 
@@ -48,8 +49,9 @@ void AddIntegrationOptions(CLI::App& command, IntegrationOptions& options) {
       ->default_val(options.atol);
   command.add_option("--method", options.method, "Integrator: adams (non-stiff) or bdf")
       ->default_val("adams");
-  command.add_option("--max-steps", options.max_steps,
-                     "Most internal integrator steps per integration call")
+  command
+      .add_option("--max-steps", options.max_steps,
+                  "Most internal integrator steps per integration call")
       ->default_val(hamiltonian::kDefaultMaxSteps);
 }
 

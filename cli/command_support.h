@@ -29,7 +29,8 @@ void AddOutputOptions(CLI::App& command, OutputOptions& options);
 // the file cannot be written.
 void EmitJson(const OutputOptions& options, const nlohmann::json& document);
 
-// --rtol, --atol, --method, --max-steps for subcommands that integrate (defaults: hamiltonian/ode_solver.h).
+// --rtol, --atol, --method, --max-steps for subcommands that integrate (defaults:
+// hamiltonian/ode_solver.h).
 struct IntegrationOptions {
   double rtol = hamiltonian::kDefaultRtol;
   double atol = hamiltonian::kDefaultAtol;

@@ -24,8 +24,8 @@ std::vector<std::string> Split(const std::string& line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    fields.push_back(Trim(line.substr(start, comma == std::string::npos ? std::string::npos
-                                                                        : comma - start)));
+    fields.push_back(
+        Trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
     if (comma == std::string::npos) return fields;
     start = comma + 1;
   }
@@ -86,7 +86,8 @@ void WriteCsv(const std::string& path, const std::vector<std::string>& header,
   if (!out) throw std::invalid_argument("cannot write CSV file '" + path + "'");
   out << Join(header) << '\n';
   for (const auto& row : rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) out << (i ? "," : "") << fmt::format("{:.17g}", row[i]);
+    for (std::size_t i = 0; i < row.size(); ++i)
+      out << (i ? "," : "") << fmt::format("{:.17g}", row[i]);
     out << '\n';
   }
   if (!out) throw std::invalid_argument("cannot write CSV file '" + path + "'");

@@ -89,24 +89,25 @@ void PrintExtremal(std::ostream& out, const ResolvedProblem& problem,
                    const shooting::Extremal& extremal) {
   const auto& v = extremal.verification;
   const auto& n = extremal.nodes;
-  out << fmt::format("{}: energy {:.10g}{}\n", v.converged ? "converged" : "NOT converged",
-                     v.energy,
-                     problem.paper_energy ? fmt::format("   (paper {:g}{})", *problem.paper_energy,
-                                                        problem.peer_energy
-                                                            ? fmt::format(", peers {:g}", *problem.peer_energy)
-                                                            : "")
-                                          : "");
-  out << fmt::format("  re-verified at rtol {:g}: residual {:.2e} (worst: {}), H drift {:.2e}, "
-                     "energy by quadrature {:.10g}, box violation {:.3g}\n",
-                     shooting::kVerificationRtol, v.residual, v.worst_equation,
-                     v.hamiltonian_drift, v.energy_quadrature, v.box_violation);
+  out << fmt::format(
+      "{}: energy {:.10g}{}\n", v.converged ? "converged" : "NOT converged", v.energy,
+      problem.paper_energy
+          ? fmt::format(
+                "   (paper {:g}{})", *problem.paper_energy,
+                problem.peer_energy ? fmt::format(", peers {:g}", *problem.peer_energy) : "")
+          : "");
+  out << fmt::format(
+      "  re-verified at rtol {:g}: residual {:.2e} (worst: {}), H drift {:.2e}, "
+      "energy by quadrature {:.10g}, box violation {:.3g}\n",
+      shooting::kVerificationRtol, v.residual, v.worst_equation, v.hamiltonian_drift,
+      v.energy_quadrature, v.box_violation);
   out << fmt::format("  q(0) = ({:.8g}, {:.8g}, {:.8g}, {:.8g}, {:.8g})\n", n(0, 0), n(1, 0),
                      n(2, 0), n(3, 0), n(4, 0));
   out << fmt::format("  p(0) = ({:.8g}, {:.8g}, {:.8g}, {:.8g}, {:.8g})\n", n(5, 0), n(6, 0),
                      n(7, 0), n(8, 0), n(9, 0));
   const Eigen::Index last = n.cols() - 1;
-  out << fmt::format("  q(T) = ({:.8g}, {:.8g}, {:.8g}, {:.8g}, {:.8g})\n", n(0, last),
-                     n(1, last), n(2, last), n(3, last), n(4, last));
+  out << fmt::format("  q(T) = ({:.8g}, {:.8g}, {:.8g}, {:.8g}, {:.8g})\n", n(0, last), n(1, last),
+                     n(2, last), n(3, last), n(4, last));
   for (const auto& why : v.unmet) out << "  not met: " << why << '\n';
 }
 
@@ -130,8 +131,9 @@ void PlotExtremal(const std::string& path, const ResolvedProblem& problem,
   }
   const std::string data = path + ".data.tmp", script = path + ".gp.tmp";
   const auto rows = TrajectoryRows(extremal);
-  WriteCsv(data, {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1",
-                  "ptheta2", "u1", "u2"},
+  WriteCsv(data,
+           {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
+            "u1", "u2"},
            rows);
   // θ-plane range: the box and the whole path, with a margin.
   constexpr double kPi = std::numbers::pi;
@@ -148,9 +150,8 @@ void PlotExtremal(const std::string& path, const ResolvedProblem& problem,
      << "set output '" << path << "'\n"
      << "set datafile separator ','\n"
      << "set key off\nset grid\n"
-     << fmt::format("set multiplot layout 2,3 title \"{}   E = {:.8g}   {}\"\n",
-                    problem.bc_text, extremal.energy(),
-                    extremal.converged() ? "converged" : "NOT converged")
+     << fmt::format("set multiplot layout 2,3 title \"{}   E = {:.8g}   {}\"\n", problem.bc_text,
+                    extremal.energy(), extremal.converged() ? "converged" : "NOT converged")
      << "set title 'xy path'\nset xlabel 'x'\nset ylabel 'y'\nset size ratio -1\n"
      << "plot '" << data << "' every ::1 using 2:3 with lines lw 2\n"
      << "set size noratio\n"
@@ -167,11 +168,15 @@ void PlotExtremal(const std::string& path, const ResolvedProblem& problem,
      << data << "' every ::1 using 5:6 with lines lw 2 lc rgb 'blue'\n"
      << "unset object 1\nset autoscale\nset size noratio\n"
      << "set title 'theta1(t)'\nset xlabel 't'\nset ylabel 'theta1'\n"
-     << "plot '" << data << "' every ::1 using 1:5 with lines lw 2, 0 dt 2 lc rgb 'black', pi dt 2 lc rgb 'black'\n"
+     << "plot '" << data
+     << "' every ::1 using 1:5 with lines lw 2, 0 dt 2 lc rgb 'black', pi dt 2 lc rgb 'black'\n"
      << "set title 'theta2(t)'\nset ylabel 'theta2'\n"
-     << "plot '" << data << "' every ::1 using 1:6 with lines lw 2, pi dt 2 lc rgb 'black', 2*pi dt 2 lc rgb 'black'\n"
+     << "plot '" << data
+     << "' every ::1 using 1:6 with lines lw 2, pi dt 2 lc rgb 'black', 2*pi dt 2 lc rgb 'black'\n"
      << "set title 'controls u1 (blue), u2 (red)'\nset ylabel 'u'\n"
-     << "plot '" << data << "' every ::1 using 1:12 with lines lw 2 lc rgb 'blue', '' every ::1 using 1:13 with lines lw 2 lc rgb 'red'\n"
+     << "plot '" << data
+     << "' every ::1 using 1:12 with lines lw 2 lc rgb 'blue', '' every ::1 using 1:13 with lines "
+        "lw 2 lc rgb 'red'\n"
      << "unset multiplot\n";
   gp.close();
   const std::string command = "gnuplot '" + script + "' 2>&1";
@@ -189,8 +194,8 @@ void PlotExtremal(const std::string& path, const ResolvedProblem& problem,
     for (char& c : output) {
       if (c == '\n') c = ' ';
     }
-    throw std::invalid_argument("gnuplot failed for --plot '" + path + "' (is gnuplot-nox installed?): " +
-                                output.substr(0, 200));
+    throw std::invalid_argument("gnuplot failed for --plot '" + path +
+                                "' (is gnuplot-nox installed?): " + output.substr(0, 200));
   }
 }
 

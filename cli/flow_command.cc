@@ -54,12 +54,14 @@ int RunFlow(const FlowCommandOptions& options) {
   hamiltonian::OutputRequest output;
   output.every_step = true;
   if (!options.csv.empty()) {
-    for (int k = 0; k <= options.samples; ++k) output.times.push_back(horizon * k / options.samples);
+    for (int k = 0; k <= options.samples; ++k)
+      output.times.push_back(horizon * k / options.samples);
   }
   output.observer = [&](double t, const double* y) {
     drift = std::max(drift, std::abs(h.Value(y) - h0));
     if (options.csv.empty()) return;
-    const bool sample = std::find(output.times.begin(), output.times.end(), t) != output.times.end();
+    const bool sample =
+        std::find(output.times.begin(), output.times.end(), t) != output.times.end();
     // A step may land exactly on a sample time, which is then reported twice.
     if (!sample || (!rows.empty() && rows.back()[0] == t)) return;
     double u[2];
@@ -71,7 +73,8 @@ int RunFlow(const FlowCommandOptions& options) {
     row.push_back(h.Value(y));
     rows.push_back(std::move(row));
   };
-  const hamiltonian::IntegrationStatus status = flow.Trace(0.0, horizon, z.data(), output, &quadrature);
+  const hamiltonian::IntegrationStatus status =
+      flow.Trace(0.0, horizon, z.data(), output, &quadrature);
   if (!status.ok()) {
     std::cerr << "nauplius: integration failed at t = " << status.t_reached << ": "
               << status.message << '\n';
@@ -147,8 +150,9 @@ void RegisterFlowCommand(CLI::App& app, int& exit_status) {
   command->add_option("--T", options->horizon, "Time horizon (expression)")->default_val("2*pi");
   command->add_flag("--sensitivities", options->sensitivities,
                     "Also compute the state-transition matrix dz(T)/dz(0)");
-  command->add_option("--sensitivity-method", options->sensitivity_method,
-                      "augmented (one plain ODE for (z, STM), default) or staggered (CVODES)")
+  command
+      ->add_option("--sensitivity-method", options->sensitivity_method,
+                   "augmented (one plain ODE for (z, STM), default) or staggered (CVODES)")
       ->default_val("augmented");
   command->add_option("--csv", options->csv, "Write the trajectory t,q,p,u,H to FILE")
       ->type_name("FILE");

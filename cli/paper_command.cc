@@ -49,7 +49,9 @@ std::vector<Claim> MeasureClaims() {
   double worst = 0.0;
   for (int i = 0; i < 1000; ++i) {
     const Eigen::VectorXd q = State(angle(rng), angle(rng), angle(rng));
-    worst = std::max(worst, (core::ControlFields(model, q) - core::ClosedFormTwoLegFields(q)).cwiseAbs().maxCoeff());
+    worst = std::max(
+        worst,
+        (core::ControlFields(model, q) - core::ClosedFormTwoLegFields(q)).cwiseAbs().maxCoeff());
   }
   add("2", "two-leg closed forms of F1, F2 equal M^-1 K", worst <= 1e-13, worst,
       "max abs difference at 1000 random states (tolerance 1e-13)");
@@ -58,7 +60,9 @@ std::vector<Claim> MeasureClaims() {
     Eigen::VectorXd q(4);
     q << 0.0, 0.0, angle(rng), angle(rng);
     worst = std::max(worst, (core::ControlFields(core::SwimmerModel{1}, q).col(0).head<3>() -
-                             core::ClosedFormOneLegVelocity(q[2], q[3])).cwiseAbs().maxCoeff());
+                             core::ClosedFormOneLegVelocity(q[2], q[3]))
+                                .cwiseAbs()
+                                .maxCoeff());
   }
   add("2", "one leg: M^-1 K = (4/9 sin a, -4/9 cos a, -1/9)", worst <= 1e-13, worst,
       "max abs difference at 200 random states (tolerance 1e-13)");
@@ -75,8 +79,9 @@ std::vector<Claim> MeasureClaims() {
   }
   double spread = 0.0;
   for (double k : kappa) spread = std::max(spread, std::abs(k / (-1.0 / 648.0) - 1.0));
-  add("4", "det[F1..F5] = g * sin^4(psi/2)(25 cos 2psi + 120 cos psi + 79), g nonzero", spread <= 1e-9,
-      spread, "max relative deviation from g = -1/(648 (cos psi - 3)^3) over 50+ values of psi",
+  add("4", "det[F1..F5] = g * sin^4(psi/2)(25 cos 2psi + 120 cos psi + 79), g nonzero",
+      spread <= 1e-9, spread,
+      "max relative deviation from g = -1/(648 (cos psi - 3)^3) over 50+ values of psi",
       "the omitted nonzero factor is -1/(648 (cos psi - 3)^3)");
 
   // §4: growth vectors and identities.
@@ -85,35 +90,46 @@ std::vector<Claim> MeasureClaims() {
   double s1_identity = 0.0, s2_identity = 0.0, s1_independence = 1e300, s2_independence = 1e300;
   for (int i = 0; i < 50; ++i) {
     const double phi = angle(rng), t1 = angle(rng);
-    regular += core::SmallGrowthVector(model, State(phi, t1, angle(rng))).dims == std::vector<int>{2, 3, 5};
+    regular += core::SmallGrowthVector(model, State(phi, t1, angle(rng))).dims ==
+               std::vector<int>{2, 3, 5};
     const Eigen::VectorXd q1 = State(phi, t1, t1 - (i % 2 ? s1 : -s1));
     on_s1 += core::SmallGrowthVector(model, q1).dims == std::vector<int>{2, 3, 4, 5};
     const auto f1 = core::PaperFields(model, q1);
     s1_identity = std::max(s1_identity, (f1.col(3) + f1.col(4)).cwiseAbs().maxCoeff());
     Eigen::MatrixXd frame1(5, 5);
     frame1 << f1.col(0), f1.col(1), f1.col(2), f1.col(3), f1.col(5);
-    s1_independence = std::min(s1_independence, Eigen::JacobiSVD<Eigen::MatrixXd>(frame1).singularValues().minCoeff());
+    s1_independence = std::min(
+        s1_independence, Eigen::JacobiSVD<Eigen::MatrixXd>(frame1).singularValues().minCoeff());
     const Eigen::VectorXd q2 = State(phi, t1, t1 + 2 * kPi * (i % 3));
     on_s2 += core::SmallGrowthVector(model, q2).dims == std::vector<int>{2, 2, 3, 4, 5};
     const auto f2 = core::PaperFields(model, q2);
-    s2_identity = std::max({s2_identity, f2.col(2).cwiseAbs().maxCoeff(), f2.col(6).cwiseAbs().maxCoeff(),
-                            f2.col(7).cwiseAbs().maxCoeff(), (f2.col(3) + f2.col(4)).cwiseAbs().maxCoeff(),
-                            (f2.col(5) + f2.col(8)).cwiseAbs().maxCoeff()});
+    s2_identity =
+        std::max({s2_identity, f2.col(2).cwiseAbs().maxCoeff(), f2.col(6).cwiseAbs().maxCoeff(),
+                  f2.col(7).cwiseAbs().maxCoeff(), (f2.col(3) + f2.col(4)).cwiseAbs().maxCoeff(),
+                  (f2.col(5) + f2.col(8)).cwiseAbs().maxCoeff()});
     Eigen::MatrixXd frame2(5, 5);
     frame2 << f2.col(0), f2.col(1), f2.col(3), f2.col(5), f2.col(9);
-    s2_independence = std::min(s2_independence, Eigen::JacobiSVD<Eigen::MatrixXd>(frame2).singularValues().minCoeff());
+    s2_independence = std::min(
+        s2_independence, Eigen::JacobiSVD<Eigen::MatrixXd>(frame2).singularValues().minCoeff());
   }
-  add("4", "growth vector (2,3,5) at regular points", regular == 50, regular, "random points out of 50");
-  add("4", "growth vector (2,3,4,5) on S1 (psi = 2 pi k +- 2 arctan 2)", on_s1 == 50, on_s1, "points out of 50");
-  add("4", "growth vector (2,2,3,4,5) on S2 (psi = 2 pi k)", on_s2 == 50, on_s2, "points out of 50");
+  add("4", "growth vector (2,3,5) at regular points", regular == 50, regular,
+      "random points out of 50");
+  add("4", "growth vector (2,3,4,5) on S1 (psi = 2 pi k +- 2 arctan 2)", on_s1 == 50, on_s1,
+      "points out of 50");
+  add("4", "growth vector (2,2,3,4,5) on S2 (psi = 2 pi k)", on_s2 == 50, on_s2,
+      "points out of 50");
   add("4", "on S1: F4 = -F5", s1_identity <= 1e-13, s1_identity, "max |F4 + F5|");
-  add("4", "on S1: F1, F2, F3, F4, F6 independent", s1_independence > 1e-3, s1_independence, "smallest singular value");
-  add("4", "on S2: F3 = F7 = F8 = 0, F4 = -F5, F6 = -F9", s2_identity <= 1e-13, s2_identity, "max violation");
-  add("4", "on S2: F1, F2, F4, F6, F10 independent", s2_independence > 1e-3, s2_independence, "smallest singular value");
+  add("4", "on S1: F1, F2, F3, F4, F6 independent", s1_independence > 1e-3, s1_independence,
+      "smallest singular value");
+  add("4", "on S2: F3 = F7 = F8 = 0, F4 = -F5, F6 = -F9", s2_identity <= 1e-13, s2_identity,
+      "max violation");
+  add("4", "on S2: F1, F2, F4, F6, F10 independent", s2_independence > 1e-3, s2_independence,
+      "smallest singular value");
 
   // §5: the abnormal curves.
   const abnormal::AbnormalReport report = abnormal::VerifyAbnormalClaims();
-  auto worst_of = [&](abnormal::CurveFamily family, abnormal::CostateFormula formula, bool curve_only) {
+  auto worst_of = [&](abnormal::CurveFamily family, abnormal::CostateFormula formula,
+                      bool curve_only) {
     double w = 0.0;
     bool ok = true;
     for (const auto& v : report.curves) {
@@ -121,7 +137,8 @@ std::vector<Claim> MeasureClaims() {
       const auto& c = v.checks;
       if (curve_only) {
         w = std::max({w, c.horizontality, c.radius, c.rate});
-        ok &= c.horizontality <= abnormal::kExactTolerance && c.radius <= abnormal::kIntegrationTolerance &&
+        ok &= c.horizontality <= abnormal::kExactTolerance &&
+              c.radius <= abnormal::kIntegrationTolerance &&
               c.rate <= abnormal::kIntegrationTolerance;
       } else {
         w = std::max({w, c.costate, c.constraints, c.integration});
@@ -133,42 +150,58 @@ std::vector<Claim> MeasureClaims() {
   using F = abnormal::CurveFamily;
   using C = abnormal::CostateFormula;
   auto [q2_ok, q2_err] = worst_of(F::kQ2, C::kPrinted, true);
-  add("5", "q2(t) on S2 is an integral curve of F1+F2, circle radius 1/2, rate 2/3", q2_ok, q2_err, "max check error");
+  add("5", "q2(t) on S2 is an integral curve of F1+F2, circle radius 1/2, rate 2/3", q2_ok, q2_err,
+      "max check error");
   auto [p2_ok, p2_err] = worst_of(F::kQ2, C::kPrinted, false);
-  add("5", "p2 = (0, 0, 6, 1, 1) is an abnormal covector along q2", p2_ok, p2_err, "max check error",
-      fmt::format("but the abnormal covectors along q2 form a {}-dimensional space; the general form is in abnormal/abnormal_curves.h",
+  add("5", "p2 = (0, 0, 6, 1, 1) is an abnormal covector along q2", p2_ok, p2_err,
+      "max check error",
+      fmt::format("but the abnormal covectors along q2 form a {}-dimensional space; the general "
+                  "form is in abnormal/abnormal_curves.h",
                   report.spaces[0].dimension));
   for (F family : {F::kQ1Plus, F::kQ1Minus}) {
     auto [ok, err] = worst_of(family, C::kPrinted, true);
-    add("5", abnormal::CurveName(family) + "(t) on S1 is an integral curve of F1+F2, radius sqrt5/6, rate 2/5", ok, err,
-        "max check error");
+    add("5",
+        abnormal::CurveName(family) +
+            "(t) on S1 is an integral curve of F1+F2, radius sqrt5/6, rate 2/5",
+        ok, err, "max check error");
     auto [pok, perr] = worst_of(family, C::kPrinted, false);
     auto [cok, cerr] = worst_of(family, C::kCorrected, false);
-    Claim claim{"5", "printed p1 (section 5.1) is an abnormal covector along " + abnormal::CurveName(family),
-                pok ? "confirmed" : (cok ? "corrected" : "refuted"), perr, "max check error",
-                family == F::kQ1Plus
-                    ? "holds only for c2 = 0: in p_theta2 the coefficient -102 c2 must read -10 c2"
-                    : "wrong on this branch: the corrected formula carries the sign sigma = -1 (abnormal/abnormal_curves.h)"};
-    if (cok) claim.note += fmt::format("; the corrected formula passes every check (max error {:.1e})", cerr);
+    Claim claim{
+        "5",
+        "printed p1 (section 5.1) is an abnormal covector along " + abnormal::CurveName(family),
+        pok ? "confirmed" : (cok ? "corrected" : "refuted"),
+        perr,
+        "max check error",
+        family == F::kQ1Plus
+            ? "holds only for c2 = 0: in p_theta2 the coefficient -102 c2 must read -10 c2"
+            : "wrong on this branch: the corrected formula carries the sign sigma = -1 "
+              "(abnormal/abnormal_curves.h)"};
+    if (cok)
+      claim.note +=
+          fmt::format("; the corrected formula passes every check (max error {:.1e})", cerr);
     claims.push_back(claim);
   }
   add("5", "abnormal strokes inside S give no net rotation or displacement",
-      report.singular_stroke_net_motion <= 1e-9, report.singular_stroke_net_motion, "max |net motion|");
+      report.singular_stroke_net_motion <= 1e-9, report.singular_stroke_net_motion,
+      "max |net motion|");
 
   // §7: the triangle stroke.
   hamiltonian::IntegratorOptions tight;
   tight.rtol = 1e-13;
   tight.atol = 1e-16;
-  const auto triangle = hamiltonian::SimulateStroke(model, hamiltonian::TriangleStroke(), Eigen::Vector3d::Zero(), tight);
-  add("7", "triangle stroke: net rotation -pi/6", std::abs(triangle.net_rotation + kPi / 6) <= 1e-10,
-      std::abs(triangle.net_rotation + kPi / 6), "abs error");
+  const auto triangle = hamiltonian::SimulateStroke(model, hamiltonian::TriangleStroke(),
+                                                    Eigen::Vector3d::Zero(), tight);
+  add("7", "triangle stroke: net rotation -pi/6",
+      std::abs(triangle.net_rotation + kPi / 6) <= 1e-10, std::abs(triangle.net_rotation + kPi / 6),
+      "abs error");
   add("7", "triangle stroke: energy 6 pi", std::abs(triangle.energy - 6 * kPi) <= 1e-12,
       std::abs(triangle.energy - 6 * kPi), "abs error");
   const Eigen::Vector2d printed(0.0071, 0.0019);
   const double gap = (triangle.net_displacement - printed).cwiseAbs().maxCoeff();
   add("7", "triangle stroke: final position (0.0071, 0.0019)", gap <= 5e-5, gap,
       "max abs difference to the printed digits (rounding allows 5e-5)",
-      fmt::format("computed ({:.10f}, {:.10f})", triangle.net_displacement[0], triangle.net_displacement[1]));
+      fmt::format("computed ({:.10f}, {:.10f})", triangle.net_displacement[0],
+                  triangle.net_displacement[1]));
   return claims;
 }
 
@@ -177,15 +210,20 @@ int RunPaper(const OutputOptions& output) {
   if (!output.text()) {
     nlohmann::json doc = nlohmann::json::array();
     for (const auto& c : claims) {
-      doc.push_back({{"section", c.section}, {"claim", c.claim}, {"verdict", c.verdict},
-                     {"measured", c.measured}, {"measure", c.measure}, {"note", c.note}});
+      doc.push_back({{"section", c.section},
+                     {"claim", c.claim},
+                     {"verdict", c.verdict},
+                     {"measured", c.measured},
+                     {"measure", c.measure},
+                     {"note", c.note}});
     }
     EmitJson(output, nlohmann::json{{"claims", doc}});
     return kExitSuccess;
   }
   for (const auto& c : claims) {
-    std::cout << fmt::format("§{:<2} {:<10} {}\n      {} = {:.3g}{}\n", c.section, c.verdict, c.claim, c.measure,
-                             c.measured, c.note.empty() ? "" : "\n      " + c.note);
+    std::cout << fmt::format("§{:<2} {:<10} {}\n      {} = {:.3g}{}\n", c.section, c.verdict,
+                             c.claim, c.measure, c.measured,
+                             c.note.empty() ? "" : "\n      " + c.note);
   }
   return kExitSuccess;
 }

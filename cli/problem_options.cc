@@ -16,11 +16,13 @@ std::string ExamplesDirectory() {
 }
 
 void AddProblemOptions(CLI::App& command, ProblemOptions& options) {
-  command.add_option("--case", options.case_name,
-                     "Reference problem from examples/ (a, d, i, j, elastica, rotation, ...)")
+  command
+      .add_option("--case", options.case_name,
+                  "Reference problem from examples/ (a, d, i, j, elastica, rotation, ...)")
       ->type_name("NAME");
-  command.add_option("--bc", options.bc,
-                     "Boundary conditions, e.g. \"x(T)=0.1, y(T)=0.1, stroke\" (CLI.md)")
+  command
+      .add_option("--bc", options.bc,
+                  "Boundary conditions, e.g. \"x(T)=0.1, y(T)=0.1, stroke\" (CLI.md)")
       ->type_name("TEXT");
   command.add_option("--T", options.horizon, "Time horizon (expression; default 2*pi)");
   command.add_flag_function(
@@ -49,7 +51,8 @@ ResolvedProblem ResolveProblem(const ProblemOptions& options) {
           }
         }
       }
-      throw std::invalid_argument("unknown case '" + options.case_name + "' (known: " + known + ")");
+      throw std::invalid_argument("unknown case '" + options.case_name + "' (known: " + known +
+                                  ")");
     }
     nlohmann::json doc;
     try {

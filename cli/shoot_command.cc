@@ -36,7 +36,8 @@ shooting::ExtremalOptions MakeExtremalOptions(const ShootOptions& options, bool 
   shooting::ExtremalOptions extremal;
   extremal.shooting.flow.integrator = options.integration.ToIntegrator();
   extremal.verification.require_box = box;
-  if (options.max_iterations < 1) throw std::invalid_argument("--max-iterations must be at least 1");
+  if (options.max_iterations < 1)
+    throw std::invalid_argument("--max-iterations must be at least 1");
   extremal.shooting.max_iterations = options.max_iterations;
   extremal.shooting.threads = options.threads;
   // Verification stays 100× tighter than the solve.
@@ -132,8 +133,10 @@ int RunShoot(const ShootOptions& options) {
   }
   std::vector<const shooting::Extremal*> all;
   for (const auto& e : found.extremals) all.push_back(&e);
-  if (!found.extremals.empty()) return Report(options, problem, found.extremals.front(), all, stats);
-  if (!found.outside_box.empty()) return Report(options, problem, found.outside_box.front(), {}, stats);
+  if (!found.extremals.empty())
+    return Report(options, problem, found.extremals.front(), all, stats);
+  if (!found.outside_box.empty())
+    return Report(options, problem, found.outside_box.front(), {}, stats);
   if (found.any_attempt) return Report(options, problem, found.best_failed, {}, stats);
   std::cerr << "nauplius: the global search found no usable start (" << found.candidates
             << " candidates" << (found.time_limited ? ", time limit reached" : "") << ")\n";
@@ -149,28 +152,34 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
   CLI::App* command = app.add_subcommand(
       "shoot", "Verified normal extremals of a boundary-value problem (multiple shooting)");
   AddProblemOptions(*command, options->problem);
-  command->add_option("--guess", options->guess,
-                      "Local solve from a guess: JSON of an earlier shoot, or a CSV trajectory "
-                      "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2")
+  command
+      ->add_option("--guess", options->guess,
+                   "Local solve from a guess: JSON of an earlier shoot, or a CSV trajectory "
+                   "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2")
       ->type_name("FILE");
-  command->add_option("--starts", options->starts,
-                      "Global search: candidate leg motions for the direct stage")
+  command
+      ->add_option("--starts", options->starts,
+                   "Global search: candidate leg motions for the direct stage")
       ->default_val(shooting::kDefaultStarts);
-  command->add_option("--shoot-best", options->shoot_best,
-                      "Global search: distinct direct solutions passed to shooting")
+  command
+      ->add_option("--shoot-best", options->shoot_best,
+                   "Global search: distinct direct solutions passed to shooting")
       ->default_val(shooting::kDefaultShootBest);
-  command->add_option("--energy-window", options->energy_window,
-                      "Global search: shoot direct solutions within this fraction of the best")
+  command
+      ->add_option("--energy-window", options->energy_window,
+                   "Global search: shoot direct solutions within this fraction of the best")
       ->default_val(shooting::kDefaultEnergyWindow);
-  command->add_option("--random-starts", options->random_starts,
-                      "Global search: random costate starts (-1: automatic)")
+  command
+      ->add_option("--random-starts", options->random_starts,
+                   "Global search: random costate starts (-1: automatic)")
       ->default_val(-1);
   command->add_option("--seed", options->seed, "Global search: random seed")->default_val(1);
   command->add_option("--threads", options->threads, "Worker threads (both cores by default)")
       ->default_val(2);
   command->add_option("--max-seconds", options->max_seconds, "Global search: time budget");
-  command->add_option("--max-iterations", options->max_iterations,
-                      "Levenberg-Marquardt iterations per local solve")
+  command
+      ->add_option("--max-iterations", options->max_iterations,
+                   "Levenberg-Marquardt iterations per local solve")
       ->default_val(100);
   command->add_option("--csv", options->csv, "Write the trajectory t,q,p,u to FILE")
       ->type_name("FILE");

@@ -12,10 +12,10 @@ Eigen::Matrix<double, 5, 2> ClosedFormTwoLegFields(const Eigen::Matrix<double, 5
   const double s1 = std::sin(t1 + phi), s2 = std::sin(t2 + phi);
   const double c1 = std::cos(t1 + phi), c2 = std::cos(t2 + phi);
   Eigen::Matrix<double, 5, 2> f;
-  f.col(0) << -(s_a - s_b + 17 * s1 - 7 * s2) / (24 * c), -(c_a + c_b - 17 * c1 + 7 * c2) / (24 * c),
-      c / 12, 1, 0;
-  f.col(1) << -(s_a - s_b + 17 * s2 - 7 * s1) / (24 * c), -(c_a + c_b - 17 * c2 + 7 * c1) / (24 * c),
-      c / 12, 0, 1;
+  f.col(0) << -(s_a - s_b + 17 * s1 - 7 * s2) / (24 * c),
+      -(c_a + c_b - 17 * c1 + 7 * c2) / (24 * c), c / 12, 1, 0;
+  f.col(1) << -(s_a - s_b + 17 * s2 - 7 * s1) / (24 * c),
+      -(c_a + c_b - 17 * c2 + 7 * c1) / (24 * c), c / 12, 0, 1;
   return f;
 }
 

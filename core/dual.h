@@ -99,16 +99,16 @@ Dual<T, N> operator+(const Dual<T, N>& a) {
   return a;
 }
 
-#define NAUPLIUS_DUAL_BINARY(op)                                                   \
-  template <typename T, int N>                                                     \
-  Dual<T, N> operator op(Dual<T, N> a, const Dual<T, N>& b) {                      \
-    a op## = b;                                                                    \
-    return a;                                                                      \
-  }                                                                                \
-  template <typename T, int N, DualCoefficient<T> A>                               \
-  Dual<T, N> operator op(Dual<T, N> a, const A& b) {                               \
-    a op## = b;                                                                    \
-    return a;                                                                      \
+#define NAUPLIUS_DUAL_BINARY(op)                              \
+  template <typename T, int N>                                \
+  Dual<T, N> operator op(Dual<T, N> a, const Dual<T, N>& b) { \
+    a op## = b;                                               \
+    return a;                                                 \
+  }                                                           \
+  template <typename T, int N, DualCoefficient<T> A>          \
+  Dual<T, N> operator op(Dual<T, N> a, const A& b) {          \
+    a op## = b;                                               \
+    return a;                                                 \
   }
 NAUPLIUS_DUAL_BINARY(+)
 NAUPLIUS_DUAL_BINARY(-)

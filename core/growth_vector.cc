@@ -33,8 +33,7 @@ std::vector<std::vector<int>> RightNormedWords(int legs, int length) {
 }  // namespace
 
 GrowthVector SmallGrowthVector(const SwimmerModel& model,
-                               const Eigen::Ref<const Eigen::VectorXd>& q,
-                               double rank_tolerance) {
+                               const Eigen::Ref<const Eigen::VectorXd>& q, double rank_tolerance) {
   ValidateModel(model);
   if (q.size() != model.state_dim()) {
     throw std::invalid_argument("state must have " + std::to_string(model.state_dim()) +
@@ -48,7 +47,8 @@ GrowthVector SmallGrowthVector(const SwimmerModel& model,
     Eigen::MatrixXd extended(dim, span.cols() + static_cast<Eigen::Index>(words.size()));
     extended.leftCols(span.cols()) = span;
     for (std::size_t k = 0; k < words.size(); ++k) {
-      extended.col(span.cols() + static_cast<Eigen::Index>(k)) = EvaluateBracket(model, words[k], q);
+      extended.col(span.cols() + static_cast<Eigen::Index>(k)) =
+          EvaluateBracket(model, words[k], q);
     }
     span = std::move(extended);
     const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(span).singularValues();
@@ -68,10 +68,14 @@ GrowthVector SmallGrowthVector(const SwimmerModel& model,
 
 std::string SingularSetName(SingularSet set) {
   switch (set) {
-    case SingularSet::kRegular: return "regular";
-    case SingularSet::kS1: return "S1";
-    case SingularSet::kS2: return "S2";
-    case SingularSet::kOther: return "other";
+    case SingularSet::kRegular:
+      return "regular";
+    case SingularSet::kS1:
+      return "S1";
+    case SingularSet::kS2:
+      return "S2";
+    case SingularSet::kOther:
+      return "other";
   }
   return "other";
 }

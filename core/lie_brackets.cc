@@ -13,8 +13,8 @@ const std::vector<std::vector<int>>& PaperBracketWords() {
 
 namespace {
 template <int Length>
-void EvaluateFixedLength(const SwimmerModel& model, const std::vector<int>& word,
-                         const double* q, double* out) {
+void EvaluateFixedLength(const SwimmerModel& model, const std::vector<int>& word, const double* q,
+                         double* out) {
   RightNormedBracket<Length> bracket{&model, {}};
   for (int k = 0; k < Length; ++k) bracket.word[k] = word[k];
   bracket(q, out);
@@ -40,12 +40,24 @@ Eigen::VectorXd EvaluateBracket(const SwimmerModel& model, const std::vector<int
   const Eigen::VectorXd qc = q;
   Eigen::VectorXd out(model.state_dim());
   switch (word.size()) {
-    case 1: EvaluateFixedLength<1>(model, word, qc.data(), out.data()); break;
-    case 2: EvaluateFixedLength<2>(model, word, qc.data(), out.data()); break;
-    case 3: EvaluateFixedLength<3>(model, word, qc.data(), out.data()); break;
-    case 4: EvaluateFixedLength<4>(model, word, qc.data(), out.data()); break;
-    case 5: EvaluateFixedLength<5>(model, word, qc.data(), out.data()); break;
-    case 6: EvaluateFixedLength<6>(model, word, qc.data(), out.data()); break;
+    case 1:
+      EvaluateFixedLength<1>(model, word, qc.data(), out.data());
+      break;
+    case 2:
+      EvaluateFixedLength<2>(model, word, qc.data(), out.data());
+      break;
+    case 3:
+      EvaluateFixedLength<3>(model, word, qc.data(), out.data());
+      break;
+    case 4:
+      EvaluateFixedLength<4>(model, word, qc.data(), out.data());
+      break;
+    case 5:
+      EvaluateFixedLength<5>(model, word, qc.data(), out.data());
+      break;
+    case 6:
+      EvaluateFixedLength<6>(model, word, qc.data(), out.data());
+      break;
   }
   return out;
 }

@@ -20,8 +20,8 @@ void CheckStateSize(const SwimmerModel& model, Eigen::Index size) {
   ValidateModel(model);
   if (size != model.state_dim()) {
     throw std::invalid_argument("state must have " + std::to_string(model.state_dim()) +
-                                " components for " + std::to_string(model.legs) +
-                                " legs, got " + std::to_string(size));
+                                " components for " + std::to_string(model.legs) + " legs, got " +
+                                std::to_string(size));
   }
 }
 }  // namespace

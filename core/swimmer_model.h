@@ -121,11 +121,14 @@ struct ControlFieldOf {
 
 // All control fields at q as the columns of a (3+n)×n matrix. q: size 3+n.
 // Throws std::invalid_argument on a size mismatch or an invalid model.
-Eigen::MatrixXd ControlFields(const SwimmerModel& model, const Eigen::Ref<const Eigen::VectorXd>& q);
+Eigen::MatrixXd ControlFields(const SwimmerModel& model,
+                              const Eigen::Ref<const Eigen::VectorXd>& q);
 
 // The resistance matrix M(α) (3×3) and the forcing vectors K_i (3×n) of MODEL.md §2,
 // exposed for tests and documentation. q: size 3+n.
-Eigen::Matrix3d ResistanceMatrix(const SwimmerModel& model, const Eigen::Ref<const Eigen::VectorXd>& q);
-Eigen::MatrixXd ForcingVectors(const SwimmerModel& model, const Eigen::Ref<const Eigen::VectorXd>& q);
+Eigen::Matrix3d ResistanceMatrix(const SwimmerModel& model,
+                                 const Eigen::Ref<const Eigen::VectorXd>& q);
+Eigen::MatrixXd ForcingVectors(const SwimmerModel& model,
+                               const Eigen::Ref<const Eigen::VectorXd>& q);
 
 }  // namespace nauplius::core

@@ -49,7 +49,8 @@ class VectorFieldProblem : public OdeProblem {
 // The flow, optionally with the energy quadrature ∫ Σ P_i².
 class PlainFlowProblem final : public VectorFieldProblem {
  public:
-  explicit PlainFlowProblem(const NormalHamiltonian& h) : VectorFieldProblem(h), u_(h.model().legs) {}
+  explicit PlainFlowProblem(const NormalHamiltonian& h)
+      : VectorFieldProblem(h), u_(h.model().legs) {}
   bool with_energy = false;
   int quadrature_dim() const override { return with_energy ? 1 : 0; }
   int QuadratureRhs(double, const double* z, double* q) override {

@@ -151,12 +151,18 @@ void VectorFieldKernel(const core::SwimmerModel& model, const double* z, double*
 template <typename Kernel>
 auto DispatchLegs(int legs, Kernel&& kernel) {
   switch (legs) {
-    case 1: return kernel(std::integral_constant<int, 1>{});
-    case 2: return kernel(std::integral_constant<int, 2>{});
-    case 3: return kernel(std::integral_constant<int, 3>{});
-    case 4: return kernel(std::integral_constant<int, 4>{});
-    case 5: return kernel(std::integral_constant<int, 5>{});
-    default: return kernel(std::integral_constant<int, 6>{});
+    case 1:
+      return kernel(std::integral_constant<int, 1>{});
+    case 2:
+      return kernel(std::integral_constant<int, 2>{});
+    case 3:
+      return kernel(std::integral_constant<int, 3>{});
+    case 4:
+      return kernel(std::integral_constant<int, 4>{});
+    case 5:
+      return kernel(std::integral_constant<int, 5>{});
+    default:
+      return kernel(std::integral_constant<int, 6>{});
   }
 }
 
@@ -170,9 +176,7 @@ NormalHamiltonian::NormalHamiltonian(const core::SwimmerModel& model) : model_(m
   }
 }
 
-double NormalHamiltonian::Value(const double* z) const {
-  return NormalHamiltonianValue(model_, z);
-}
+double NormalHamiltonian::Value(const double* z) const { return NormalHamiltonianValue(model_, z); }
 
 void NormalHamiltonian::Controls(const double* z, double* u) const {
   const int d = model_.state_dim();
@@ -188,8 +192,7 @@ void NormalHamiltonian::VectorField(const double* z, double* f) const {
                [&](auto legs) { VectorFieldKernel<legs.value>(model_, z, f, nullptr); });
 }
 
-void NormalHamiltonian::VectorFieldAndJacobian(const double* z, double* f,
-                                               double* jacobian) const {
+void NormalHamiltonian::VectorFieldAndJacobian(const double* z, double* f, double* jacobian) const {
   DispatchLegs(model_.legs,
                [&](auto legs) { VectorFieldKernel<legs.value>(model_, z, f, jacobian); });
 }

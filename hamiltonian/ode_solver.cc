@@ -273,10 +273,14 @@ namespace {
 IntegrationStatus::Code CodeOfFlag(int flag) {
   using Code = IntegrationStatus::Code;
   switch (flag) {
-    case CV_TOO_MUCH_WORK: return Code::kTooMuchWork;
-    case CV_TOO_MUCH_ACC: return Code::kTooMuchAccuracy;
-    case CV_ERR_FAILURE: return Code::kErrorTestFailure;
-    case CV_CONV_FAILURE: return Code::kConvergenceFailure;
+    case CV_TOO_MUCH_WORK:
+      return Code::kTooMuchWork;
+    case CV_TOO_MUCH_ACC:
+      return Code::kTooMuchAccuracy;
+    case CV_ERR_FAILURE:
+      return Code::kErrorTestFailure;
+    case CV_CONV_FAILURE:
+      return Code::kConvergenceFailure;
     case CV_RHSFUNC_FAIL:
     case CV_FIRST_RHSFUNC_ERR:
     case CV_REPTD_RHSFUNC_ERR:
@@ -288,10 +292,13 @@ IntegrationStatus::Code CodeOfFlag(int flag) {
     case CV_QRHSFUNC_FAIL:
     case CV_FIRST_QRHSFUNC_ERR:
     case CV_REPTD_QRHSFUNC_ERR:
-    case CV_UNREC_QRHSFUNC_ERR: return Code::kRhsFailure;
+    case CV_UNREC_QRHSFUNC_ERR:
+      return Code::kRhsFailure;
     case CV_ILL_INPUT:
-    case CV_TOO_CLOSE: return Code::kBadInput;
-    default: return Code::kOtherFailure;
+    case CV_TOO_CLOSE:
+      return Code::kBadInput;
+    default:
+      return Code::kOtherFailure;
   }
 }
 
@@ -380,8 +387,9 @@ IntegrationStatus OdeSolver::Integrate(OdeProblem& problem, double t0, double t1
       CVodeGetNumSteps(mem, &steps);
       if (steps >= s.options.max_steps) {
         flag = CV_TOO_MUCH_WORK;
-        s.last_error = "at t = " + std::to_string(t) + ", max_steps = " +
-                       std::to_string(s.options.max_steps) + " taken before reaching tout";
+        s.last_error = "at t = " + std::to_string(t) +
+                       ", max_steps = " + std::to_string(s.options.max_steps) +
+                       " taken before reaching tout";
         break;
       }
     }
@@ -395,7 +403,8 @@ IntegrationStatus OdeSolver::Integrate(OdeProblem& problem, double t0, double t1
   if (flag < 0) {
     status.code = CodeOfFlag(flag);
     status.cvodes_flag = flag;
-    status.message = s.last_error.empty() ? std::string(CVodeGetReturnFlagName(flag)) : s.last_error;
+    status.message =
+        s.last_error.empty() ? std::string(CVodeGetReturnFlagName(flag)) : s.last_error;
     return status;
   }
   if (wanted.sensitivities > 0) {

@@ -88,7 +88,8 @@ StrokeResult SimulateStroke(
     if (observer && samples_per_piece > 0) {
       // A breakpoint is reported once: as the end of one piece, not again as the next start.
       for (int k = piece == 0 ? 0 : 1; k <= samples_per_piece; ++k) {
-        output.times.push_back(k == samples_per_piece ? t1 : t0 + (t1 - t0) * k / samples_per_piece);
+        output.times.push_back(k == samples_per_piece ? t1
+                                                      : t0 + (t1 - t0) * k / samples_per_piece);
       }
       output.observer = [&](double t, const double* y) { observer(t, y, problem.u.data()); };
     }

@@ -27,10 +27,10 @@ LegPath TriangleStroke();
 
 struct StrokeResult {
   IntegrationStatus status;
-  Eigen::VectorXd q_final;             // (x, y, φ, θ) at the last breakpoint
-  double energy = 0.0;                 // Σ |u_k|² Δt_k
-  double net_rotation = 0.0;           // φ(T) − φ(0)
-  Eigen::Vector2d net_displacement;    // (x, y)(T) − (x, y)(0)
+  Eigen::VectorXd q_final;           // (x, y, φ, θ) at the last breakpoint
+  double energy = 0.0;               // Σ |u_k|² Δt_k
+  double net_rotation = 0.0;         // φ(T) − φ(0)
+  Eigen::Vector2d net_displacement;  // (x, y)(T) − (x, y)(0)
 };
 
 // Integrates from body pose (x, y, φ) = pose0 along `path`. `observer`, if set, receives

@@ -40,8 +40,8 @@ int ComponentIndex(const std::string& name, const std::string& item) {
 
 // Reads "name(0)" or "name(T)" at the start of s; returns the component and end flag and
 // advances pos. Returns false if s does not start with such a reference.
-bool ReadReference(const std::string& s, std::size_t& pos, const std::string& item,
-                   int& component, bool& at_end) {
+bool ReadReference(const std::string& s, std::size_t& pos, const std::string& item, int& component,
+                   bool& at_end) {
   std::size_t i = pos;
   while (i < s.size() && (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '_')) ++i;
   if (i == pos || i >= s.size() || s[i] != '(') return false;
@@ -75,7 +75,8 @@ BoundaryEquation ParseEquation(const std::string& item) {
   const std::string s = RemoveSpaces(item);
   const std::size_t eq = s.find('=');
   if (eq == std::string::npos || s.find('=', eq + 1) != std::string::npos) {
-    throw std::invalid_argument("'" + item + "' is not an equation 'c(0)=v', 'c(T)=v' or "
+    throw std::invalid_argument("'" + item +
+                                "' is not an equation 'c(0)=v', 'c(T)=v' or "
                                 "'c(T)=c(0)+v'");
   }
   const std::string left = s.substr(0, eq), right = s.substr(eq + 1);
@@ -99,7 +100,8 @@ BoundaryEquation ParseEquation(const std::string& item) {
   }
   // A coupling c(T) = c(0) ± v (or c(0) = c(T) ± v).
   if (other != component) {
-    throw std::invalid_argument("'" + item + "' couples two different components; only "
+    throw std::invalid_argument("'" + item +
+                                "' couples two different components; only "
                                 "c(T)=c(0)+v is supported");
   }
   if (right_at_end == left_at_end) {
@@ -108,7 +110,8 @@ BoundaryEquation ParseEquation(const std::string& item) {
   double offset = 0.0;
   if (rpos < right.size()) {
     if (right[rpos] != '+' && right[rpos] != '-') {
-      throw std::invalid_argument("in '" + item + "': expected '+' or '-' after " + right.substr(0, rpos));
+      throw std::invalid_argument("in '" + item + "': expected '+' or '-' after " +
+                                  right.substr(0, rpos));
     }
     offset = Value(right.substr(rpos), item);  // the sign is part of the expression
   }
@@ -163,7 +166,8 @@ BoundaryConditions BoundaryConditions::Parse(std::string_view text) {
   auto flush = [&](const std::string& raw) {
     const std::string trimmed = Trim(raw);
     if (trimmed.empty()) {
-      if (!Trim(text).empty()) throw std::invalid_argument("empty item in --bc '" + std::string(text) + "'");
+      if (!Trim(text).empty())
+        throw std::invalid_argument("empty item in --bc '" + std::string(text) + "'");
       return;
     }
     if (trimmed == "stroke") {
@@ -190,7 +194,8 @@ BoundaryConditions BoundaryConditions::Parse(std::string_view text) {
   flush(item);
   for (int c : {0, 1}) {
     bool given = false;
-    for (const auto& e : bc.equations_) given |= e.component == c && e.at_start != 0.0 && e.at_end == 0.0;
+    for (const auto& e : bc.equations_)
+      given |= e.component == c && e.at_start != 0.0 && e.at_end == 0.0;
     if (!given) {
       BoundaryEquation e;
       e.component = c;

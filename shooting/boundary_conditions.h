@@ -17,9 +17,9 @@
 
 namespace nauplius::shooting {
 
-inline constexpr int kComponents = 5;        // x, y, phi, theta1, theta2
-inline constexpr int kPhaseDim = 10;         // z = (q, p)
-const char* ComponentName(int component);    // "x", "y", "phi", "theta1", "theta2"
+inline constexpr int kComponents = 5;      // x, y, phi, theta1, theta2
+inline constexpr int kPhaseDim = 10;       // z = (q, p)
+const char* ComponentName(int component);  // "x", "y", "phi", "theta1", "theta2"
 
 // a·c(0) + b·c(T) = value for component c (0..4).
 struct BoundaryEquation {
@@ -66,8 +66,8 @@ class BoundaryConditions {
   // rotated by τ). B^c R^τ maps solutions to solutions iff: c + τ = 0 unless every φ equation
   // is shift-invariant; c = 0 unless every θ equation is; τ = 0 unless the x, y equations are
   // rotation-invariant.
-  bool phi_shift_invariant() const;    // every φ equation has a + b = 0
-  bool theta_shift_invariant() const;  // every θ1, θ2 equation has a + b = 0
+  bool phi_shift_invariant() const;       // every φ equation has a + b = 0
+  bool theta_shift_invariant() const;     // every θ1, θ2 equation has a + b = 0
   bool plane_rotation_invariant() const;  // (x,y)(0) = 0 and (x,y)(T) both free or both 0
   // The time shift along periodic solutions: θ1, θ2 periodic (c(T) = c(0) + 2πk) and φ
   // coupled, periodic (2πk), or with any offset when (x, y)(T) are both free.

@@ -43,7 +43,9 @@ class BranchFollower {
   double tangent_lambda() const { return tangent_.size() ? tangent_[n_] : 0.0; }
   long integrations() const { return system_.integrations(); }
   ShootingProblem ProblemAt(double lambda) const { return system_.ProblemAt(lambda); }
-  Nodes NodesOf(const Eigen::VectorXd& x) const { return system_.Unpack(x.head(n_).cwiseProduct(scale_)); }
+  Nodes NodesOf(const Eigen::VectorXd& x) const {
+    return system_.Unpack(x.head(n_).cwiseProduct(scale_));
+  }
 
   // Gauss–Newton at fixed λ (minimum-norm steps) or with the arclength condition
   // normal·(x − anchor) = 0. Returns the iterations used, or −1.
@@ -70,7 +72,8 @@ class BranchFollower {
         step = a.colPivHouseholderQr().solve(b);
       } else {
         // Minimum-norm steps do not wander along null directions at singular points.
-        step.head(n_) = lin_.jacobian.leftCols(n_).completeOrthogonalDecomposition().solve(-lin_.residual);
+        step.head(n_) =
+            lin_.jacobian.leftCols(n_).completeOrthogonalDecomposition().solve(-lin_.residual);
       }
       if (!step.allFinite()) return -1;
       x += step;
@@ -146,7 +149,8 @@ class BranchFollower {
   bool Linearize(const Eigen::VectorXd& x) {
     Eigen::MatrixXd jy;
     Eigen::VectorXd jl;
-    if (!system_.Evaluate(x.head(n_).cwiseProduct(scale_), x[n_], lin_.residual, &jy, &jl)) return false;
+    if (!system_.Evaluate(x.head(n_).cwiseProduct(scale_), x[n_], lin_.residual, &jy, &jl))
+      return false;
     lin_.jacobian.resize(system_.equations(), n_ + 1);
     lin_.jacobian.leftCols(n_) = jy * scale_.asDiagonal();
     lin_.jacobian.col(n_) = jl;
@@ -184,7 +188,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
                             const Nodes& start, const ContinuationOptions& options) {
   if (options.steps < 1) throw std::invalid_argument("--steps must be at least 1");
   if (!(options.to != options.from)) throw std::invalid_argument("--from and --to must differ");
-  if (parameter_equation < 0 || parameter_equation >= static_cast<int>(problem.bc.equations().size())) {
+  if (parameter_equation < 0 ||
+      parameter_equation >= static_cast<int>(problem.bc.equations().size())) {
     throw std::invalid_argument("the swept equation does not exist");
   }
   const auto started = Clock::now();
@@ -214,7 +219,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
     point.extremal.verification = VerifyExtremal(here, nodes, options.verification);
     point.extremal.nodes = std::move(nodes);
     if (options.progress) {
-      options.progress(static_cast<int>(result.points.size()), point.value, point.extremal.energy());
+      options.progress(static_cast<int>(result.points.size()), point.value,
+                       point.extremal.energy());
     }
     result.points.push_back(std::move(point));
   };
@@ -223,7 +229,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
     if (!options.probe) return std::nullopt;
     std::optional<Extremal> found = options.probe(f.ProblemAt(f.lambda()));
     const double current = result.points.back().extremal.energy();
-    if (found && found->converged() && found->energy() < current - 1e-6 * std::abs(current) - 1e-12) {
+    if (found && found->converged() &&
+        found->energy() < current - 1e-6 * std::abs(current) - 1e-12) {
       return found;
     }
     return std::nullopt;
@@ -237,7 +244,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
     bool singular = false;
     const int first = f.Start(singular);
     if (first < 0) {
-      result.status = fmt::format("the start point does not solve the problem at {:.6g} (corrector failed)", from_value);
+      result.status = fmt::format(
+          "the start point does not solve the problem at {:.6g} (corrector failed)", from_value);
       break;
     }
     if (first_segment) record(f, first);
@@ -248,7 +256,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
     if (options.method == ContinuationMethod::kNatural) {
       std::optional<Eigen::VectorXd> previous;
       while (!finished && !jump) {
-        const int k = static_cast<int>(std::llround(std::abs(f.lambda() - options.from) / grid)) + 1;
+        const int k =
+            static_cast<int>(std::llround(std::abs(f.lambda() - options.from) / grid)) + 1;
         if (k > options.steps) {
           finished = true;
           result.completed = true;
@@ -258,15 +267,18 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
         const Eigen::VectorXd before = f.x();
         const int iterations = f.NaturalStep(target, previous ? &*previous : nullptr);
         if (iterations < 0) {
-          result.status = fmt::format("corrector failed at the parameter value {:.6g} (natural-parameter "
-                                      "step from {:.6g}; a fold is likely: use the arclength method)",
-                                      target, before[before.size() - 1]);
+          result.status = fmt::format(
+              "corrector failed at the parameter value {:.6g} (natural-parameter "
+              "step from {:.6g}; a fold is likely: use the arclength method)",
+              target, before[before.size() - 1]);
           finished = true;
           break;
         }
         previous = before;
         record(f, iterations);
-        if (options.probe_every > 0 && static_cast<int>(result.points.size()) % options.probe_every == 0) jump = probe(f);
+        if (options.probe_every > 0 &&
+            static_cast<int>(result.points.size()) % options.probe_every == 0)
+          jump = probe(f);
       }
     } else {
       if (singular) {
@@ -286,7 +298,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
         }
         const int iterations = f.NaturalStep(next, nullptr);
         if (iterations < 0) {
-          result.status = fmt::format("singular start at {:.6g} and the first step failed", f.lambda());
+          result.status =
+              fmt::format("singular start at {:.6g} and the first step failed", f.lambda());
           break;
         }
         record(f, iterations);
@@ -301,7 +314,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
           break;
         }
         // Never coarser than the requested resolution in λ.
-        const double step = std::min({ds, ds_cap, grid / std::max(std::abs(f.tangent_lambda()), 1e-3)});
+        const double step =
+            std::min({ds, ds_cap, grid / std::max(std::abs(f.tangent_lambda()), 1e-3)});
         bool fold = false, branch = false;
         double fraction = 0.0;
         const double before_tangent = f.tangent_lambda();
@@ -309,15 +323,18 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
         if (iterations < 0) {
           ds = step * 0.5;
           if (ds < ds_min) {
-            result.status = fmt::format("corrector failed near the parameter value {:.6g} after halving "
-                                        "the step to {:.2e}", f.lambda(), ds);
+            result.status = fmt::format(
+                "corrector failed near the parameter value {:.6g} after halving "
+                "the step to {:.2e}",
+                f.lambda(), ds);
             finished = true;
           }
           continue;
         }
         // Passing `to` (no fold in between): land on it exactly.
         if ((f.lambda() - options.to) * direction >= 0.0 && !fold) {
-          const int landed = std::abs(f.lambda() - options.to) <= 1e-12 * span ? iterations : f.LandOn(options.to);
+          const int landed =
+              std::abs(f.lambda() - options.to) <= 1e-12 * span ? iterations : f.LandOn(options.to);
           if (landed >= 0) {
             record(f, landed);
             result.completed = true;
@@ -337,10 +354,11 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
           (void)before_tangent;
         }
         if (branch) {
-          result.branch_points.push_back({0.5 * (f.previous()[f.previous().size() - 1] + f.lambda()),
-                                          0.5 * (result.points[last - 1].extremal.energy() +
-                                                 result.points[last].extremal.energy()),
-                                          last - 1});
+          result.branch_points.push_back(
+              {0.5 * (f.previous()[f.previous().size() - 1] + f.lambda()),
+               0.5 * (result.points[last - 1].extremal.energy() +
+                      result.points[last].extremal.energy()),
+               last - 1});
         }
         // Probes: right after a fold or branch point, and every probe_every points.
         const bool due = options.probe_every > 0 && (last % options.probe_every == 0);
@@ -354,7 +372,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
         const double low = std::min(options.from, options.to) - span;
         const double high = std::max(options.from, options.to) + span;
         if (f.lambda() < low || f.lambda() > high) {
-          result.status = fmt::format("the branch left the interval (parameter {:.6g})", f.lambda());
+          result.status =
+              fmt::format("the branch left the interval (parameter {:.6g})", f.lambda());
           finished = true;
         }
       }

@@ -30,8 +30,8 @@ inline constexpr int kCorrectorIterations = 8;
 struct ContinuationOptions {
   ContinuationMethod method = ContinuationMethod::kPseudoArclength;
   double from = 0.0, to = 1.0;
-  int steps = 20;          // grid steps (natural) or the initial step (span/steps) in λ
-  int max_points = 0;      // 0: 20 × steps
+  int steps = 20;      // grid steps (natural) or the initial step (span/steps) in λ
+  int max_points = 0;  // 0: 20 × steps
   int threads = 2;
   hamiltonian::FlowOptions flow = ShootingOptions{}.flow;
   VerificationOptions verification;
@@ -46,7 +46,7 @@ struct ContinuationOptions {
 
 struct ContinuationPoint {
   double value = 0.0;
-  Extremal extremal;            // nodes moved into the box where a symmetry allows; verified
+  Extremal extremal;               // nodes moved into the box where a symmetry allows; verified
   double tangent_parameter = 0.0;  // λ-component of the unit tangent (pseudo-arclength)
   int corrector_iterations = 0;
 };
@@ -57,9 +57,9 @@ struct TurningPoint {
 };
 
 struct Jump {
-  double value = 0.0;                    // where the probe found a lower extremal
+  double value = 0.0;  // where the probe found a lower extremal
   double from_energy = 0.0, to_energy = 0.0;
-  int after_point = 0;                   // the point before the jump; the next is its target
+  int after_point = 0;  // the point before the jump; the next is its target
 };
 
 struct ContinuationResult {
@@ -67,8 +67,8 @@ struct ContinuationResult {
   std::vector<TurningPoint> folds;
   std::vector<TurningPoint> branch_points;
   std::vector<Jump> jumps;
-  bool completed = false;                 // reached `to`
-  std::string status;                     // why it stopped
+  bool completed = false;  // reached `to`
+  std::string status;      // why it stopped
   long integrations = 0;
   double seconds = 0.0;
 };

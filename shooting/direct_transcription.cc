@@ -2,8 +2,8 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -39,7 +39,6 @@ void StepIncrement(double h, const S& phi, const S* ta, const S* tb, S* delta) {
   rate(h, phi + h * k3[2], k4);
   for (int r = 0; r < 3; ++r) delta[r] = (h / 6.0) * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r]);
 }
-
 
 // Increment with its first and second derivatives in l = (φ_k, θ_k, θ_{k+1}).
 struct StepDerivatives {
@@ -129,7 +128,6 @@ Eigen::MatrixXd IntegratePose(const Eigen::MatrixXd& theta, const Eigen::Vector3
   }
   return pose;
 }
-
 
 namespace {
 
@@ -246,7 +244,8 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
     if (g.norm() > 0.0) gauge_rows.push_back(g / g.norm());
   }
   Eigen::MatrixXd gauge_matrix(gauge_rows.size(), size);
-  for (std::size_t j = 0; j < gauge_rows.size(); ++j) gauge_matrix.row(Eigen::Index(j)) = gauge_rows[j].transpose();
+  for (std::size_t j = 0; j < gauge_rows.size(); ++j)
+    gauge_matrix.row(Eigen::Index(j)) = gauge_rows[j].transpose();
   const Eigen::VectorXd gauge_values = gauge_matrix * v;
   const int boundary_rows = static_cast<int>(equations.size());
   const int m = boundary_rows + static_cast<int>(gauge_rows.size());
@@ -265,7 +264,8 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
   auto energy = [&](const Eigen::VectorXd& x) { return 0.5 * x.dot(energy_hessian * x); };
   auto constraints = [&](const Eigen::VectorXd& x, const Eigen::Vector3d& final_pose) {
     Eigen::VectorXd c(m);
-    for (int j = 0; j < boundary_rows; ++j) c[j] = BoundaryValue(layout, equations[j], x, final_pose);
+    for (int j = 0; j < boundary_rows; ++j)
+      c[j] = BoundaryValue(layout, equations[j], x, final_pose);
     c.tail(m - boundary_rows) = gauge_matrix * x - gauge_values;
     return c;
   };
@@ -275,7 +275,8 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
   double penalty = kInitialMeritPenalty;
   DerivativeWorkspace work;
   FinalPoseDerivatives pose;
-  Eigen::MatrixXd jacobian(m, size), hessian(size, size), q(size, size), null, hessian_null, reduced;
+  Eigen::MatrixXd jacobian(m, size), hessian(size, size), q(size, size), null, hessian_null,
+      reduced;
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(size, m);
   Eigen::LLT<Eigen::MatrixXd> llt(size);
   for (int iteration = 0; iteration <= options.max_iterations; ++iteration) {
@@ -347,14 +348,16 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
     while (alpha >= 1e-6) {
       trial = v + alpha * step;
       const Eigen::VectorXd trial_c = constraints(trial, FinalPoseOnly(layout, h, trial));
-      if (energy(trial) + penalty * trial_c.lpNorm<1>() <= merit + 1e-4 * alpha * std::min(slope, 0.0)) {
+      if (energy(trial) + penalty * trial_c.lpNorm<1>() <=
+          merit + 1e-4 * alpha * std::min(slope, 0.0)) {
         accepted = true;
         break;
       }
       alpha *= 0.5;
     }
     if (!accepted) break;  // no descent: report the current point
-    const bool stalled = (alpha * step).cwiseAbs().maxCoeff() <= 1e-13 * std::max(1.0, v.cwiseAbs().maxCoeff());
+    const bool stalled =
+        (alpha * step).cwiseAbs().maxCoeff() <= 1e-13 * std::max(1.0, v.cwiseAbs().maxCoeff());
     v = trial;
     mu += alpha * (mu_new - mu);
     if (stalled) break;
@@ -364,8 +367,9 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
   Eigen::MatrixXd theta(2, n + 1);
   for (int k = 0; k <= n; ++k) theta.col(k) = v.segment<2>(layout.theta(k, 0));
   result.q.resize(5, n + 1);
-  result.q.topRows(3) = IntegratePose(
-      theta, Eigen::Vector3d(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]), problem.horizon);
+  result.q.topRows(3) =
+      IntegratePose(theta, Eigen::Vector3d(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]),
+                    problem.horizon);
   result.q.bottomRows(2) = theta;
   result.u = (theta.rightCols(n) - theta.leftCols(n)) / h;
   result.energy = result.u.squaredNorm() * h;
@@ -428,7 +432,8 @@ Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution
   int row = 2 * n;
   for (int r = 0; r < 10; ++r) {
     if (!system.transversality[r]) continue;
-    a.row(row) = weight * (system.start.block<1, 5>(r, 5) + system.end.block<1, 5>(r, 5) * m_grid[n]);
+    a.row(row) =
+        weight * (system.start.block<1, 5>(r, 5) + system.end.block<1, 5>(r, 5) * m_grid[n]);
     ++row;
   }
   const Eigen::Matrix<double, 5, 1> p0 = a.colPivHouseholderQr().solve(b);

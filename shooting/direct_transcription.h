@@ -28,23 +28,23 @@ inline constexpr int kDirectIntervals = 60;
 
 struct DirectOptions {
   int intervals = kDirectIntervals;
-  int max_iterations = 30;              // SQP iterations (measured: 8–16 typical, 26 rarely)
+  int max_iterations = 30;  // SQP iterations (measured: 8–16 typical, 26 rarely)
   // The result only seeds the shooting, whose own tolerances decide; these sit well above
   // the rounding level of the merit function (where the line search stalls, ~1e-9).
-  double constraint_tolerance = 1e-8;   // max |boundary equation| to call it feasible
-  double optimality_tolerance = 1e-6;   // max |∇L| relative to max(1, |∇E|)
+  double constraint_tolerance = 1e-8;  // max |boundary equation| to call it feasible
+  double optimality_tolerance = 1e-6;  // max |∇L| relative to max(1, |∇E|)
 };
 
 struct DirectSolution {
-  Eigen::VectorXd times;       // N+1
-  Eigen::MatrixXd q;           // 5 × (N+1): (x, y, φ, θ1, θ2) at the times
-  Eigen::MatrixXd u;           // 2 × N: controls on each interval
-  double energy = 0.0;         // Σ h|u_k|²
+  Eigen::VectorXd times;  // N+1
+  Eigen::MatrixXd q;      // 5 × (N+1): (x, y, φ, θ1, θ2) at the times
+  Eigen::MatrixXd u;      // 2 × N: controls on each interval
+  double energy = 0.0;    // Σ h|u_k|²
   double constraint_violation = 0.0;
-  double optimality = 0.0;     // final max |∇L| (relative)
-  bool feasible = false;       // constraints met
-  bool converged = false;      // feasible and stationary
-  int iterations = 0;          // SQP iterations
+  double optimality = 0.0;  // final max |∇L| (relative)
+  bool feasible = false;    // constraints met
+  bool converged = false;   // feasible and stationary
+  int iterations = 0;       // SQP iterations
 };
 
 // theta_guess: 2 × (N+1) leg angles at the times; pose_guess: (x, y, φ)(0).

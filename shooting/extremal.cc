@@ -2,7 +2,8 @@
 
 namespace nauplius::shooting {
 
-Extremal SolveExtremal(const ShootingProblem& problem, Nodes guess, const ExtremalOptions& options) {
+Extremal SolveExtremal(const ShootingProblem& problem, Nodes guess,
+                       const ExtremalOptions& options) {
   Extremal extremal;
   extremal.gauges = ChooseGauges(problem.bc);
   extremal.solve = SolveShooting(problem, guess, options.shooting);

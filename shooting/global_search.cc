@@ -23,7 +23,6 @@ using Clock = std::chrono::steady_clock;
 // SQP iteration) and their costate fits (~1e-2) still led shooting to the same extremals.
 constexpr int kSearchDirectIntervals = 40;
 
-
 struct DirectCandidate {
   bool usable = false;
   double energy = 0.0, fit = 0.0;
@@ -171,7 +170,8 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
     bool legs_periodic = true;
     for (int leg : {3, 4}) {
       int couplings = 0;
-      for (const auto& e : problem.bc.equations()) couplings += e.component == leg && e.at_start == -e.at_end;
+      for (const auto& e : problem.bc.equations())
+        couplings += e.component == leg && e.at_start == -e.at_end;
       legs_periodic &= couplings == 1;
     }
     random_starts = legs_periodic ? 0 : options.starts / 2;
@@ -224,7 +224,8 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
       const bool duplicate = std::any_of(list.begin(), list.end(),
                                          [&](const Extremal& e) { return SameExtremal(e, a); });
       if (!duplicate) list.push_back(std::move(a));
-    } else if (!result.any_attempt || a.verification.residual < result.best_failed.verification.residual) {
+    } else if (!result.any_attempt ||
+               a.verification.residual < result.best_failed.verification.residual) {
       result.best_failed = a;
       result.any_attempt = true;
     }

@@ -29,12 +29,12 @@ struct SearchProgress {
 };
 
 struct GlobalSearchOptions {
-  int starts = kDefaultStarts;           // candidate leg motions
-  int shoot_best = kDefaultShootBest;    // distinct direct solutions passed to shooting
+  int starts = kDefaultStarts;         // candidate leg motions
+  int shoot_best = kDefaultShootBest;  // distinct direct solutions passed to shooting
   double energy_window = kDefaultEnergyWindow;
-  int random_costate_starts = -1;        // −1: automatic (starts/2 when legs are not periodic)
+  int random_costate_starts = -1;  // −1: automatic (starts/2 when legs are not periodic)
   unsigned seed = 1;
-  double max_seconds = 0.0;              // 0: no limit
+  double max_seconds = 0.0;  // 0: no limit
   int threads = 2;
   ExtremalOptions extremal;
   std::function<void(const SearchProgress&)> progress;
@@ -51,7 +51,8 @@ struct GlobalSearchResult {
 };
 
 // Throws std::invalid_argument for an invalid problem or options.
-GlobalSearchResult FindExtremals(const ShootingProblem& problem, const GlobalSearchOptions& options);
+GlobalSearchResult FindExtremals(const ShootingProblem& problem,
+                                 const GlobalSearchOptions& options);
 
 // True when two verified extremals of the same problem are the same modulo the continuous and
 // discrete symmetries of MODEL.md §2 (equal energy to 1e-6, and equal symmetry-invariant

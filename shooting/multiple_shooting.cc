@@ -42,8 +42,9 @@ class SegmentResidual final : public ceres::SizedCostFunction<10, 10, 10> {
     const bool need_stm = consistent_ || (jacobians != nullptr && jacobians[0] != nullptr);
     double stm[100];
     auto flow = pool_.Acquire();
-    const hamiltonian::IntegrationStatus status = SegmentMismatch(
-        *flow, t0_, t1_, parameters[0], parameters[1], weights_, residuals, need_stm ? stm : nullptr);
+    const hamiltonian::IntegrationStatus status =
+        SegmentMismatch(*flow, t0_, t1_, parameters[0], parameters[1], weights_, residuals,
+                        need_stm ? stm : nullptr);
     ++integrations_;
     if (!status.ok()) return false;  // Ceres rejects the step and shrinks the trust region
     if (jacobians == nullptr) return true;

@@ -47,13 +47,13 @@ struct ShootingOptions {
 };
 
 struct ShootingSummary {
-  bool solved = false;           // the target residual was reached
+  bool solved = false;  // the target residual was reached
   int iterations = 0;
-  long integrations = 0;         // segment integrations (with or without Φ)
-  double initial_residual = 0.0; // max scaled residual before / after
+  long integrations = 0;          // segment integrations (with or without Φ)
+  double initial_residual = 0.0;  // max scaled residual before / after
   double final_residual = 0.0;
   double seconds = 0.0;
-  std::string message;           // Ceres' termination message or the failure
+  std::string message;  // Ceres' termination message or the failure
 };
 
 // Solves in place. nodes: 10 × (K+1), the guess on entry (K = problem.segments), the

@@ -38,13 +38,13 @@ LegConditions ConditionsOf(const BoundaryConditions& bc, int leg) {
 }
 
 struct Shape {
-  double laps = 0.0;           // 0: no loop
-  double orientation = 0.0;    // of the ellipse's first axis
-  double direction = 1.0;      // ±1: sense of traversal
-  double a = 0.0, b = 0.0;     // semi-axes
+  double laps = 0.0;         // 0: no loop
+  double orientation = 0.0;  // of the ellipse's first axis
+  double direction = 1.0;    // ±1: sense of traversal
+  double a = 0.0, b = 0.0;   // semi-axes
   double phase = 0.0;
-  bool diagonal_sweep = false; // base motion along θ2 = θ1 + π
-  double sweep = 0.0;          // its length (signed)
+  bool diagonal_sweep = false;  // base motion along θ2 = θ1 + π
+  double sweep = 0.0;           // its length (signed)
   std::string label;
 };
 
@@ -65,8 +65,8 @@ Eigen::MatrixXd BuildPath(const Shape& s, const Eigen::Vector2d& start, const Ei
 
 }  // namespace
 
-std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count,
-                                           unsigned seed, int intervals) {
+std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count, unsigned seed,
+                                           int intervals) {
   const LegConditions legs[2] = {ConditionsOf(problem.bc, 0), ConditionsOf(problem.bc, 1)};
   // Periodic legs (strokes): both legs coupled with an offset of whole turns.
   bool periodic = true;
@@ -126,7 +126,8 @@ std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int c
     // Start and end angles consistent with the BC; free ones random in the box.
     Eigen::Vector2d start, end;
     const double spread = periodic ? 0.3 : 1.0;
-    const Eigen::Vector2d centre = kBoxCenter + Eigen::Vector2d(uniform(-0.3, 0.3), uniform(-0.3, 0.3));
+    const Eigen::Vector2d centre =
+        kBoxCenter + Eigen::Vector2d(uniform(-0.3, 0.3), uniform(-0.3, 0.3));
     for (int i = 0; i < 2; ++i) {
       start[i] = legs[i].start_fixed ? legs[i].start : centre[i] + uniform(-spread, spread);
     }

@@ -15,14 +15,14 @@
 namespace nauplius::shooting {
 
 struct LegMotion {
-  std::string label;       // readable description ("2-lap loop, +, 45°")
-  Eigen::MatrixXd theta;   // 2 × (intervals + 1) on an equal grid over [0, T]
-  double phi0 = 0.0;       // φ(0) guess
+  std::string label;      // readable description ("2-lap loop, +, 45°")
+  Eigen::MatrixXd theta;  // 2 × (intervals + 1) on an equal grid over [0, T]
+  double phi0 = 0.0;      // φ(0) guess
 };
 
 // `count` candidates for `problem`, the same for the same seed. The first few cycle through
 // the structured types (so small counts still cover them); the rest are random draws.
-std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count,
-                                           unsigned seed, int intervals);
+std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count, unsigned seed,
+                                           int intervals);
 
 }  // namespace nauplius::shooting

@@ -1,14 +1,13 @@
 #include "shooting/shooting_problem.h"
 
-#include <algorithm>
-#include <cmath>
-#include <limits>
-#include <stdexcept>
-
 #include <fmt/format.h>
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "core/swimmer_model.h"
 #include "hamiltonian/normal_flow.h"
@@ -34,7 +33,8 @@ Eigen::Matrix<double, 10, 1> BoundaryRowScales(const BoundarySystem& system,
   for (int r = 0; r < 10; ++r) {
     rows[r] = 1.0;
     for (int j = 0; j < 10; ++j) {
-      if (system.start(r, j) != 0.0 || system.end(r, j) != 0.0) rows[r] = std::max(rows[r], scales[j]);
+      if (system.start(r, j) != 0.0 || system.end(r, j) != 0.0)
+        rows[r] = std::max(rows[r], scales[j]);
     }
   }
   return rows;
@@ -48,7 +48,8 @@ hamiltonian::NormalFlow GuessFlow() {
 }
 }  // namespace
 
-Nodes NodesFromInitialState(const ShootingProblem& problem, const Eigen::Matrix<double, 10, 1>& z0) {
+Nodes NodesFromInitialState(const ShootingProblem& problem,
+                            const Eigen::Matrix<double, 10, 1>& z0) {
   return NodesFromTrajectory(problem, {0.0}, {z0}, true);
 }
 
@@ -59,12 +60,13 @@ Nodes NodesFromTrajectory(const ShootingProblem& problem, const std::vector<doub
     throw std::invalid_argument("guess trajectory needs matching times and states");
   }
   if (std::abs(times.front()) > 1e-12) {
-    throw std::invalid_argument(fmt::format("guess trajectory must start at t = 0, starts at {:g}",
-                                            times.front()));
+    throw std::invalid_argument(
+        fmt::format("guess trajectory must start at t = 0, starts at {:g}", times.front()));
   }
   for (std::size_t i = 1; i < times.size(); ++i) {
     if (!(times[i] > times[i - 1])) {
-      throw std::invalid_argument(fmt::format("guess trajectory times must increase (row {})", i + 1));
+      throw std::invalid_argument(
+          fmt::format("guess trajectory times must increase (row {})", i + 1));
     }
   }
   if (!propagate && times.back() < problem.horizon * (1 - 1e-12)) {
@@ -84,9 +86,9 @@ Nodes NodesFromTrajectory(const ShootingProblem& problem, const std::vector<doub
       Eigen::VectorXd z = states[i];
       const hamiltonian::IntegrationStatus status = flow.Propagate(times[i], t, z);
       if (!status.ok()) {
-        throw std::invalid_argument(fmt::format(
-            "integrating the guess from t = {:g} to node t = {:g} failed: {}", times[i], t,
-            status.message));
+        throw std::invalid_argument(
+            fmt::format("integrating the guess from t = {:g} to node t = {:g} failed: {}", times[i],
+                        t, status.message));
       }
       nodes.col(k) = z;
     } else if (i + 1 < times.size()) {
@@ -162,7 +164,8 @@ Gauges ChooseGauges(const BoundaryConditions& bc) {
     std::vector<int> trial = chosen;
     trial.push_back(index);
     Eigen::MatrixXd minor(trial.size(), symmetries.size());
-    for (std::size_t r = 0; r < trial.size(); ++r) minor.row(Eigen::Index(r)) = generators.row(trial[r]);
+    for (std::size_t r = 0; r < trial.size(); ++r)
+      minor.row(Eigen::Index(r)) = generators.row(trial[r]);
     if (Eigen::FullPivLU<Eigen::MatrixXd>(minor).rank() == static_cast<int>(trial.size())) {
       chosen.push_back(index);
     }
@@ -183,15 +186,15 @@ void ApplyFixedStartValues(const BoundaryConditions& bc, Nodes& nodes) {
   }
 }
 
-BoxShift FitToBox(const BoundaryConditions& bc,
-                  const std::vector<Eigen::Vector2d>& theta_samples) {
+BoxShift FitToBox(const BoundaryConditions& bc, const std::vector<Eigen::Vector2d>& theta_samples) {
   BoxShift best;
   if (theta_samples.empty()) return best;
   // A symmetry that shifts θ: prefer pure body-label (no rotation of the plane).
   Symmetry shift_theta;
   bool can_shift = false;
   for (const Symmetry& s : ContinuousSymmetries(bc)) {
-    if (s.body_label != 0.0 && (!can_shift || std::abs(s.rotation) < std::abs(shift_theta.rotation))) {
+    if (s.body_label != 0.0 &&
+        (!can_shift || std::abs(s.rotation) < std::abs(shift_theta.rotation))) {
       shift_theta = {1.0, s.rotation / s.body_label};
       can_shift = true;
     }

@@ -66,9 +66,9 @@ void ApplySymmetry(const Symmetry& s, double amount, Nodes& nodes);
 // shifts along periodic solutions, fixed by the phase condition
 // ⟨z(0) − z_ref(0), f(z_ref(0))⟩ = 0 on the (φ, θ, p) components.
 struct Gauges {
-  std::vector<int> held;            // indices into z(0): BC-fixed values and symmetry gauges
-  std::vector<std::string> why;     // one reason per held index
-  std::vector<int> symmetry_held;   // the symmetry gauges alone
+  std::vector<int> held;           // indices into z(0): BC-fixed values and symmetry gauges
+  std::vector<std::string> why;    // one reason per held index
+  std::vector<int> symmetry_held;  // the symmetry gauges alone
   bool time_shift_phase = false;
 };
 Gauges ChooseGauges(const BoundaryConditions& bc);

@@ -25,8 +25,8 @@ ShootingEquations ShootingEquations::For(const ShootingProblem& problem, const N
   return e;
 }
 
-hamiltonian::IntegrationStatus SegmentMismatch(hamiltonian::NormalFlow& flow, double t0,
-                                               double t1, const double* z, const double* z_next,
+hamiltonian::IntegrationStatus SegmentMismatch(hamiltonian::NormalFlow& flow, double t0, double t1,
+                                               const double* z, const double* z_next,
                                                const Vector10& w, double* r, double* stm) {
   double end[10];
   std::copy(z, z + 10, end);
@@ -45,7 +45,8 @@ void BoundaryMismatch(const ShootingEquations& equations, const Vector10& z0, co
 
 Eigen::MatrixXd BoundaryJacobian(const ShootingEquations& equations, bool end) {
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(equations.boundary_rows(), 10);
-  d.topRows(10) = equations.row_weights.asDiagonal() * (end ? equations.system.end : equations.system.start);
+  d.topRows(10) =
+      equations.row_weights.asDiagonal() * (end ? equations.system.end : equations.system.start);
   if (equations.phase && !end) d.row(10) = equations.phase_direction.transpose();
   return d;
 }

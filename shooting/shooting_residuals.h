@@ -32,14 +32,14 @@ struct ShootingEquations {
 
 // r = w ⊙ (z_next − Φ_{t0→t1}(z)); stm (if non-null) receives Φ' = ∂Φ/∂z (10×10,
 // column-major), so ∂r/∂z = −diag(w)·Φ' and ∂r/∂z_next = diag(w).
-hamiltonian::IntegrationStatus SegmentMismatch(hamiltonian::NormalFlow& flow, double t0,
-                                               double t1, const double* z, const double* z_next,
+hamiltonian::IntegrationStatus SegmentMismatch(hamiltonian::NormalFlow& flow, double t0, double t1,
+                                               const double* z, const double* z_next,
                                                const Vector10& w, double* r, double* stm);
 
 // The boundary rows W(A0·z(0) + AT·z(T) − b) and the phase row: r has boundary_rows()
 // entries; d_start, d_end (boundary_rows() × 10) are its constant Jacobians.
-void BoundaryMismatch(const ShootingEquations& equations, const Vector10& z0,
-                      const Vector10& zT, double* r);
+void BoundaryMismatch(const ShootingEquations& equations, const Vector10& z0, const Vector10& zT,
+                      double* r);
 Eigen::MatrixXd BoundaryJacobian(const ShootingEquations& equations, bool end);
 
 }  // namespace nauplius::shooting

@@ -68,13 +68,14 @@ bool ShootingSystem::Evaluate(const Eigen::VectorXd& y, double lambda, Eigen::Ve
   ParallelFor(segments, threads_, [&](int k) {
     double stm[100];
     auto flow = pool_->Acquire();
-    const hamiltonian::IntegrationStatus status =
-        SegmentMismatch(*flow, problem_.node_time(k), problem_.node_time(k + 1), nodes.col(k).data(),
-                        nodes.col(k + 1).data(), equations_.weights, residual.data() + 10 * k, stm);
+    const hamiltonian::IntegrationStatus status = SegmentMismatch(
+        *flow, problem_.node_time(k), problem_.node_time(k + 1), nodes.col(k).data(),
+        nodes.col(k + 1).data(), equations_.weights, residual.data() + 10 * k, stm);
     if (!status.ok()) ok = false;
     if (!jacobian) return;
     for (int i = 0; i < 10; ++i) {
-      for (int j = 0; j < 10; ++j) full(10 * k + i, 10 * k + j) = -equations_.weights[i] * stm[i + 10 * j];
+      for (int j = 0; j < 10; ++j)
+        full(10 * k + i, 10 * k + j) = -equations_.weights[i] * stm[i + 10 * j];
       full(10 * k + i, 10 * (k + 1) + i) = equations_.weights[i];
     }
   });

@@ -46,9 +46,12 @@ class ExpressionParser {
   double Expr() {
     double value = Term();
     for (;;) {
-      if (Accept('+')) value += Term();
-      else if (Accept('-')) value -= Term();
-      else return value;
+      if (Accept('+'))
+        value += Term();
+      else if (Accept('-'))
+        value -= Term();
+      else
+        return value;
     }
   }
   double Term() {
@@ -131,8 +134,8 @@ std::vector<double> ParseNumberList(std::string_view text, std::string_view what
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = text.find(',', start);
-    const std::string_view item =
-        text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
+    const std::string_view item = text.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start);
     try {
       values.push_back(EvaluateExpression(item));
     } catch (const std::invalid_argument& e) {

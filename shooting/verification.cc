@@ -17,7 +17,8 @@ using Vector10 = Eigen::Matrix<double, 10, 1>;
 hamiltonian::OutputRequest Samples(const ShootingProblem& problem, int k, int count) {
   hamiltonian::OutputRequest output;
   const double t0 = problem.node_time(k), t1 = problem.node_time(k + 1);
-  for (int j = 0; j <= count; ++j) output.times.push_back(j == count ? t1 : t0 + (t1 - t0) * j / count);
+  for (int j = 0; j <= count; ++j)
+    output.times.push_back(j == count ? t1 : t0 + (t1 - t0) * j / count);
   return output;
 }
 
@@ -70,8 +71,10 @@ Verification VerifyExtremal(const ShootingProblem& problem, const Nodes& nodes,
     hamiltonian::OutputRequest output = Samples(problem, k, options.samples_per_segment);
     output.every_step = true;
     output.observer = [&](double t, const double* y) {
-      v.hamiltonian_drift = std::max(v.hamiltonian_drift, std::abs(h.Value(y) - v.hamiltonian) / h_scale);
-      v.box_violation = std::max(v.box_violation, core::LegBoxDistance(Eigen::Vector2d(y[3], y[4])));
+      v.hamiltonian_drift =
+          std::max(v.hamiltonian_drift, std::abs(h.Value(y) - v.hamiltonian) / h_scale);
+      v.box_violation =
+          std::max(v.box_violation, core::LegBoxDistance(Eigen::Vector2d(y[3], y[4])));
       v.times.push_back(t);
       v.states.emplace_back(Eigen::Map<const Vector10>(y));
     };
@@ -79,7 +82,8 @@ Verification VerifyExtremal(const ShootingProblem& problem, const Nodes& nodes,
         flow.Trace(problem.node_time(k), problem.node_time(k + 1), z.data(), output, &energy);
     if (!status.ok()) {
       v.integrated = false;
-      v.message = fmt::format("segment {} failed at t = {:.6g}: {}", k, status.t_reached, status.message);
+      v.message =
+          fmt::format("segment {} failed at t = {:.6g}: {}", k, status.t_reached, status.message);
       break;
     }
     v.energy_quadrature += energy;
@@ -111,8 +115,8 @@ Verification VerifyExtremal(const ShootingProblem& problem, const Nodes& nodes,
                                   v.worst_equation));
   }
   if (!(v.hamiltonian_drift <= kVerifiedHamiltonianDrift)) {
-    v.unmet.push_back(fmt::format("H drift {:.2e} > {:.0e}", v.hamiltonian_drift,
-                                  kVerifiedHamiltonianDrift));
+    v.unmet.push_back(
+        fmt::format("H drift {:.2e} > {:.0e}", v.hamiltonian_drift, kVerifiedHamiltonianDrift));
   }
   if (!(energy_gap <= kVerifiedEnergyAgreement)) {
     v.unmet.push_back(fmt::format("energy by quadrature differs from 2HT by {:.2e}", energy_gap));

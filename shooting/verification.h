@@ -15,11 +15,11 @@
 namespace nauplius::shooting {
 
 // Acceptance tolerances for "converged" (all relative in the sense of ResidualScales).
-inline constexpr double kVerifiedResidual = 1e-8;     // every equation (issue 4)
+inline constexpr double kVerifiedResidual = 1e-8;          // every equation (issue 4)
 inline constexpr double kVerifiedHamiltonianDrift = 1e-8;  // max |H(t) − H(0)| / max(H(0), 1e-12)
 inline constexpr double kVerifiedEnergyAgreement = 1e-8;   // |∫|u|² − 2HT| / max(E, 1e-12)
-inline constexpr double kBoxTolerance = 1e-6;          // leg-box distance with --box
-inline constexpr double kVerificationRtol = 1e-13;    // 100× tighter than kShootingRtol
+inline constexpr double kBoxTolerance = 1e-6;              // leg-box distance with --box
+inline constexpr double kVerificationRtol = 1e-13;         // 100× tighter than kShootingRtol
 inline constexpr double kVerificationAtol = 1e-15;
 
 struct VerificationOptions {
@@ -30,20 +30,20 @@ struct VerificationOptions {
 };
 
 struct Verification {
-  bool integrated = false;      // every segment integrated without failure
-  std::string message;          // integration failure, if any
-  double residual = 0.0;        // max over all equations (scaled)
+  bool integrated = false;  // every segment integrated without failure
+  std::string message;      // integration failure, if any
+  double residual = 0.0;    // max over all equations (scaled)
   double continuity_residual = 0.0;
   double boundary_residual = 0.0;        // boundary equations on q
   double transversality_residual = 0.0;  // transversality equations on p
   std::string worst_equation;
-  double hamiltonian = 0.0;             // H(z(0))
-  double hamiltonian_drift = 0.0;       // max |H(t) − H(0)| over all steps, relative
-  double energy = 0.0;                  // 2·H·T
-  double energy_quadrature = 0.0;       // Σ ∫|u|² over the segments
-  double box_violation = 0.0;           // max leg-box distance over the trajectory
+  double hamiltonian = 0.0;        // H(z(0))
+  double hamiltonian_drift = 0.0;  // max |H(t) − H(0)| over all steps, relative
+  double energy = 0.0;             // 2·H·T
+  double energy_quadrature = 0.0;  // Σ ∫|u|² over the segments
+  double box_violation = 0.0;      // max leg-box distance over the trajectory
   bool converged = false;
-  std::vector<std::string> unmet;       // the tolerances not met, readable
+  std::vector<std::string> unmet;  // the tolerances not met, readable
   // Dense trajectory: t and z at samples (and every internal step) of every segment.
   std::vector<double> times;
   std::vector<Eigen::Matrix<double, 10, 1>> states;

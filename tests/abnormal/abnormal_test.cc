@@ -50,8 +50,8 @@ TEST(AbnormalCurvesTest, VerdictsAgreeWithIndependentDerivation) {
   ASSERT_EQ(report.curves.size(), 18u);  // q2 printed+general, q1± printed+corrected, 3 sets
   for (const auto& v : report.curves) {
     const bool expected = IndependentlyAbnormal(v.family, v.formula, v.params);
-    EXPECT_EQ(v.checks.holds(), expected)
-        << CurveName(v.family) << " " << v.formula_name << " c = (" << v.params.c1 << ", " << v.params.c2 << ")";
+    EXPECT_EQ(v.checks.holds(), expected) << CurveName(v.family) << " " << v.formula_name
+                                          << " c = (" << v.params.c1 << ", " << v.params.c2 << ")";
     // The curves themselves (horizontality, radius, rate) hold for every family.
     EXPECT_LE(v.checks.horizontality, kExactTolerance);
     EXPECT_LE(v.checks.radius, kIntegrationTolerance);
@@ -79,7 +79,7 @@ TEST(AbnormalCurvesTest, CovectorSpaceDimensions) {
   const AbnormalReport report = VerifyAbnormalClaims();
   ASSERT_EQ(report.spaces.size(), 3u);
   EXPECT_EQ(report.spaces[0].dimension, 3);
-  EXPECT_EQ(report.spaces[0].printed_span, 1);   // p² = (0, 0, 6, 1, 1) only
+  EXPECT_EQ(report.spaces[0].printed_span, 1);  // p² = (0, 0, 6, 1, 1) only
   EXPECT_EQ(report.spaces[0].corrected_span, 3);
   EXPECT_EQ(report.spaces[1].dimension, 2);
   EXPECT_EQ(report.spaces[2].dimension, 2);
@@ -95,7 +95,8 @@ TEST(CurveChecksTest, EveryCheckCanFail) {
   CurveParameters a;
   a.phi0 = 0.4, a.c1 = 1.0;
   const CurveFunction good = ClosedForm(CurveFamily::kQ1Plus, CostateFormula::kCorrected, a);
-  const CurveChecks ok = CheckCurve(good, PrintedRadius(CurveFamily::kQ1Plus), PrintedRate(CurveFamily::kQ1Plus));
+  const CurveChecks ok =
+      CheckCurve(good, PrintedRadius(CurveFamily::kQ1Plus), PrintedRate(CurveFamily::kQ1Plus));
   ASSERT_TRUE(ok.holds());
   // Wrong radius (the xy circle 2% larger): not horizontal, does not match the integration.
   const CurveFunction wide = [&](double t, double* q, double* p, double* dq, double* dp) {
@@ -107,13 +108,16 @@ TEST(CurveChecksTest, EveryCheckCanFail) {
       if (dq) dq[i] *= 1.02;
     }
   };
-  const CurveChecks w = CheckCurve(wide, PrintedRadius(CurveFamily::kQ1Plus), PrintedRate(CurveFamily::kQ1Plus));
+  const CurveChecks w =
+      CheckCurve(wide, PrintedRadius(CurveFamily::kQ1Plus), PrintedRate(CurveFamily::kQ1Plus));
   EXPECT_FALSE(w.holds());
   EXPECT_GT(w.horizontality, kExactTolerance);
   EXPECT_GT(w.integration, kIntegrationTolerance);
   // A wrong printed radius or rate is caught by the circle fit of the true curve.
-  EXPECT_GT(CheckCurve(good, 1.01 * PrintedRadius(CurveFamily::kQ1Plus), 0.4).radius, kIntegrationTolerance);
-  EXPECT_GT(CheckCurve(good, PrintedRadius(CurveFamily::kQ1Plus), 0.41).rate, kIntegrationTolerance);
+  EXPECT_GT(CheckCurve(good, 1.01 * PrintedRadius(CurveFamily::kQ1Plus), 0.4).radius,
+            kIntegrationTolerance);
+  EXPECT_GT(CheckCurve(good, PrintedRadius(CurveFamily::kQ1Plus), 0.41).rate,
+            kIntegrationTolerance);
   // A costate with one perturbed coefficient.
   const CurveFunction perturbed = [&](double t, double* q, double* p, double* dq, double* dp) {
     good(t, q, p, dq, dp);
@@ -121,7 +125,8 @@ TEST(CurveChecksTest, EveryCheckCanFail) {
     p[3] += 1e-3 * std::cos(u);
     if (dp) dp[3] -= 0.4e-3 * std::sin(u);
   };
-  const CurveChecks c = CheckCurve(perturbed, PrintedRadius(CurveFamily::kQ1Plus), PrintedRate(CurveFamily::kQ1Plus));
+  const CurveChecks c =
+      CheckCurve(perturbed, PrintedRadius(CurveFamily::kQ1Plus), PrintedRate(CurveFamily::kQ1Plus));
   EXPECT_FALSE(c.holds());
   EXPECT_GT(c.constraints, kExactTolerance);
   EXPECT_GT(c.costate, kExactTolerance);

@@ -17,10 +17,12 @@ TEST(AbnormalCliTest, VerifyJsonFollowsContract) {
   for (const auto& curve : doc["curves"]) {
     names.insert(curve["name"].get<std::string>());
     formulas.insert(curve["name"].get<std::string>() + "/" + curve["formula"].get<std::string>());
-    for (const char* key : {"horizontality", "costate", "constraints", "integration", "radius", "rate"}) {
+    for (const char* key :
+         {"horizontality", "costate", "constraints", "integration", "radius", "rate"}) {
       EXPECT_TRUE(curve["checks"][key].is_number()) << key;
     }
-    for (const char* key : {"k", "phi0", "x0", "y0", "c1", "c2"}) EXPECT_TRUE(curve["params"].contains(key));
+    for (const char* key : {"k", "phi0", "x0", "y0", "c1", "c2"})
+      EXPECT_TRUE(curve["params"].contains(key));
     EXPECT_TRUE(curve["holds"].is_boolean());
     const std::string formula = curve["formula"].get<std::string>();
     EXPECT_TRUE(formula == "printed" || formula == "corrected") << formula;
@@ -38,7 +40,8 @@ TEST(AbnormalCliTest, VerifyJsonFollowsContract) {
 }
 
 TEST(AbnormalCliTest, FlowKeepsConstraintsAndRejectsBadInput) {
-  const CommandResult r = RunNauplius("abnormal flow --q0 0,0,0.3,1,4 --p0 1,2,3,4,5 --project --json -");
+  const CommandResult r =
+      RunNauplius("abnormal flow --q0 0,0,0.3,1,4 --p0 1,2,3,4,5 --project --json -");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_LE(nlohmann::json::parse(r.out)["constraint_drift"].get<double>(), 1e-9);
   for (const auto& [arguments, message] :
@@ -65,7 +68,8 @@ TEST(PaperCliTest, ReportsEveryClaimWithAVerdict) {
   int refuted_or_corrected = 0;
   for (const auto& c : claims) {
     const std::string verdict = c["verdict"];
-    EXPECT_TRUE(verdict == "confirmed" || verdict == "refuted" || verdict == "corrected") << verdict;
+    EXPECT_TRUE(verdict == "confirmed" || verdict == "refuted" || verdict == "corrected")
+        << verdict;
     refuted_or_corrected += verdict != "confirmed";
     EXPECT_TRUE(c["measured"].is_number());
   }

@@ -13,7 +13,8 @@ TEST(BracketsCliTest, JsonFollowsContract) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
   ASSERT_EQ(doc["fields"].size(), 10u);
-  for (int k = 1; k <= 10; ++k) EXPECT_EQ(doc["fields"][std::string("F").append(std::to_string(k))].size(), 5u);
+  for (int k = 1; k <= 10; ++k)
+    EXPECT_EQ(doc["fields"][std::string("F").append(std::to_string(k))].size(), 5u);
   EXPECT_TRUE(doc["det"].is_number());
   EXPECT_EQ(doc["growth_vector"], nlohmann::json::parse("[2,3,5]"));
   EXPECT_EQ(doc["set"], "regular");
@@ -65,7 +66,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"brackets", "--at is required"},
                       BadInput{"brackets --bogus 1", "unknown argument '--bogus'"},
                       BadInput{"frobnicate", "unknown subcommand 'frobnicate'"}),
-    [](const ::testing::TestParamInfo<BadInput>& info) { return "Case" + std::to_string(info.index); });
+    [](const ::testing::TestParamInfo<BadInput>& info) {
+      return "Case" + std::to_string(info.index);
+    });
 
 TEST(CliTest, HelpAndVersion) {
   const CommandResult help = RunNauplius("--help");

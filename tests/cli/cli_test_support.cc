@@ -22,8 +22,8 @@ std::string ReadAll(const std::string& path) {
 
 std::string TempPath(const std::string& name) {
   static std::atomic<int> counter{0};
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("nauplius_test_" + std::to_string(getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("nauplius_test_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   return (dir / (std::to_string(counter++) + "_" + name)).string();
 }

@@ -27,7 +27,8 @@ TEST(FlowCliTest, ReproducesReferenceSegmentAndReportsSensitivities) {
   const nlohmann::json ref = LoadReference("extremals.json");
   const auto& elastica = ref["extremals"][4];
   ASSERT_EQ(elastica["name"], "elastica");
-  const Eigen::VectorXd node0 = ToVector(elastica["nodes"][0]), node1 = ToVector(elastica["nodes"][1]);
+  const Eigen::VectorXd node0 = ToVector(elastica["nodes"][0]),
+                        node1 = ToVector(elastica["nodes"][1]);
   const CommandResult r = RunNauplius("flow --q0 " + Join(node0.segment(1, 5)) + " --p0 " +
                                       Join(node0.tail(5)) + " --T " + Join(node1.head(1)) +
                                       " --rtol 1e-12 --atol 1e-14 --sensitivities --json -");
@@ -46,8 +47,8 @@ TEST(FlowCliTest, ReproducesReferenceSegmentAndReportsSensitivities) {
 
 TEST(FlowCliTest, WritesTrajectoryCsv) {
   const std::string path = TempPath("flow.csv");
-  const CommandResult r = RunNauplius(
-      "flow --q0 0,0,0,1,4 --p0 0.1,0.2,0.3,0.4,0.5 --T pi --csv " + path + " --samples 10");
+  const CommandResult r = RunNauplius("flow --q0 0,0,0,1,4 --p0 0.1,0.2,0.3,0.4,0.5 --T pi --csv " +
+                                      path + " --samples 10");
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream in(path);
   std::string header, line;
@@ -59,15 +60,15 @@ TEST(FlowCliTest, WritesTrajectoryCsv) {
 }
 
 TEST(FlowCliTest, IntegratorFailureIsReportedWithStatusOne) {
-  const CommandResult r =
-      RunNauplius("flow --q0 0,0,0,1,4 --p0 1,2,3,4,5 --T 100 --max-steps 3");
+  const CommandResult r = RunNauplius("flow --q0 0,0,0,1,4 --p0 1,2,3,4,5 --T 100 --max-steps 3");
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(LineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("integration failed"), std::string::npos) << r.err;
 }
 
 TEST(SimulateCliTest, TriangleStrokeMatchesPaperExactValues) {
-  const CommandResult r = RunNauplius("simulate --example triangle --rtol 1e-12 --atol 1e-14 --json -");
+  const CommandResult r =
+      RunNauplius("simulate --example triangle --rtol 1e-12 --atol 1e-14 --json -");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
   EXPECT_NEAR(doc["net_rotation"].get<double>(), -std::numbers::pi / 6, 1e-10);
@@ -86,7 +87,8 @@ TEST(SimulateCliTest, LegFileGivesSameResultAsBuiltInTriangle) {
   const CommandResult builtin = RunNauplius("simulate --example triangle --json -");
   ASSERT_EQ(file.status, 0) << file.err;
   const auto a = nlohmann::json::parse(file.out), b = nlohmann::json::parse(builtin.out);
-  for (int i = 0; i < 5; ++i) EXPECT_NEAR(a["qT"][i].get<double>(), b["qT"][i].get<double>(), 1e-12);
+  for (int i = 0; i < 5; ++i)
+    EXPECT_NEAR(a["qT"][i].get<double>(), b["qT"][i].get<double>(), 1e-12);
 }
 
 struct BadInput {
@@ -121,7 +123,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"simulate --legs /nonexistent.csv", "cannot read leg file"},
         BadInput{"simulate --legs " + LegFile("bad_header.csv", "time,a,b\n0,1,2\n"),
                  "header must be 't,theta1,theta2'"},
-        BadInput{"simulate --legs " + LegFile("non_monotone.csv", "t,theta1,theta2\n0,0,4\n1,1,4\n0.5,1,5\n"),
+        BadInput{"simulate --legs " +
+                     LegFile("non_monotone.csv", "t,theta1,theta2\n0,0,4\n1,1,4\n0.5,1,5\n"),
                  "times must increase strictly (row 3)"},
         BadInput{"simulate --legs " + LegFile("not_number.csv", "t,theta1,theta2\n0,0,4\n1,x,4\n"),
                  "line 3: 'x' is not a finite number"},

@@ -40,11 +40,12 @@ std::string GuessFile(const std::string& name, bool csv) {
 }
 
 TEST(ShootCliTest, ElasticaFromJsonGuessFollowsContract) {
-  const CommandResult r = RunNauplius("shoot --case elastica --guess " + GuessFile("elastica", false) + " --json -");
+  const CommandResult r =
+      RunNauplius("shoot --case elastica --guess " + GuessFile("elastica", false) + " --json -");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
-  for (const char* key : {"converged", "energy", "residual", "H_drift", "box_violation", "q0",
-                          "qT", "p0", "T", "bc", "nodes", "extremals"}) {
+  for (const char* key : {"converged", "energy", "residual", "H_drift", "box_violation", "q0", "qT",
+                          "p0", "T", "bc", "nodes", "extremals"}) {
     EXPECT_TRUE(doc.contains(key)) << key;
   }
   EXPECT_TRUE(doc["converged"].get<bool>());
@@ -52,15 +53,16 @@ TEST(ShootCliTest, ElasticaFromJsonGuessFollowsContract) {
   EXPECT_NEAR(doc["energy"].get<double>(), 45.12655331076872, 1e-8 * 45.13);
   EXPECT_LE(doc["residual"].get<double>(), 1e-8);
   EXPECT_EQ(doc["box_violation"].get<double>(), 0.0);
-  EXPECT_EQ(doc["nodes"].size(), 21u);          // K = 20 default
-  EXPECT_EQ(doc["nodes"][0].size(), 11u);       // [t, z1..z10]
+  EXPECT_EQ(doc["nodes"].size(), 21u);     // K = 20 default
+  EXPECT_EQ(doc["nodes"][0].size(), 11u);  // [t, z1..z10]
   ASSERT_EQ(doc["extremals"].size(), 1u);
   EXPECT_EQ(doc["extremals"][0]["energy"], doc["energy"]);
 }
 
 TEST(ShootCliTest, OutputIsAValidGuessAndCsvGuessWorks) {
   const std::string first = TempPath("a_result.json");
-  ASSERT_EQ(RunNauplius("shoot --case a --guess " + GuessFile("a", true) + " --json " + first).status, 0);
+  ASSERT_EQ(
+      RunNauplius("shoot --case a --guess " + GuessFile("a", true) + " --json " + first).status, 0);
   const CommandResult again = RunNauplius("shoot --case a --guess " + first + " --json -");
   ASSERT_EQ(again.status, 0) << again.err;
   const auto doc = nlohmann::json::parse(again.out);
@@ -68,15 +70,16 @@ TEST(ShootCliTest, OutputIsAValidGuessAndCsvGuessWorks) {
   EXPECT_NEAR(doc["energy"].get<double>(), 3.8682558217035337, 1e-8 * 3.87);
   // A result with only q0, p0 (single-shooting guess) for an easy problem.
   const std::string minimal = TempPath("j_minimal.json");
-  nlohmann::json j = nlohmann::json::parse(RunNauplius("shoot --case j --guess " + GuessFile("j", false) + " --json -").out);
+  nlohmann::json j = nlohmann::json::parse(
+      RunNauplius("shoot --case j --guess " + GuessFile("j", false) + " --json -").out);
   WriteFile(minimal, nlohmann::json({{"q0", j["q0"]}, {"p0", j["p0"]}}).dump());
   EXPECT_EQ(RunNauplius("shoot --case j --guess " + minimal).status, 0);
 }
 
 TEST(ShootCliTest, WritesTrajectoryCsvAndPlot) {
   const std::string csv = TempPath("j.csv"), png = TempPath("j.png");
-  const CommandResult r =
-      RunNauplius("shoot --case j --guess " + GuessFile("j", false) + " --csv " + csv + " --plot " + png);
+  const CommandResult r = RunNauplius("shoot --case j --guess " + GuessFile("j", false) +
+                                      " --csv " + csv + " --plot " + png);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("converged: energy 0.3193739"), std::string::npos) << r.out;
   std::ifstream in(csv);
@@ -90,8 +93,8 @@ TEST(ShootCliTest, WritesTrajectoryCsvAndPlot) {
 }
 
 TEST(ShootCliTest, NotConvergedExitsOne) {
-  const CommandResult r =
-      RunNauplius("shoot --case elastica --nodes 2 --max-iterations 2 --guess " + GuessFile("elastica", false));
+  const CommandResult r = RunNauplius(
+      "shoot --case elastica --nodes 2 --max-iterations 2 --guess " + GuessFile("elastica", false));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("NOT converged"), std::string::npos) << r.out;
 }
@@ -123,24 +126,35 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"shoot --bc 'w(T)=1' --guess x", "unknown component 'w'"},
         BadInput{"shoot --bc 'phi(T)=1, phi(T)=1' --guess x", "duplicate equations for phi"},
         BadInput{"shoot --bc 'phi(T)=1, phi(T)=2' --guess x", "contradictory equations for phi"},
-        BadInput{"shoot --bc 'phi(0)=0, phi(T)=1, phi(T)=phi(0)+1' --guess x", "too many equations"},
+        BadInput{"shoot --bc 'phi(0)=0, phi(T)=1, phi(T)=phi(0)+1' --guess x",
+                 "too many equations"},
         BadInput{"shoot --case a --T 0 --guess x", "--T must be positive"},
         BadInput{"shoot --case a --T -2 --guess x", "--T must be positive"},
         BadInput{"shoot --case a --guess /nonexistent/guess.json", "cannot read guess file"},
-        BadInput{"shoot --case a --guess " + Written("broken.json", "{\"nodes\": [1, 2"), "is not valid JSON"},
-        BadInput{"shoot --case a --guess " + Written("nokeys.json", "{\"x\": 1}"), "needs 'q0' and 'p0'"},
-        BadInput{"shoot --case a --guess " + Written("short.json", "{\"q0\": [0,0,0], \"p0\": [1,2,3,4,5]}"),
+        BadInput{"shoot --case a --guess " + Written("broken.json", "{\"nodes\": [1, 2"),
+                 "is not valid JSON"},
+        BadInput{"shoot --case a --guess " + Written("nokeys.json", "{\"x\": 1}"),
+                 "needs 'q0' and 'p0'"},
+        BadInput{"shoot --case a --guess " +
+                     Written("short.json", "{\"q0\": [0,0,0], \"p0\": [1,2,3,4,5]}"),
                  "q0 must be an array of 5 numbers"},
         BadInput{"shoot --case a --guess " + Written("header.csv", "t,x\n0,1\n"), "header must be"},
-        BadInput{"shoot --case a --guess " +
-                     Written("late.csv", "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2\n1,0,0,0,1,4,0,0,0,0,0\n"),
-                 "must start at t = 0"},
+        BadInput{
+            "shoot --case a --guess " +
+                Written(
+                    "late.csv",
+                    "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2\n1,0,0,0,1,4,0,0,0,0,0\n"),
+            "must start at t = 0"},
         BadInput{"shoot --case nosuchcase --guess x", "unknown case 'nosuchcase'"},
-        BadInput{"shoot --case a --bc 'x(T)=1' --guess x", "exactly one of --case NAME and --bc TEXT"},
+        BadInput{"shoot --case a --bc 'x(T)=1' --guess x",
+                 "exactly one of --case NAME and --bc TEXT"},
         BadInput{"shoot --guess x", "exactly one of --case NAME and --bc TEXT"},
         BadInput{"shoot --case a --nodes 0 --guess x", "--nodes must be at least 1"},
-        BadInput{"shoot --case j --guess " + GuessFile("j", false) + " --plot out.pdf", "must end in .png or .svg"}),
-    [](const ::testing::TestParamInfo<BadInput>& info) { return "Case" + std::to_string(info.index); });
+        BadInput{"shoot --case j --guess " + GuessFile("j", false) + " --plot out.pdf",
+                 "must end in .png or .svg"}),
+    [](const ::testing::TestParamInfo<BadInput>& info) {
+      return "Case" + std::to_string(info.index);
+    });
 
 }  // namespace
 }  // namespace nauplius::testing
@@ -157,7 +171,8 @@ TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
   EXPECT_LE(doc["energy"].get<double>(), 45.2);  // issue target; peers 45.1266
   ASSERT_GE(doc["extremals"].size(), 1u);
   for (std::size_t i = 1; i < doc["extremals"].size(); ++i) {
-    EXPECT_LE(doc["extremals"][i - 1]["energy"].get<double>(), doc["extremals"][i]["energy"].get<double>());
+    EXPECT_LE(doc["extremals"][i - 1]["energy"].get<double>(),
+              doc["extremals"][i]["energy"].get<double>());
   }
   EXPECT_EQ(doc["search"]["starts"].get<int>(), 12);
   EXPECT_TRUE(std::ifstream(png).good());

@@ -14,7 +14,8 @@ namespace {
 TEST(SweepCliTest, RotationSweepFollowsContract) {
   const std::string csv = TempPath("sweep.csv"), png = TempPath("sweep.png");
   const CommandResult r = RunNauplius(
-      "sweep --bc 'phi(0)=0, phi(T)=0' --vary 'phi(T)' --from 0 --to pi --steps 8 --probe-every 0 --csv " +
+      "sweep --bc 'phi(0)=0, phi(T)=0' --vary 'phi(T)' --from 0 --to pi --steps 8 --probe-every 0 "
+      "--csv " +
       csv + " --plot " + png + " --json -");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
@@ -22,7 +23,8 @@ TEST(SweepCliTest, RotationSweepFollowsContract) {
   EXPECT_TRUE(doc["completed"].get<bool>());
   ASSERT_GE(doc["points"].size(), 9u);
   for (const auto& p : doc["points"]) {
-    for (const char* key : {"value", "converged", "energy", "residual", "box_violation", "q0", "p0"}) {
+    for (const char* key :
+         {"value", "converged", "energy", "residual", "box_violation", "q0", "p0"}) {
       EXPECT_TRUE(p.contains(key)) << key;
     }
     const double v = p["value"];
@@ -37,14 +39,19 @@ TEST(SweepCliTest, RotationSweepFollowsContract) {
 
 TEST(SweepCliTest, BadInputExitsTwo) {
   for (const auto& [arguments, message] :
-       {std::pair{"sweep --bc 'x(T)=1' --vary 'y(T)' --from 0 --to 1", "no boundary equation with left side 'y(T)'"},
-        std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 1 --to 1", "--from and --to must differ"},
-        std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --steps 0", "--steps must be at least 1"},
-        std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --continuation spline", "--continuation must be"},
+       {std::pair{"sweep --bc 'x(T)=1' --vary 'y(T)' --from 0 --to 1",
+                  "no boundary equation with left side 'y(T)'"},
+        std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 1 --to 1",
+                  "--from and --to must differ"},
+        std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --steps 0",
+                  "--steps must be at least 1"},
+        std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --continuation spline",
+                  "--continuation must be"},
         std::pair{"sweep --bc 'x(T)=1' --from 0 --to 1", "--vary LHS is required"},
         std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to abc", "'abc' is not a number"},
-        std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --from-solution /nonexistent.json",
-                  "cannot read guess file"}}) {
+        std::pair{
+            "sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --from-solution /nonexistent.json",
+            "cannot read guess file"}}) {
     const CommandResult r = RunNauplius(arguments);
     EXPECT_EQ(r.status, 2) << arguments << " → " << r.err;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;

@@ -87,7 +87,8 @@ TEST(GrowthVectorTest, RankClassificationAgreesWithPaperAngleTest) {
   std::uniform_real_distribution<double> angle(-kPi, 3 * kPi);
   for (int trial = 0; trial < 300; ++trial) {
     const double theta1 = angle(rng), theta2 = angle(rng);
-    const SingularSet by_rank = ClassifyByGrowth(SmallGrowthVector(model, State(0.2, theta1, theta2)));
+    const SingularSet by_rank =
+        ClassifyByGrowth(SmallGrowthVector(model, State(0.2, theta1, theta2)));
     EXPECT_EQ(by_rank, ClassifyByAngle(theta1 - theta2, 1e-8));
   }
 }

@@ -135,7 +135,8 @@ TEST(NormalFlowTest, AugmentedAndStaggeredSensitivitiesAgree) {
 TEST(NormalFlowTest, BdfAgreesWithAdams) {
   FlowOptions bdf = Tolerance(1e-11, 1e-13);
   bdf.integrator.method = IntegrationMethod::kBdf;
-  NormalFlow adams(core::SwimmerModel{2}, Tolerance(1e-11, 1e-13)), stiff(core::SwimmerModel{2}, bdf);
+  NormalFlow adams(core::SwimmerModel{2}, Tolerance(1e-11, 1e-13)),
+      stiff(core::SwimmerModel{2}, bdf);
   std::mt19937 rng(6);
   Eigen::VectorXd za = RandomZ(rng), zb = za;
   Eigen::MatrixXd sa, sb;

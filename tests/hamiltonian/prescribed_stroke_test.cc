@@ -55,11 +55,11 @@ TEST(PrescribedStrokeTest, TriangleStrokeMatchesClosedFormsAndQuadrature) {
   options.rtol = 1e-13;
   options.atol = 1e-15;
   double worst_phi = 0.0;
-  const StrokeResult result = SimulateStroke(
-      core::SwimmerModel{2}, TriangleStroke(), Eigen::Vector3d::Zero(), options, 50,
-      [&](double t, const double* q, const double*) {
-        worst_phi = std::max(worst_phi, std::abs(q[2] - Triangle(t).phi));
-      });
+  const StrokeResult result =
+      SimulateStroke(core::SwimmerModel{2}, TriangleStroke(), Eigen::Vector3d::Zero(), options, 50,
+                     [&](double t, const double* q, const double*) {
+                       worst_phi = std::max(worst_phi, std::abs(q[2] - Triangle(t).phi));
+                     });
   ASSERT_TRUE(result.status.ok()) << result.status.message;
   EXPECT_NEAR(result.net_rotation, -kPi / 6, 1e-10);
   EXPECT_LE(worst_phi, 1e-10);

@@ -43,9 +43,10 @@ TEST(BoundaryConditionsTest, RowAEquationsAndTransversality) {
 }
 
 TEST(BoundaryConditionsTest, FixedEndsGiveCostateConditionsAtTheFreeEnd) {
-  const BoundarySystem s = BoundaryConditions::Parse("phi(0)=0; theta1(T)=2; theta2(0)=4, theta2(T)=5").System();
-  EXPECT_EQ(s.end(Row(s, "p_phi(T)=0"), 7), 1.0);          // φ(0) fixed → p_φ(T) = 0
-  EXPECT_EQ(s.start(Row(s, "p_theta1(0)=0"), 8), 1.0);     // θ1(T) fixed → p_θ1(0) = 0
+  const BoundarySystem s =
+      BoundaryConditions::Parse("phi(0)=0; theta1(T)=2; theta2(0)=4, theta2(T)=5").System();
+  EXPECT_EQ(s.end(Row(s, "p_phi(T)=0"), 7), 1.0);       // φ(0) fixed → p_φ(T) = 0
+  EXPECT_EQ(s.start(Row(s, "p_theta1(0)=0"), 8), 1.0);  // θ1(T) fixed → p_θ1(0) = 0
   EXPECT_EQ(std::count(s.transversality.begin(), s.transversality.end(), true), 2 + 2);
   // x, y: only implied starts, so p_x(T) = p_y(T) = 0.
   EXPECT_EQ(s.end(Row(s, "p_x(T)=0"), 5), 1.0);
@@ -53,7 +54,8 @@ TEST(BoundaryConditionsTest, FixedEndsGiveCostateConditionsAtTheFreeEnd) {
 }
 
 TEST(BoundaryConditionsTest, CouplingsWithExpressions) {
-  const auto bc = BoundaryConditions::Parse("phi(T) = phi(0) + 2*pi/3, theta1(0) = theta1(T) - (pi - 1)");
+  const auto bc =
+      BoundaryConditions::Parse("phi(T) = phi(0) + 2*pi/3, theta1(0) = theta1(T) - (pi - 1)");
   const BoundarySystem s = bc.System();
   EXPECT_NEAR(s.rhs[Row(s, "phi(T) = phi(0) + 2*pi/3")], 2 * kPi / 3, 1e-15);
   // θ1(0) = θ1(T) − (π − 1) is θ1(T) − θ1(0) = π − 1.
@@ -123,23 +125,23 @@ TEST_P(BoundaryConditionsErrorTest, NamesTheProblem) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, BoundaryConditionsErrorTest,
-    ::testing::Values(
-        BadText{"x(T)0.1", "'x(T)0.1' is not an equation"},
-        BadText{"z(T)=1", "unknown component 'z'"},
-        BadText{"theta3(0)=1", "unknown component 'theta3'"},
-        BadText{"x(2)=1", "evaluated at 0 or T"},
-        BadText{"x(T)=", "missing value"},
-        BadText{"x(T)=abc", "'abc' is not a number"},
-        BadText{"phi(T)=1, phi(T)=1", "duplicate equations for phi"},
-        BadText{"phi(T)=1, phi(T)=2", "contradictory equations for phi"},
-        BadText{"stroke, stroke", "duplicate equations for theta1"},
-        BadText{"phi(0)=0, phi(T)=1, phi(T)=phi(0)+1", "too many equations for phi (3)"},
-        BadText{"theta1(T)=theta2(0)", "couples two different components"},
-        BadText{"x(T)=x(T)", "same end"},
-        BadText{"x(T)=1,,y(T)=2", "empty item"},
-        BadText{"x(T)=1=2", "is not an equation"},
-        BadText{"x(0)=1, x(0)=nan", "'nan' is not a number"}),
-    [](const ::testing::TestParamInfo<BadText>& info) { return "Case" + std::to_string(info.index); });
+    ::testing::Values(BadText{"x(T)0.1", "'x(T)0.1' is not an equation"},
+                      BadText{"z(T)=1", "unknown component 'z'"},
+                      BadText{"theta3(0)=1", "unknown component 'theta3'"},
+                      BadText{"x(2)=1", "evaluated at 0 or T"}, BadText{"x(T)=", "missing value"},
+                      BadText{"x(T)=abc", "'abc' is not a number"},
+                      BadText{"phi(T)=1, phi(T)=1", "duplicate equations for phi"},
+                      BadText{"phi(T)=1, phi(T)=2", "contradictory equations for phi"},
+                      BadText{"stroke, stroke", "duplicate equations for theta1"},
+                      BadText{"phi(0)=0, phi(T)=1, phi(T)=phi(0)+1",
+                              "too many equations for phi (3)"},
+                      BadText{"theta1(T)=theta2(0)", "couples two different components"},
+                      BadText{"x(T)=x(T)", "same end"}, BadText{"x(T)=1,,y(T)=2", "empty item"},
+                      BadText{"x(T)=1=2", "is not an equation"},
+                      BadText{"x(0)=1, x(0)=nan", "'nan' is not a number"}),
+    [](const ::testing::TestParamInfo<BadText>& info) {
+      return "Case" + std::to_string(info.index);
+    });
 
 }  // namespace
 }  // namespace nauplius::shooting

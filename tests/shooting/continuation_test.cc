@@ -26,7 +26,8 @@ Extremal ColdStart(const ShootingProblem& problem, double energy_window = kDefau
 
 TEST(ContinuationTest, RotationEnergyIsQuadraticAlongTheWholeSweep) {
   // Issue target: E(v) = 9v²/(4π) to 1e-8 relative at every point, v ∈ [0, π]; both methods.
-  for (ContinuationMethod method : {ContinuationMethod::kPseudoArclength, ContinuationMethod::kNatural}) {
+  for (ContinuationMethod method :
+       {ContinuationMethod::kPseudoArclength, ContinuationMethod::kNatural}) {
     ShootingProblem problem{BoundaryConditions::Parse("phi(0)=0, phi(T)=0")};
     const int equation = problem.bc.FindEquation("phi(T)");
     ContinuationOptions options;
@@ -67,14 +68,16 @@ TEST(ContinuationTest, StrokeWithRotationAgreesWithIndependentColdStarts) {
   int compared = 0;
   for (std::size_t i = 2; i < r.points.size(); i += 9) {
     // A point superseded by a jump at the same value is not on the reported curve.
-    const bool superseded = std::any_of(r.jumps.begin(), r.jumps.end(),
-                                        [&](const Jump& j) { return j.after_point == static_cast<int>(i); });
+    const bool superseded = std::any_of(r.jumps.begin(), r.jumps.end(), [&](const Jump& j) {
+      return j.after_point == static_cast<int>(i);
+    });
     if (superseded) ++i;
     const auto& p = r.points[i];
     ShootingProblem at = problem;
     at.bc.SetValue(equation, p.value);
     const Extremal independent = ColdStart(at);
-    EXPECT_NEAR(p.extremal.energy(), independent.energy(), 1e-6 * independent.energy()) << "v = " << p.value;
+    EXPECT_NEAR(p.extremal.energy(), independent.energy(), 1e-6 * independent.energy())
+        << "v = " << p.value;
     EXPECT_TRUE(p.extremal.converged());
     ++compared;
   }

@@ -47,7 +47,8 @@ TEST(DirectTranscriptionTest, FinalPoseDerivativesMatchFiniteDifferences) {
     const FinalPoseDerivatives dm = FinalPoseWithDerivatives(vm, horizon, nu);
     const Eigen::Vector3d column = (dp.pose - dm.pose) / (2 * h);
     EXPECT_LE((column - d.jacobian.col(j)).cwiseAbs().maxCoeff(), 1e-8) << "column " << j;
-    const Eigen::VectorXd hessian_column = (nu.transpose() * (dp.jacobian - dm.jacobian)).transpose() / (2 * h);
+    const Eigen::VectorXd hessian_column =
+        (nu.transpose() * (dp.jacobian - dm.jacobian)).transpose() / (2 * h);
     EXPECT_LE((hessian_column - d.hessian.col(j)).cwiseAbs().maxCoeff(), 1e-6) << "column " << j;
   }
 }
@@ -69,7 +70,8 @@ TEST(DirectTranscriptionTest, PoseAgreesWithIndependentIntegration) {
   hamiltonian::IntegratorOptions tight;
   tight.rtol = 1e-12;
   tight.atol = 1e-14;
-  const hamiltonian::StrokeResult exact = hamiltonian::SimulateStroke(core::SwimmerModel{2}, path, pose0, tight);
+  const hamiltonian::StrokeResult exact =
+      hamiltonian::SimulateStroke(core::SwimmerModel{2}, path, pose0, tight);
   ASSERT_TRUE(exact.status.ok());
   EXPECT_LE((pose.col(n) - exact.q_final.head<3>()).cwiseAbs().maxCoeff(), 1e-6);
 }
@@ -83,7 +85,8 @@ TEST(DirectTranscriptionTest, RotationProblemHasClosedFormOptimum) {
     Eigen::MatrixXd theta(2, n + 1);
     for (int k = 0; k <= n; ++k) theta.col(k) << 1.0 + 0.02 * k, 4.0 + 0.01 * k;
     const DirectSolution d = SolveDirect(problem, theta, Eigen::Vector3d::Zero(), DirectOptions{n});
-    ASSERT_TRUE(d.converged) << "violation " << d.constraint_violation << " optimality " << d.optimality;
+    ASSERT_TRUE(d.converged) << "violation " << d.constraint_violation << " optimality "
+                             << d.optimality;
     EXPECT_NEAR(d.energy, 9 * v * v / (4 * kPi), 1e-8) << v;
     EXPECT_NEAR(d.q(2, n), v, 1e-8);
   }

@@ -55,7 +55,8 @@ TEST(GlobalSearchTest, RotationOnlyMatchesClosedForm) {
   for (double v : {0.7, 2.0}) {
     const GlobalSearchResult r = Search("phi(0)=0, phi(T)=" + std::to_string(v), false);
     ASSERT_FALSE(r.extremals.empty()) << v;
-    EXPECT_NEAR(r.extremals.front().energy(), 9 * v * v / (4 * kPi), 1e-8 * (9 * v * v / (4 * kPi))) << v;
+    EXPECT_NEAR(r.extremals.front().energy(), 9 * v * v / (4 * kPi), 1e-8 * (9 * v * v / (4 * kPi)))
+        << v;
   }
 }
 
@@ -90,17 +91,18 @@ TEST_P(GlobalSearchFamilyTest, AgreesWithExtrapolatedDirectMethod) {
   const Extremal& best = r.extremals.front();
   ASSERT_TRUE(best.converged());
   // Extrapolation from N = 80, 160 leaves an O(h⁴) remainder ~1e-5 relative; bound 2e-4.
-  EXPECT_NEAR(best.energy(), ExtrapolatedDirectEnergy(problem, best), 2e-4 * best.energy()) << GetParam();
+  EXPECT_NEAR(best.energy(), ExtrapolatedDirectEnergy(problem, best), 2e-4 * best.energy())
+      << GetParam();
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Families, GlobalSearchFamilyTest,
-    ::testing::Values("x(T)=0.2, y(T)=-0.1, stroke",                      // φ free, stroke
-                      "x(T)=0.1, y(T)=0.1, stroke, phi(T)=phi(0)+0.3",    // coupled, stroke
-                      "x(T)=0.4, y(T)=-0.2, phi(0)=0",                    // φ(0) fixed
-                      "x(T)=0.4, y(T)=-0.2, phi(T)=0",                    // φ(T) fixed
-                      "x(T)=-0.3, y(T)=0.6, phi(0)=0, phi(T)=0",          // both fixed
-                      "x(T)=0, y(T)=0.3, theta1(0)=1, theta2(0)=4"),      // legs start fixed
+    ::testing::Values("x(T)=0.2, y(T)=-0.1, stroke",                    // φ free, stroke
+                      "x(T)=0.1, y(T)=0.1, stroke, phi(T)=phi(0)+0.3",  // coupled, stroke
+                      "x(T)=0.4, y(T)=-0.2, phi(0)=0",                  // φ(0) fixed
+                      "x(T)=0.4, y(T)=-0.2, phi(T)=0",                  // φ(T) fixed
+                      "x(T)=-0.3, y(T)=0.6, phi(0)=0, phi(T)=0",        // both fixed
+                      "x(T)=0, y(T)=0.3, theta1(0)=1, theta2(0)=4"),    // legs start fixed
     [](const ::testing::TestParamInfo<std::string>& info) {
       return "Family" + std::to_string(info.index);
     });
@@ -125,7 +127,8 @@ TEST(GlobalSearchTest, MirrorImagesAreTheSameExtremal) {
   // same problem; the search must report it once.
   const GlobalSearchResult r = Search("x(T)=0, y(T)=0.5", false, 2);
   for (std::size_t i = 1; i < r.extremals.size(); ++i) {
-    EXPECT_GT(r.extremals[i].energy() - r.extremals[i - 1].energy(), 1e-6 * r.extremals[i].energy());
+    EXPECT_GT(r.extremals[i].energy() - r.extremals[i - 1].energy(),
+              1e-6 * r.extremals[i].energy());
   }
 }
 

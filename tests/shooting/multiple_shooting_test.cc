@@ -25,7 +25,8 @@ TEST(MultipleShootingTest, ConvergesBackToEveryReferenceExtremal) {
     Nodes guess = NodesFromTrajectory(problem, reference.times, reference.states, true);
     Perturb(guess, 1e-3, 7);
     const Extremal extremal = SolveExtremal(problem, guess);
-    EXPECT_TRUE(extremal.converged()) << reference.name << ": " << extremal.verification.unmet.front();
+    EXPECT_TRUE(extremal.converged())
+        << reference.name << ": " << extremal.verification.unmet.front();
     EXPECT_NEAR(extremal.energy(), reference.energy, 1e-8 * reference.energy) << reference.name;
     EXPECT_LE(extremal.verification.residual, kVerifiedResidual);
   }
@@ -130,7 +131,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Family{"d", "x(T)=0.8, y(T)=0.8, phi(0)=0, phi(T)=0"},
                       Family{"j", "x(T)=0, y(T)=0.5, theta1(0)=1, theta2(0)=4"},
                       Family{"j", "x(T)=0, y(T)=0.5, theta1(T)=theta1(0)+0.2"}),
-    [](const ::testing::TestParamInfo<Family>& info) { return "Family" + std::to_string(info.index); });
+    [](const ::testing::TestParamInfo<Family>& info) {
+      return "Family" + std::to_string(info.index);
+    });
 
 TEST(MultipleShootingTest, RowDFitsTheBoxAfterBodyLabelShift) {
   // MODEL.md §8: row (d) lies inside the box after a body-label shift.
@@ -148,8 +151,8 @@ TEST(MultipleShootingTest, RowDFitsTheBoxAfterBodyLabelShift) {
 TEST(VerificationTest, DetectsPerturbedNodesAndBoxViolations) {
   const auto reference = FindReference("j");
   ShootingProblem problem{BoundaryConditions::Parse(reference.bc)};
-  const Extremal solved = SolveExtremal(
-      problem, NodesFromTrajectory(problem, reference.times, reference.states, true));
+  const Extremal solved =
+      SolveExtremal(problem, NodesFromTrajectory(problem, reference.times, reference.states, true));
   ASSERT_TRUE(solved.converged());
   Nodes broken = solved.nodes;
   broken(8, 7) += 1e-6;  // p_theta1 at node 7

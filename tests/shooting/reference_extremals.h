@@ -48,7 +48,8 @@ inline void Perturb(shooting::Nodes& nodes, double size, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   for (Eigen::Index k = 0; k < nodes.cols(); ++k) {
-    for (int i = 0; i < 10; ++i) nodes(i, k) += size * std::max(1.0, std::abs(nodes(i, k))) * normal(rng);
+    for (int i = 0; i < 10; ++i)
+      nodes(i, k) += size * std::max(1.0, std::abs(nodes(i, k))) * normal(rng);
   }
 }
 
