@@ -1,10 +1,12 @@
 #include "cli/problem_options.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <vector>
 
 #include "cli/command_support.h"
 
@@ -43,14 +45,15 @@ ResolvedProblem ResolveProblem(const ProblemOptions& options) {
     const std::string path = ExamplesDirectory() + "/" + options.case_name + ".json";
     std::ifstream in(path);
     if (options.case_name.find('/') != std::string::npos || !in) {
-      std::string known;
+      std::vector<std::string> names;  // sorted: directory order is arbitrary
       if (std::filesystem::is_directory(ExamplesDirectory())) {
         for (const auto& entry : std::filesystem::directory_iterator(ExamplesDirectory())) {
-          if (entry.path().extension() == ".json") {
-            known += (known.empty() ? "" : ", ") + entry.path().stem().string();
-          }
+          if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
         }
       }
+      std::sort(names.begin(), names.end());
+      std::string known;
+      for (const std::string& name : names) known += (known.empty() ? "" : ", ") + name;
       throw std::invalid_argument("unknown case '" + options.case_name + "' (known: " + known +
                                   ")");
     }
