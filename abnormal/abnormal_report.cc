@@ -6,7 +6,7 @@
 #include <random>
 
 #include "abnormal/reduced_flow_run.h"
-#include "core/lie_brackets.h"
+#include "core/growth_vector.h"
 #include "hamiltonian/abnormal_flow.h"
 
 namespace nauplius::abnormal {
@@ -43,8 +43,7 @@ ReducedFlowVerdict RunReducedFlow() {
     const Eigen::Matrix<double, 3, 5> constraints = AbnormalConstraintRows(q);
     const Eigen::JacobiSVD<Eigen::MatrixXd> svd(constraints, Eigen::ComputeFullV);
     const Eigen::VectorXd sigma = svd.singularValues();
-    int rank = 0;
-    while (rank < sigma.size() && sigma[rank] > 1e-8 * sigma[0]) ++rank;
+    const int rank = core::NumericalRank(sigma);
     verdict.annihilator_dimension = 5 - rank;
     Eigen::VectorXd p = Eigen::VectorXd::Zero(5);
     for (int j = rank; j < 5; ++j) p += mix(rng) * svd.matrixV().col(j);

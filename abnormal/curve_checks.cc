@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/dual.h"
+#include "core/growth_vector.h"
 #include "core/lie_brackets.h"
 #include "hamiltonian/hamiltonian_ad.h"
 #include "hamiltonian/hamiltonian_values.h"
@@ -213,8 +214,7 @@ CovectorSpace AbnormalCovectorSpace(const CurveFunction& curve,
     throw std::runtime_error("costate matrix integration failed: " + status.message);
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(rows.topRows(r), Eigen::ComputeFullV);
   const Eigen::VectorXd sigma = svd.singularValues();
-  int rank = 0;
-  while (rank < sigma.size() && sigma[rank] > 1e-8 * sigma[0]) ++rank;
+  const int rank = core::NumericalRank(sigma);
   CovectorSpace space;
   space.dimension = 5 - rank;
   // Members of the formula family that are valid covectors, and the dimension they span.

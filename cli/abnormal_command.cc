@@ -2,14 +2,13 @@
 // `nauplius abnormal flow` (the reduced abnormal Hamiltonian flow from a given (q0, p0)).
 #include <fmt/format.h>
 
-#include <Eigen/SVD>
+#include <Eigen/Cholesky>
 #include <iostream>
 #include <memory>
 
 #include "abnormal/abnormal_report.h"
 #include "abnormal/reduced_flow_run.h"
 #include "cli/command_support.h"
-#include "core/lie_brackets.h"
 #include "hamiltonian/abnormal_flow.h"
 #include "shooting/value_expression.h"
 
@@ -193,8 +192,6 @@ int RunAbnormalFlow(const FlowOptions& options) {
     return kExitNotConverged;
   }
   const auto& start = run.initial_constraints;
-  const double drift = run.constraint_drift, h_drift = run.hamiltonian_drift, h0 = run.hamiltonian;
-  const double u_min = run.control_min, u_max = run.control_max;
   const double initial = std::max({std::abs(start[0]), std::abs(start[1]), std::abs(start[2])});
   if (!options.output.text()) {
     nlohmann::json doc;
@@ -202,10 +199,10 @@ int RunAbnormalFlow(const FlowOptions& options) {
     doc["pT"] = std::vector<double>(z + 5, z + 10);
     doc["p0"] = p;
     doc["initial_constraints"] = {start[0], start[1], start[2]};
-    doc["constraint_drift"] = drift;
-    doc["hamiltonian"] = h0;
-    doc["hamiltonian_drift"] = h_drift;
-    doc["control_norm_range"] = {u_min, u_max};
+    doc["constraint_drift"] = run.constraint_drift;
+    doc["hamiltonian"] = run.hamiltonian;
+    doc["hamiltonian_drift"] = run.hamiltonian_drift;
+    doc["control_norm_range"] = {run.control_min, run.control_max};
     doc["T"] = horizon;
     EmitJson(options.output, doc);
   } else {
@@ -222,7 +219,7 @@ int RunAbnormalFlow(const FlowOptions& options) {
     std::cout << fmt::format(
         "max |<p,F1>|, |<p,F2>|, |<p,F3>| over [0, T]: {:.2e}; H drift {:.2e}; |u| in [{:.4g}, "
         "{:.4g}]\n",
-        drift, h_drift, u_min, u_max);
+        run.constraint_drift, run.hamiltonian_drift, run.control_min, run.control_max);
   }
   return kExitSuccess;
 }

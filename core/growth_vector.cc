@@ -32,6 +32,16 @@ std::vector<std::vector<int>> RightNormedWords(int legs, int length) {
 
 }  // namespace
 
+int NumericalRank(const Eigen::VectorXd& singular_values, double rank_tolerance) {
+  if (singular_values.size() == 0) return 0;
+  int rank = 0;
+  while (rank < singular_values.size() &&
+         singular_values[rank] > rank_tolerance * singular_values[0]) {
+    ++rank;
+  }
+  return rank;
+}
+
 GrowthVector SmallGrowthVector(const SwimmerModel& model,
                                const Eigen::Ref<const Eigen::VectorXd>& q, double rank_tolerance) {
   ValidateModel(model);
@@ -53,8 +63,7 @@ GrowthVector SmallGrowthVector(const SwimmerModel& model,
     span = std::move(extended);
     const Eigen::VectorXd sigma = Eigen::JacobiSVD<Eigen::MatrixXd>(span).singularValues();
     const double sigma_max = sigma.size() > 0 ? sigma[0] : 0.0;
-    int rank = 0;
-    while (rank < sigma.size() && sigma[rank] > rank_tolerance * sigma_max) ++rank;
+    const int rank = NumericalRank(sigma, rank_tolerance);
     result.dims.push_back(rank);
     result.smallest_kept.push_back(rank > 0 ? sigma[rank - 1] / sigma_max : 0.0);
     result.largest_dropped.push_back(rank < sigma.size() ? sigma[rank] / sigma_max : 0.0);

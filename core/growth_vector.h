@@ -20,6 +20,10 @@ namespace nauplius::core {
 // points within ~1e-8 (in ψ) of S1 or S2 are reported as singular.
 inline constexpr double kRankTolerance = 1e-8;
 
+// Number of singular values (in decreasing order, as Eigen returns them) above
+// rank_tolerance·σ_max: the numerical rank used for the flag and for covector spaces.
+int NumericalRank(const Eigen::VectorXd& singular_values, double rank_tolerance = kRankTolerance);
+
 struct GrowthVector {
   std::vector<int> dims;  // dim D^1, dim D^2, … until full rank (or kMaxBracketLength)
   // For each level: the smallest singular value counted in the rank and the largest one not
