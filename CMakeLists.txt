@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(nauplius VERSION 0.1.0 LANGUAGES CXX)
+project(nauplius VERSION 0.2.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -8,9 +8,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# Static libraries that can be linked into shared objects (the Python module, downstream code).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(NAUPLIUS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NAUPLIUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+include(GNUInstallDirs)
+include(cmake/NaupliusLibrary.cmake)
 
 # Dependencies: Debian 12 packages only (scripts/install-dependencies.sh installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -23,17 +28,15 @@ find_package(fmt CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
-
-# Everything includes headers as "module/file.h" from the source root.
-set(NAUPLIUS_SOURCE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
-add_compile_definitions(NAUPLIUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-                        NAUPLIUS_VERSION="${PROJECT_VERSION}")
+add_compile_definitions(NAUPLIUS_VERSION="${PROJECT_VERSION}")
 
 add_subdirectory(core)
 add_subdirectory(hamiltonian)
 add_subdirectory(shooting)
 add_subdirectory(abnormal)
 add_subdirectory(cli)
+
+nauplius_install_package()
 
 if(NAUPLIUS_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)

@@ -1,4 +1,4 @@
-#include "abnormal/abnormal_curves.h"
+#include "nauplius/abnormal/abnormal_curves.h"
 
 namespace nauplius::abnormal {
 

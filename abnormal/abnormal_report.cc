@@ -1,13 +1,13 @@
-#include "abnormal/abnormal_report.h"
+#include "nauplius/abnormal/abnormal_report.h"
 
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <random>
 
-#include "abnormal/reduced_flow_run.h"
-#include "core/growth_vector.h"
-#include "hamiltonian/abnormal_flow.h"
+#include "nauplius/abnormal/reduced_flow_run.h"
+#include "nauplius/core/growth_vector.h"
+#include "nauplius/hamiltonian/abnormal_flow.h"
 
 namespace nauplius::abnormal {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "abnormal/abnormal_curves.h"
-#include "abnormal/curve_checks.h"
+#include "nauplius/abnormal/abnormal_curves.h"
+#include "nauplius/abnormal/curve_checks.h"
 
 namespace nauplius::abnormal {
 

@@ -1,4 +1,4 @@
-#include "abnormal/curve_checks.h"
+#include "nauplius/abnormal/curve_checks.h"
 
 #include <Eigen/Dense>
 #include <array>
@@ -6,13 +6,13 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "core/dual.h"
-#include "core/growth_vector.h"
-#include "core/lie_brackets.h"
-#include "hamiltonian/hamiltonian_ad.h"
-#include "hamiltonian/hamiltonian_values.h"
-#include "hamiltonian/ode_solver.h"
-#include "hamiltonian/prescribed_stroke.h"
+#include "nauplius/core/dual.h"
+#include "nauplius/core/growth_vector.h"
+#include "nauplius/core/lie_brackets.h"
+#include "nauplius/hamiltonian/hamiltonian_ad.h"
+#include "nauplius/hamiltonian/hamiltonian_values.h"
+#include "nauplius/hamiltonian/ode_solver.h"
+#include "nauplius/hamiltonian/prescribed_stroke.h"
 
 namespace nauplius::abnormal {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "abnormal/abnormal_curves.h"
+#include "nauplius/abnormal/abnormal_curves.h"
 
 namespace nauplius::abnormal {
 

@@ -1,10 +1,10 @@
-#include "abnormal/reduced_flow_run.h"
+#include "nauplius/abnormal/reduced_flow_run.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include "core/lie_brackets.h"
+#include "nauplius/core/lie_brackets.h"
 
 namespace nauplius::abnormal {
 

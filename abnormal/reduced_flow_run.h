@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <array>
 
-#include "hamiltonian/abnormal_flow.h"
+#include "nauplius/hamiltonian/abnormal_flow.h"
 
 namespace nauplius::abnormal {
 

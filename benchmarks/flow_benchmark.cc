@@ -6,7 +6,7 @@
 
 #include <numbers>
 
-#include "hamiltonian/normal_flow.h"
+#include "nauplius/hamiltonian/normal_flow.h"
 
 namespace {
 

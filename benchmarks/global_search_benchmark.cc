@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <vector>
 
-#include "shooting/global_search.h"
+#include "nauplius/shooting/search/global_search.h"
 
 namespace {
 

@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "shooting/extremal.h"
+#include "nauplius/shooting/solver/extremal.h"
 
 namespace {
 
@@ -20,7 +20,7 @@ struct Reference {
 };
 
 Reference LoadElastica() {
-  std::ifstream in(std::string(NAUPLIUS_SOURCE_DIR) + "/tests/data/reference/extremals.json");
+  std::ifstream in(std::string(NAUPLIUS_TEST_DATA_DIR) + "/reference/extremals.json");
   const auto doc = nlohmann::json::parse(in);
   Reference r;
   for (const auto& e : doc["extremals"]) {

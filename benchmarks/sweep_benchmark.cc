@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cstdio>
 
-#include "shooting/continuation.h"
-#include "shooting/global_search.h"
+#include "nauplius/shooting/continuation/continuation.h"
+#include "nauplius/shooting/search/global_search.h"
 
 namespace {
 

@@ -1,16 +1,24 @@
 add_executable(nauplius
   main.cc
-  paper_command.cc
-  command_support.cc
   abnormal_command.cc
   brackets_command.cc
-  csv_table.cc
+  command_support.cc
   extremal_report.cc
-  guess_file.cc
+  flow_command.cc
+  paper_command.cc
   problem_options.cc
   shoot_command.cc
-  flow_command.cc
   simulate_command.cc
   sweep_command.cc)
-target_link_libraries(nauplius PRIVATE nauplius_core nauplius_hamiltonian nauplius_shooting nauplius_abnormal CLI11::CLI11
+target_link_libraries(nauplius PRIVATE nauplius::nauplius CLI11::CLI11
                       nlohmann_json::nlohmann_json fmt::fmt)
+install(TARGETS nauplius RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The case files (--case NAME): next to the executable in the build tree, under
+# share/nauplius when installed (cli/problem_options.cc looks in both places).
+file(GLOB case_files CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/examples/*.json)
+foreach(case_file ${case_files})
+  get_filename_component(case_name ${case_file} NAME)
+  configure_file(${case_file} ${CMAKE_CURRENT_BINARY_DIR}/examples/${case_name} COPYONLY)
+endforeach()
+install(FILES ${case_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/nauplius/examples)

@@ -6,11 +6,11 @@
 #include <iostream>
 #include <memory>
 
-#include "abnormal/abnormal_report.h"
-#include "abnormal/reduced_flow_run.h"
-#include "cli/command_support.h"
-#include "hamiltonian/abnormal_flow.h"
-#include "shooting/value_expression.h"
+#include "nauplius/abnormal/abnormal_report.h"
+#include "nauplius/abnormal/reduced_flow_run.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/hamiltonian/abnormal_flow.h"
+#include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
 

@@ -6,10 +6,10 @@
 #include <iostream>
 #include <memory>
 
-#include "cli/command_support.h"
-#include "core/growth_vector.h"
-#include "core/lie_brackets.h"
-#include "shooting/value_expression.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/core/growth_vector.h"
+#include "nauplius/core/lie_brackets.h"
+#include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
 

@@ -1,10 +1,10 @@
-#include "cli/command_support.h"
+#include "nauplius/cli/command_support.h"
 
 #include <fstream>
 #include <iostream>
 #include <stdexcept>
 
-#include "shooting/value_expression.h"
+#include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
 

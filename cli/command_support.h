@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "hamiltonian/ode_solver.h"
+#include "nauplius/hamiltonian/ode_solver.h"
 
 namespace nauplius::cli {
 

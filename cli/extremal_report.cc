@@ -1,4 +1,4 @@
-#include "cli/extremal_report.h"
+#include "nauplius/cli/extremal_report.h"
 
 #include <fmt/format.h>
 
@@ -9,9 +9,9 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "cli/command_support.h"
-#include "cli/csv_table.h"
-#include "hamiltonian/normal_hamiltonian.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/shooting/io/csv_table.h"
+#include "nauplius/hamiltonian/normal_hamiltonian.h"
 
 namespace nauplius::cli {
 
@@ -112,7 +112,7 @@ void PrintExtremal(std::ostream& out, const ResolvedProblem& problem,
 }
 
 void WriteTrajectoryCsv(const std::string& path, const shooting::Extremal& extremal) {
-  WriteCsv(path,
+  shooting::WriteCsv(path,
            {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
             "u1", "u2"},
            TrajectoryRows(extremal));
@@ -131,7 +131,7 @@ void PlotExtremal(const std::string& path, const ResolvedProblem& problem,
   }
   const std::string data = path + ".data.tmp", script = path + ".gp.tmp";
   const auto rows = TrajectoryRows(extremal);
-  WriteCsv(data,
+  shooting::WriteCsv(data,
            {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
             "u1", "u2"},
            rows);

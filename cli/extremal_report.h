@@ -7,8 +7,8 @@
 #include <ostream>
 #include <string>
 
-#include "cli/problem_options.h"
-#include "shooting/extremal.h"
+#include "nauplius/cli/problem_options.h"
+#include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::cli {
 

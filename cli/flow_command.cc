@@ -8,10 +8,10 @@
 #include <memory>
 #include <numbers>
 
-#include "cli/command_support.h"
-#include "cli/csv_table.h"
-#include "hamiltonian/normal_flow.h"
-#include "shooting/value_expression.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/shooting/io/csv_table.h"
+#include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
 
@@ -91,7 +91,7 @@ int RunFlow(const FlowCommandOptions& options) {
     }
   }
   if (!options.csv.empty()) {
-    WriteCsv(options.csv,
+    shooting::WriteCsv(options.csv,
              {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
               "u1", "u2", "H"},
              rows);

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cli/command_support.h"
+#include "nauplius/cli/command_support.h"
 
 namespace {
 

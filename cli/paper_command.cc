@@ -9,12 +9,12 @@
 #include <numbers>
 #include <random>
 
-#include "abnormal/abnormal_report.h"
-#include "cli/command_support.h"
-#include "core/closed_form_fields.h"
-#include "core/growth_vector.h"
-#include "core/lie_brackets.h"
-#include "hamiltonian/prescribed_stroke.h"
+#include "nauplius/abnormal/abnormal_report.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/core/closed_form_fields.h"
+#include "nauplius/core/growth_vector.h"
+#include "nauplius/core/lie_brackets.h"
+#include "nauplius/hamiltonian/prescribed_stroke.h"
 
 namespace nauplius::cli {
 

@@ -1,4 +1,4 @@
-#include "cli/problem_options.h"
+#include "nauplius/cli/problem_options.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -8,13 +8,23 @@
 #include <stdexcept>
 #include <vector>
 
-#include "cli/command_support.h"
+#include "nauplius/cli/command_support.h"
 
 namespace nauplius::cli {
 
 std::string ExamplesDirectory() {
   if (const char* dir = std::getenv("NAUPLIUS_EXAMPLES")) return dir;
-  return std::string(NAUPLIUS_SOURCE_DIR) + "/examples";
+  // Relative to the executable, never a path compiled in: <prefix>/bin/nauplius finds
+  // <prefix>/share/nauplius/examples; in the build tree the examples are copied next to it.
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) {
+    for (const auto& candidate : {exe.parent_path().parent_path() / "share/nauplius/examples",
+                                  exe.parent_path() / "examples"}) {
+      if (std::filesystem::is_directory(candidate, error)) return candidate.string();
+    }
+  }
+  return "examples";
 }
 
 void AddProblemOptions(CLI::App& command, ProblemOptions& options) {

@@ -6,7 +6,7 @@
 #include <optional>
 #include <string>
 
-#include "shooting/shooting_problem.h"
+#include "nauplius/shooting/problem/shooting_problem.h"
 
 namespace nauplius::cli {
 

@@ -6,12 +6,12 @@
 #include <iostream>
 #include <memory>
 
-#include "cli/command_support.h"
-#include "cli/extremal_report.h"
-#include "cli/guess_file.h"
-#include "cli/problem_options.h"
-#include "shooting/extremal.h"
-#include "shooting/global_search.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/cli/extremal_report.h"
+#include "nauplius/shooting/io/guess_file.h"
+#include "nauplius/cli/problem_options.h"
+#include "nauplius/shooting/solver/extremal.h"
+#include "nauplius/shooting/search/global_search.h"
 
 namespace nauplius::cli {
 
@@ -89,7 +89,7 @@ int RunShoot(const ShootOptions& options) {
   const ResolvedProblem problem = ResolveProblem(options.problem);
   const shooting::ExtremalOptions extremal_options = MakeExtremalOptions(options, problem.box);
   if (!options.guess.empty()) {
-    shooting::Nodes guess = ReadGuess(options.guess, problem.problem);
+    shooting::Nodes guess = shooting::ReadGuess(options.guess, problem.problem);
     const shooting::Extremal extremal =
         shooting::SolveExtremal(problem.problem, std::move(guess), extremal_options);
     if (extremal_options.shooting.progress) std::cerr << '\n';

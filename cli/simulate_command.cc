@@ -5,10 +5,10 @@
 #include <memory>
 #include <numbers>
 
-#include "cli/command_support.h"
-#include "cli/csv_table.h"
-#include "hamiltonian/prescribed_stroke.h"
-#include "shooting/value_expression.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/shooting/io/csv_table.h"
+#include "nauplius/hamiltonian/prescribed_stroke.h"
+#include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
 
@@ -28,7 +28,7 @@ hamiltonian::LegPath LoadLegPath(const SimulateOptions& options) {
     }
     return hamiltonian::TriangleStroke();
   }
-  const CsvTable table = ReadCsv(options.legs, {"t", "theta1", "theta2"}, "leg file");
+  const shooting::CsvTable table = shooting::ReadCsv(options.legs, {"t", "theta1", "theta2"}, "leg file");
   hamiltonian::LegPath path;
   path.times.resize(static_cast<Eigen::Index>(table.rows.size()));
   path.angles.resize(static_cast<Eigen::Index>(table.rows.size()), 2);
@@ -65,7 +65,7 @@ int RunSimulate(const SimulateOptions& options) {
     return kExitNotConverged;
   }
   if (!options.csv.empty()) {
-    WriteCsv(options.csv, {"t", "x", "y", "phi", "theta1", "theta2", "u1", "u2"}, rows);
+    shooting::WriteCsv(options.csv, {"t", "x", "y", "phi", "theta1", "theta2", "u1", "u2"}, rows);
   }
   if (!options.output.text()) {
     nlohmann::json doc;

@@ -10,13 +10,13 @@
 #include <memory>
 #include <numbers>
 
-#include "cli/command_support.h"
-#include "cli/csv_table.h"
-#include "cli/extremal_report.h"
-#include "cli/guess_file.h"
-#include "cli/problem_options.h"
-#include "shooting/continuation.h"
-#include "shooting/global_search.h"
+#include "nauplius/cli/command_support.h"
+#include "nauplius/shooting/io/csv_table.h"
+#include "nauplius/cli/extremal_report.h"
+#include "nauplius/shooting/io/guess_file.h"
+#include "nauplius/cli/problem_options.h"
+#include "nauplius/shooting/continuation/continuation.h"
+#include "nauplius/shooting/search/global_search.h"
 
 namespace nauplius::cli {
 
@@ -152,7 +152,7 @@ int RunSweep(const SweepOptions& options) {
     local.shooting.flow = c.flow;
     local.verification = search.extremal.verification;
     start = shooting::SolveExtremal(problem.problem,
-                                    ReadGuess(options.from_solution, problem.problem), local);
+                                    shooting::ReadGuess(options.from_solution, problem.problem), local);
   } else {
     std::optional<shooting::Extremal> found = global(problem.problem);
     if (found) start = *found;
@@ -177,7 +177,7 @@ int RunSweep(const SweepOptions& options) {
       for (int i = 0; i < 10; ++i) row.push_back(p.extremal.nodes(i, 0));
       rows.push_back(std::move(row));
     }
-    WriteCsv(options.csv,
+    shooting::WriteCsv(options.csv,
              {"value", "energy", "residual", "box_violation", "converged", "x0", "y0", "phi0",
               "theta10", "theta20", "px0", "py0", "pphi0", "ptheta10", "ptheta20"},
              rows);

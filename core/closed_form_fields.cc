@@ -1,4 +1,4 @@
-#include "core/closed_form_fields.h"
+#include "nauplius/core/closed_form_fields.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "core/growth_vector.h"
+#include "nauplius/core/growth_vector.h"
 
 #include <Eigen/LU>
 #include <Eigen/SVD>
@@ -6,7 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
-#include "core/lie_brackets.h"
+#include "nauplius/core/lie_brackets.h"
 
 namespace nauplius::core {
 

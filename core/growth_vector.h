@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "core/swimmer_model.h"
+#include "nauplius/core/swimmer_model.h"
 
 namespace nauplius::core {
 

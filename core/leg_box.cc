@@ -1,4 +1,4 @@
-#include "core/leg_box.h"
+#include "nauplius/core/leg_box.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "core/lie_brackets.h"
+#include "nauplius/core/lie_brackets.h"
 
 #include <stdexcept>
 

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "core/dual.h"
-#include "core/swimmer_model.h"
+#include "nauplius/core/dual.h"
+#include "nauplius/core/swimmer_model.h"
 
 namespace nauplius::core {
 

@@ -1,4 +1,4 @@
-#include "core/swimmer_model.h"
+#include "nauplius/core/swimmer_model.h"
 
 #include <stdexcept>
 #include <string>

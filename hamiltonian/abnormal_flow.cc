@@ -1,9 +1,9 @@
-#include "hamiltonian/abnormal_flow.h"
+#include "nauplius/hamiltonian/abnormal_flow.h"
 
 #include <stdexcept>
 
-#include "hamiltonian/hamiltonian_ad.h"
-#include "hamiltonian/hamiltonian_values.h"
+#include "nauplius/hamiltonian/hamiltonian_ad.h"
+#include "nauplius/hamiltonian/hamiltonian_values.h"
 
 namespace nauplius::hamiltonian {
 

@@ -8,8 +8,8 @@
 #include <Eigen/Core>
 #include <array>
 
-#include "core/swimmer_model.h"
-#include "hamiltonian/ode_solver.h"
+#include "nauplius/core/swimmer_model.h"
+#include "nauplius/hamiltonian/ode_solver.h"
 
 namespace nauplius::hamiltonian {
 

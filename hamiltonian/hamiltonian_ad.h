@@ -5,7 +5,7 @@
 
 #include <array>
 
-#include "core/dual.h"
+#include "nauplius/core/dual.h"
 
 namespace nauplius::hamiltonian {
 

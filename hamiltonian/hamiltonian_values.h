@@ -5,8 +5,8 @@
 
 #include <array>
 
-#include "core/lie_brackets.h"
-#include "core/swimmer_model.h"
+#include "nauplius/core/lie_brackets.h"
+#include "nauplius/core/swimmer_model.h"
 
 namespace nauplius::hamiltonian {
 

@@ -1,4 +1,4 @@
-#include "hamiltonian/normal_flow.h"
+#include "nauplius/hamiltonian/normal_flow.h"
 
 #include <Eigen/Core>
 #include <cstring>

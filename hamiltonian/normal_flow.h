@@ -8,9 +8,9 @@
 #include <Eigen/Core>
 #include <memory>
 
-#include "core/swimmer_model.h"
-#include "hamiltonian/normal_hamiltonian.h"
-#include "hamiltonian/ode_solver.h"
+#include "nauplius/core/swimmer_model.h"
+#include "nauplius/hamiltonian/normal_hamiltonian.h"
+#include "nauplius/hamiltonian/ode_solver.h"
 
 namespace nauplius::hamiltonian {
 

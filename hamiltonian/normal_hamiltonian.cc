@@ -1,11 +1,11 @@
-#include "hamiltonian/normal_hamiltonian.h"
+#include "nauplius/hamiltonian/normal_hamiltonian.h"
 
 #include <array>
 #include <stdexcept>
 #include <string>
 
-#include "core/dual.h"
-#include "hamiltonian/hamiltonian_values.h"
+#include "nauplius/core/dual.h"
+#include "nauplius/hamiltonian/hamiltonian_values.h"
 
 namespace nauplius::hamiltonian {
 

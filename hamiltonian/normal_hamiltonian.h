@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-#include "core/swimmer_model.h"
+#include "nauplius/core/swimmer_model.h"
 
 namespace nauplius::hamiltonian {
 

@@ -1,4 +1,4 @@
-#include "hamiltonian/ode_solver.h"
+#include "nauplius/hamiltonian/ode_solver.h"
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>

@@ -1,4 +1,4 @@
-#include "hamiltonian/prescribed_stroke.h"
+#include "nauplius/hamiltonian/prescribed_stroke.h"
 
 #include <array>
 #include <cmath>

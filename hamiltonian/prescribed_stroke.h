@@ -6,8 +6,8 @@
 #include <Eigen/Core>
 #include <functional>
 
-#include "core/swimmer_model.h"
-#include "hamiltonian/ode_solver.h"
+#include "nauplius/core/swimmer_model.h"
+#include "nauplius/hamiltonian/ode_solver.h"
 
 namespace nauplius::hamiltonian {
 

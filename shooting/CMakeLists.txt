@@ -1,16 +1,7 @@
-add_library(nauplius_shooting STATIC
-  boundary_conditions.cc
-  continuation.cc
-  direct_transcription.cc
-  global_search.cc
-  search_candidates.cc
-  extremal.cc
-  flow_pool.cc
-  multiple_shooting.cc
-  shooting_problem.cc
-  shooting_residuals.cc
-  shooting_system.cc
-  value_expression.cc
-  verification.cc)
-target_link_libraries(nauplius_shooting PUBLIC nauplius_hamiltonian nauplius_core fmt::fmt
-  PRIVATE Ceres::ceres Threads::Threads)
+# One library per concept, dependencies one way:
+# problem <- solver <- search <- continuation <- io.
+add_subdirectory(problem)
+add_subdirectory(solver)
+add_subdirectory(search)
+add_subdirectory(continuation)
+add_subdirectory(io)

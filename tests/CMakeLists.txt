@@ -5,7 +5,7 @@ function(nauplius_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_include_directories(${name} PRIVATE ${NAUPLIUS_SOURCE_ROOT})
+  target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     NAUPLIUS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     NAUPLIUS_EXECUTABLE="$<TARGET_FILE:nauplius>")
@@ -15,29 +15,29 @@ endfunction()
 nauplius_add_test(core_tests
   SOURCES core/dual_test.cc core/swimmer_model_test.cc core/lie_brackets_test.cc
           core/growth_vector_test.cc core/leg_box_test.cc
-  LIBS nauplius_core)
+  LIBS nauplius::core)
 
 nauplius_add_test(cli_tests
   SOURCES cli/brackets_cli_test.cc cli/flow_simulate_cli_test.cc cli/shoot_cli_test.cc
           cli/abnormal_cli_test.cc cli/sweep_cli_test.cc
           cli/cli_test_support.cc
-  LIBS nauplius_core)
+  LIBS nauplius::core)
 add_dependencies(cli_tests nauplius)
 
 nauplius_add_test(hamiltonian_tests
   SOURCES hamiltonian/normal_hamiltonian_test.cc hamiltonian/normal_flow_test.cc
           hamiltonian/prescribed_stroke_test.cc hamiltonian/abnormal_flow_test.cc
-  LIBS nauplius_hamiltonian)
+  LIBS nauplius::hamiltonian)
 nauplius_add_test(allocation_tests
   SOURCES hamiltonian/allocation_test.cc
-  LIBS nauplius_hamiltonian)
+  LIBS nauplius::hamiltonian)
 
 nauplius_add_test(shooting_tests
-  SOURCES shooting/boundary_conditions_test.cc shooting/multiple_shooting_test.cc
-          shooting/direct_transcription_test.cc shooting/global_search_test.cc
-          shooting/continuation_test.cc
-  LIBS nauplius_shooting)
+  SOURCES shooting/problem/boundary_conditions_test.cc shooting/solver/multiple_shooting_test.cc
+          shooting/search/direct_transcription_test.cc shooting/search/global_search_test.cc
+          shooting/continuation/continuation_test.cc
+  LIBS nauplius::shooting_io)
 
 nauplius_add_test(abnormal_tests
   SOURCES abnormal/abnormal_test.cc
-  LIBS nauplius_abnormal)
+  LIBS nauplius::abnormal)

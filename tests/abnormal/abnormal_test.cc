@@ -7,8 +7,8 @@
 #include <Eigen/Dense>
 #include <cmath>
 
-#include "abnormal/abnormal_report.h"
-#include "core/closed_form_fields.h"
+#include "nauplius/abnormal/abnormal_report.h"
+#include "nauplius/core/closed_form_fields.h"
 
 namespace nauplius::abnormal {
 namespace {

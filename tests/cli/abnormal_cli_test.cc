@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "cli_test_support.h"
+#include "tests/cli/cli_test_support.h"
 
 namespace nauplius::testing {
 namespace {

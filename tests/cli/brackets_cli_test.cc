@@ -3,7 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli_test_support.h"
+#include "tests/cli/cli_test_support.h"
 
 namespace nauplius::testing {
 namespace {

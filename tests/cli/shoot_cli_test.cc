@@ -5,8 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "../shooting/reference_extremals.h"
-#include "cli_test_support.h"
+#include "tests/shooting/reference_extremals.h"
+#include "tests/cli/cli_test_support.h"
 
 namespace nauplius::testing {
 namespace {

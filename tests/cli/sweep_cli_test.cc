@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "cli_test_support.h"
+#include "tests/cli/cli_test_support.h"
 
 namespace nauplius::testing {
 namespace {

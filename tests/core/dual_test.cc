@@ -1,5 +1,5 @@
 // Dual numbers against derivatives worked out by hand (independent of the model).
-#include "core/dual.h"
+#include "nauplius/core/dual.h"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // MODEL.md §4: det[F1..F5], growth vectors on the regular set, S1 and S2, and every identity
 // and independence claim the paper makes on S1 and S2.
-#include "core/growth_vector.h"
+#include "nauplius/core/growth_vector.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <numbers>
 #include <random>
 
-#include "core/lie_brackets.h"
+#include "nauplius/core/lie_brackets.h"
 
 namespace nauplius::core {
 namespace {

@@ -1,5 +1,5 @@
 // The leg box of MODEL.md §1 and its distance, against elementary geometry.
-#include "core/leg_box.h"
+#include "nauplius/core/leg_box.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 // The bracket mechanism: a bracket known in closed form, antisymmetry, the Jacobi identity, and
 // F1..F10 against tests/data/reference/brackets.json (40-digit independent computation).
-#include "core/lie_brackets.h"
+#include "nauplius/core/lie_brackets.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "core/swimmer_model.h"
-#include "test_reference.h"
+#include "nauplius/core/swimmer_model.h"
+#include "tests/core/test_reference.h"
 
 namespace nauplius::core {
 namespace {

@@ -1,7 +1,7 @@
 // The M⁻¹K construction of the control fields against the paper's closed forms (MODEL.md §2),
 // a direct Eigen solve of M w = K, the symmetries of §2, and finite differences of the AD
 // Jacobians.
-#include "core/swimmer_model.h"
+#include "nauplius/core/swimmer_model.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <numbers>
 #include <random>
 
-#include "core/closed_form_fields.h"
-#include "core/dual.h"
+#include "nauplius/core/closed_form_fields.h"
+#include "nauplius/core/dual.h"
 
 namespace nauplius::core {
 namespace {

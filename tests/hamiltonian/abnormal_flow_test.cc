@@ -1,13 +1,13 @@
 // The reduced abnormal flow of MODEL.md §5: AD vector field against finite differences of H̃_a,
 // and preservation of ⟨p,F1⟩ = ⟨p,F2⟩ = ⟨p,F3⟩ = 0 over t ∈ [0, 20].
-#include "hamiltonian/abnormal_flow.h"
+#include "nauplius/hamiltonian/abnormal_flow.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/SVD>
 #include <random>
 
-#include "core/lie_brackets.h"
+#include "nauplius/core/lie_brackets.h"
 
 namespace nauplius::hamiltonian {
 namespace {

@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "hamiltonian/normal_flow.h"
-#include "hamiltonian/normal_hamiltonian.h"
+#include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/hamiltonian/normal_hamiltonian.h"
 
 namespace {
 std::atomic<long> allocations{0};

@@ -2,7 +2,7 @@
 // state-transition matrix against finite differences and symplecticity, agreement of the two
 // sensitivity methods and of Adams/BDF, and segments of independently computed extremals
 // (tests/data/reference/extremals.json, scipy DOP853 at rtol 1e-11).
-#include "hamiltonian/normal_flow.h"
+#include "nauplius/hamiltonian/normal_flow.h"
 
 #include <gtest/gtest.h>
 
@@ -11,7 +11,7 @@
 #include <numbers>
 #include <random>
 
-#include "../core/test_reference.h"
+#include "tests/core/test_reference.h"
 
 namespace nauplius::hamiltonian {
 namespace {

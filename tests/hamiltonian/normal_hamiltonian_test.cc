@@ -1,13 +1,13 @@
 // The structured normal-Hamiltonian kernel against (1) the brute-force nested-dual gradient
 // and Hessian of H_n written from its definition, and (2) central finite differences.
-#include "hamiltonian/normal_hamiltonian.h"
+#include "nauplius/hamiltonian/normal_hamiltonian.h"
 
 #include <gtest/gtest.h>
 
 #include <random>
 
-#include "hamiltonian/hamiltonian_ad.h"
-#include "hamiltonian/hamiltonian_values.h"
+#include "nauplius/hamiltonian/hamiltonian_ad.h"
+#include "nauplius/hamiltonian/hamiltonian_values.h"
 
 namespace nauplius::hamiltonian {
 namespace {

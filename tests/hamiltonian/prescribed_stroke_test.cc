@@ -1,7 +1,7 @@
 // Prescribed leg motions: the paper's triangle stroke (MODEL.md §7) against its closed-form
 // φ(t) and an independent Gauss–Legendre quadrature of the paper's closed-form fields, and the
 // one-leg "no net motion" statement of §2.
-#include "hamiltonian/prescribed_stroke.h"
+#include "nauplius/hamiltonian/prescribed_stroke.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <numbers>
 #include <vector>
 
-#include "core/closed_form_fields.h"
+#include "nauplius/core/closed_form_fields.h"
 
 namespace nauplius::hamiltonian {
 namespace {

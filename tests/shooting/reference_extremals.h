@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "../core/test_reference.h"
-#include "shooting/shooting_problem.h"
+#include "tests/core/test_reference.h"
+#include "nauplius/shooting/problem/shooting_problem.h"
 
 namespace nauplius::testing {
 

@@ -1,0 +1,4 @@
+nauplius_library(shooting_continuation
+  SOURCES continuation.cc
+  PUBLIC nauplius::shooting_search
+  PRIVATE fmt::fmt)

@@ -1,0 +1,81 @@
+// Continuation of normal extremals in the value λ of one boundary equation (MODEL.md §8: the
+// energy as a function of the required rotation Δφ, or of any other BC value).
+//
+// Pseudo-arclength (default): on the shooting system R(y, λ) = 0 (shooting_system.h), in
+// coordinates scaled like the residuals, the tangent t solves [∂R/∂(y,λ); t_prevᵀ] t = e and
+// is normalized; the predictor steps ds along it and Gauss–Newton corrects on
+// {R = 0, t·(x − x_pred) = 0}; ds adapts to the corrector's iterations and is halved on
+// failure. Turning points (folds) are where the λ-component of t changes sign; branch points
+// where det[J_sq; tᵀ] changes sign, J_sq being a fixed square selection of the (redundant)
+// rows. Natural-parameter stepping (λ on an equal grid, secant predictor) is the option.
+// Every reported point is verified (verification.h) like a `shoot` result.
+#pragma once
+
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nauplius/shooting/solver/extremal.h"
+
+namespace nauplius::shooting {
+
+enum class ContinuationMethod { kPseudoArclength, kNatural };
+
+// Gauss–Newton stops when every scaled residual is below this (the same map as the solve's
+// polishing phase, so ~1e-13 is reachable); kCorrectorIterations bounds a correction.
+inline constexpr double kCorrectorTolerance = 1e-10;
+inline constexpr int kCorrectorIterations = 8;
+
+struct ContinuationOptions {
+  ContinuationMethod method = ContinuationMethod::kPseudoArclength;
+  double from = 0.0, to = 1.0;
+  int steps = 20;      // grid steps (natural) or the initial step (span/steps) in λ
+  int max_points = 0;  // 0: 20 × steps
+  int threads = 2;
+  hamiltonian::FlowOptions flow = ShootingOptions{}.flow;
+  VerificationOptions verification;
+  std::function<void(int point, double lambda, double energy)> progress;
+  // Optional probe, e.g. a global search at the current value: if it returns a converged
+  // extremal of lower energy, the sweep jumps to it and goes on from there (reported in
+  // ContinuationResult::jumps). Called every probe_every points (0: never on a schedule)
+  // and right after each fold or branch point.
+  std::function<std::optional<Extremal>(const ShootingProblem&)> probe;
+  int probe_every = 0;
+};
+
+struct ContinuationPoint {
+  double value = 0.0;
+  Extremal extremal;               // nodes moved into the box where a symmetry allows; verified
+  double tangent_parameter = 0.0;  // λ-component of the unit tangent (pseudo-arclength)
+  int corrector_iterations = 0;
+};
+
+struct TurningPoint {
+  double value = 0.0, energy = 0.0;  // interpolated where the tangent's λ-component vanishes
+  int after_point = 0;               // between points after_point and after_point + 1
+};
+
+struct Jump {
+  double value = 0.0;  // where the probe found a lower extremal
+  double from_energy = 0.0, to_energy = 0.0;
+  int after_point = 0;  // the point before the jump; the next is its target
+};
+
+struct ContinuationResult {
+  std::vector<ContinuationPoint> points;  // in the order followed
+  std::vector<TurningPoint> folds;
+  std::vector<TurningPoint> branch_points;
+  std::vector<Jump> jumps;
+  bool completed = false;  // reached `to`
+  std::string status;      // why it stopped
+  long integrations = 0;
+  double seconds = 0.0;
+};
+
+// start: a solution of `problem` with equation `parameter_equation` at value options.from
+// (the nodes of a verified extremal). Throws std::invalid_argument for bad arguments.
+ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
+                            const Nodes& start, const ContinuationOptions& options);
+
+}  // namespace nauplius::shooting

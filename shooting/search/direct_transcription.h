@@ -1,0 +1,75 @@
+// A coarse direct method for the energy problem of MODEL.md §3 (the global search's first
+// stage): the leg angles θ at N+1 equally spaced times are the unknowns (piecewise-linear θ,
+// so u is constant on each interval), the body pose (x, y, φ) follows from the dynamics of
+// §2 by one RK4 step per interval, so the dynamics hold by construction and only the
+// boundary equations of the BC remain as constraints (≤ 10).
+//
+// min Σ h|u_k|² subject to them is solved by SQP with the exact Hessian of the Lagrangian:
+// only φ feeds back into the dynamics, so the Hessian of the final pose is a sum of
+// interval terms Φ_kᵀ Q_k Φ_k (second-order adjoint; local Hessians by nested duals). Why not
+// augmented-Lagrangian least squares on Ceres: measured on the elastica, Gauss–Newton
+// ignores the constraint curvature λ∇²c, which dominates here (λ ≈ the costates, up to
+// ~70), and needed ~600 LM iterations (0.3–0.7 s) per candidate; solved loosely instead, the
+// following shooting failed on every candidate.
+//
+// Then costates: along the direct path the costate equation dp/dt = −(∂(u·F)/∂q)ᵀ p is
+// linear, p(t) = M(t) p(0), and p(0) is fitted by least squares to u_i = ⟨p, F_i(q)⟩ at the
+// interval midpoints together with the transversality conditions.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "nauplius/shooting/problem/shooting_problem.h"
+
+namespace nauplius::shooting {
+
+// 60 intervals: the prototype's choice; resolves two laps of the elastica ellipse with RK4.
+inline constexpr int kDirectIntervals = 60;
+
+struct DirectOptions {
+  int intervals = kDirectIntervals;
+  int max_iterations = 30;  // SQP iterations (measured: 8–16 typical, 26 rarely)
+  // The result only seeds the shooting, whose own tolerances decide; these sit well above
+  // the rounding level of the merit function (where the line search stalls, ~1e-9).
+  double constraint_tolerance = 1e-8;  // max |boundary equation| to call it feasible
+  double optimality_tolerance = 1e-6;  // max |∇L| relative to max(1, |∇E|)
+};
+
+struct DirectSolution {
+  Eigen::VectorXd times;  // N+1
+  Eigen::MatrixXd q;      // 5 × (N+1): (x, y, φ, θ1, θ2) at the times
+  Eigen::MatrixXd u;      // 2 × N: controls on each interval
+  double energy = 0.0;    // Σ h|u_k|²
+  double constraint_violation = 0.0;
+  double optimality = 0.0;  // final max |∇L| (relative)
+  bool feasible = false;    // constraints met
+  bool converged = false;   // feasible and stationary
+  int iterations = 0;       // SQP iterations
+};
+
+// theta_guess: 2 × (N+1) leg angles at the times; pose_guess: (x, y, φ)(0).
+// Throws std::invalid_argument on sizes.
+DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd& theta_guess,
+                           const Eigen::Vector3d& pose_guess, const DirectOptions& options = {});
+
+// The direct path's pose (x, y, φ) integrated from pose0 for the given θ nodes (RK4 per
+// interval): 3 × (N+1). Exposed for tests.
+Eigen::MatrixXd IntegratePose(const Eigen::MatrixXd& theta, const Eigen::Vector3d& pose0,
+                              double horizon);
+
+// The final pose s_N(v), its gradient-weighted Hessian ∇²(νᵀ s_N) and Jacobian ∂s_N/∂v for
+// the unknown vector v = (θ1_0, θ2_0, …, θ1_N, θ2_N, x0, y0, φ0). Exposed for tests.
+struct FinalPoseDerivatives {
+  Eigen::Vector3d pose;
+  Eigen::MatrixXd jacobian;  // 3 × n
+  Eigen::MatrixXd hessian;   // n × n, of νᵀ s_N
+};
+FinalPoseDerivatives FinalPoseWithDerivatives(const Eigen::VectorXd& v, double horizon,
+                                              const Eigen::Vector3d& nu);
+
+// Costate estimate p(0) and shooting nodes (at problem's K+1 node times) from a direct path.
+// fit_residual: RMS misfit of u − ⟨p, F⟩ relative to RMS |u|.
+Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution& direct,
+                            double* fit_residual = nullptr);
+
+}  // namespace nauplius::shooting
