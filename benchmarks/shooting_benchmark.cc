@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/solver/extremal.h"
 
 namespace {

@@ -4,6 +4,7 @@ add_executable(nauplius
   brackets_command.cc
   command_support.cc
   extremal_report.cc
+  gnuplot.cc
   flow_command.cc
   paper_command.cc
   problem_options.cc

@@ -10,6 +10,8 @@
 #include "nauplius/abnormal/reduced_flow_run.h"
 #include "nauplius/cli/command_support.h"
 #include "nauplius/hamiltonian/abnormal_flow.h"
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/problem/shooting_problem.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
@@ -71,6 +73,7 @@ struct VerifyOptions {
 };
 
 int RunVerify(const VerifyOptions& options) {
+  options.output.Validate();
   const abnormal::AbnormalReport report = abnormal::VerifyAbnormalClaims();
   bool all_corrected_hold = true;
   for (const auto& v : report.curves) {
@@ -165,15 +168,22 @@ struct FlowOptions {
   OutputOptions output;
   IntegrationOptions integration;
   std::string q0, p0, horizon = "20";
-  bool project = false;
+  bool project = true;
 };
+
+// The reduced flow keeps ⟨p,F1⟩ = ⟨p,F2⟩ = ⟨p,F3⟩ = 0 only if it starts there; a run whose
+// constraints drift beyond this (relative to |p|) did not follow an abnormal extremal.
+constexpr double kAbnormalConstraintTolerance = 1e-6;
 
 int RunAbnormalFlow(const FlowOptions& options) {
   const std::vector<double> q =
       shooting::ParseNumberList(options.q0, "--q0", 5, "x,y,phi,theta1,theta2");
   std::vector<double> p = shooting::ParseNumberList(options.p0, "--p0", 5, "p1,...,p5");
+  options.output.Validate();
   const double horizon = ParseValue(options.horizon, "--T");
-  if (!(horizon > 0.0)) throw std::invalid_argument("--T must be positive");
+  if (!(horizon > 0.0) || !(horizon <= shooting::kMaxHorizon)) {
+    throw core::InputError(fmt::format("--T must be a number in (0, {:g}]", shooting::kMaxHorizon));
+  }
   hamiltonian::ReducedAbnormalFlow flow(core::SwimmerModel{2}, options.integration.ToIntegrator());
   const Eigen::Matrix<double, 5, 1> qv = Eigen::Map<const Eigen::Matrix<double, 5, 1>>(q.data());
   if (options.project) {
@@ -186,13 +196,22 @@ int RunAbnormalFlow(const FlowOptions& options) {
   double z[10];
   for (int i = 0; i < 5; ++i) z[i] = q[i], z[5 + i] = p[i];
   const abnormal::ReducedFlowRun run = abnormal::TraceReducedFlow(flow, horizon, z);
-  if (!run.status.ok()) {
-    std::cerr << "nauplius: integration failed at t = " << run.status.t_reached << ": "
-              << run.status.message << '\n';
-    return kExitNotConverged;
-  }
   const auto& start = run.initial_constraints;
   const double initial = std::max({std::abs(start[0]), std::abs(start[1]), std::abs(start[2])});
+  double p_norm = 0.0;
+  for (double value : p) p_norm = std::max(p_norm, std::abs(value));
+  const bool kept = run.status.ok() &&
+                    run.constraint_drift <= kAbnormalConstraintTolerance * std::max(1.0, p_norm);
+  std::string reason;
+  if (!run.status.ok()) {
+    reason = fmt::format("integration failed at t = {:.6g}: {}", run.status.t_reached,
+                         run.status.message);
+  } else if (!kept) {
+    reason = fmt::format(
+        "the abnormal constraints are not kept: max |<p,Fi>| = {:.3g} > {:.0e}{}",
+        run.constraint_drift, kAbnormalConstraintTolerance,
+        options.project ? "" : " (p0 is not in the annihilator of F1, F2, F3; drop --no-project)");
+  }
   if (!options.output.text()) {
     nlohmann::json doc;
     doc["qT"] = std::vector<double>(z, z + 5);
@@ -204,13 +223,15 @@ int RunAbnormalFlow(const FlowOptions& options) {
     doc["hamiltonian_drift"] = run.hamiltonian_drift;
     doc["control_norm_range"] = {run.control_min, run.control_max};
     doc["T"] = horizon;
+    doc["projected"] = options.project;
+    doc["constraints_kept"] = kept;
+    doc["status"] = kept ? "ok" : "not_kept";
+    doc["reason"] = reason;
     EmitJson(options.output, doc);
-  } else {
+  } else if (run.status.ok()) {
     if (initial > 1e-8) {
       std::cout << fmt::format(
-          "note: p0 is not in the annihilator of F1, F2, F3 (max |<p,Fi>| = {:.2e}); --project "
-          "projects it\n",
-          initial);
+          "note: p0 is not in the annihilator of F1, F2, F3 (max |<p,Fi>| = {:.2e})\n", initial);
     }
     std::cout << fmt::format("q(T) = ({:.10g}, {:.10g}, {:.10g}, {:.10g}, {:.10g})\n", z[0], z[1],
                              z[2], z[3], z[4]);
@@ -220,6 +241,10 @@ int RunAbnormalFlow(const FlowOptions& options) {
         "max |<p,F1>|, |<p,F2>|, |<p,F3>| over [0, T]: {:.2e}; H drift {:.2e}; |u| in [{:.4g}, "
         "{:.4g}]\n",
         run.constraint_drift, run.hamiltonian_drift, run.control_min, run.control_max);
+  }
+  if (!kept) {
+    std::cerr << "nauplius: " << reason << '\n';
+    return kExitNotConverged;
   }
   return kExitSuccess;
 }
@@ -245,7 +270,9 @@ void RegisterAbnormalCommand(CLI::App& app, int& exit_status) {
       ->required()
       ->type_name("P1,...,P5");
   f->add_option("--T", flow->horizon, "Time horizon (expression)")->default_val("20");
-  f->add_flag("--project", flow->project, "Project p0 onto the annihilator of F1, F2, F3 first");
+  f->add_flag("--project,!--no-project", flow->project,
+              "Project p0 onto the annihilator of F1, F2, F3 first (default; --no-project keeps "
+              "p0 as given and fails if the constraints drift)");
   AddIntegrationOptions(*f, flow->integration);
   AddOutputOptions(*f, flow->output);
   f->callback([flow, &exit_status] { exit_status = RunAbnormalFlow(*flow); });

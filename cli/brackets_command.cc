@@ -25,6 +25,7 @@ struct BracketsOptions {
 constexpr double kAngleSetTolerance = 1e-8;
 
 int RunBrackets(const BracketsOptions& options) {
+  options.output.Validate();
   const std::vector<double> at =
       shooting::ParseNumberList(options.at, "--at", 3, "phi,theta1,theta2");
   const core::SwimmerModel model;

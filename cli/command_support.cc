@@ -1,29 +1,49 @@
 #include "nauplius/cli/command_support.h"
 
-#include <fstream>
+#include <atomic>
+#include <csignal>
 #include <iostream>
-#include <stdexcept>
 
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
 
+namespace {
+
+std::atomic<bool> interrupted{false};
+
+extern "C" void OnInterrupt(int) { interrupted.store(true); }
+
+}  // namespace
+
+void OutputOptions::Validate() const {
+  if (!json_given || json_path == "-") return;
+  shooting::ValidateOutputPath(json_path, "--json");
+}
+
 void AddOutputOptions(CLI::App& command, OutputOptions& options) {
   command
-      .add_option("--json", options.json_path,
-                  "Write the result as JSON to FILE ('-' = standard output)")
+      .add_option_function<std::string>(
+          "--json",
+          [&options](const std::string& path) {
+            options.json_path = path;
+            options.json_given = true;
+          },
+          "Write the result as JSON to FILE ('-' = standard output)")
       ->type_name("FILE");
 }
 
 void EmitJson(const OutputOptions& options, const nlohmann::json& document) {
+  // Non-finite numbers (an unconverged residual) become null, as JSON has no infinity.
+  const std::string text = document.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + '\n';
   if (options.json_path == "-") {
-    std::cout << document.dump(2) << '\n';
+    std::cout << text << std::flush;
+    if (!std::cout) throw core::IoError("cannot write JSON to standard output");
     return;
   }
-  std::ofstream out(options.json_path);
-  if (!out) throw std::invalid_argument("cannot write JSON file '" + options.json_path + "'");
-  out << document.dump(2) << '\n';
-  if (!out) throw std::invalid_argument("cannot write JSON file '" + options.json_path + "'");
+  shooting::WriteFileAtomically(options.json_path, text);
 }
 
 hamiltonian::IntegratorOptions IntegrationOptions::ToIntegrator() const {
@@ -36,9 +56,10 @@ hamiltonian::IntegratorOptions IntegrationOptions::ToIntegrator() const {
   } else if (method == "bdf") {
     options.method = hamiltonian::IntegrationMethod::kBdf;
   } else {
-    throw std::invalid_argument("--method must be 'adams' or 'bdf', got '" + method + "'");
+    throw core::InputError("--method must be 'adams' or 'bdf', got '" + method + "'");
   }
   hamiltonian::ValidateOptions(options);
+  options.stop = RunStopToken();
   return options;
 }
 
@@ -58,8 +79,8 @@ void AddIntegrationOptions(CLI::App& command, IntegrationOptions& options) {
 double ParseValue(const std::string& text, const std::string& option) {
   try {
     return shooting::EvaluateExpression(text);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(option + ": " + e.what());
+  } catch (const core::InputError& e) {
+    throw core::InputError(option + ": " + e.what());
   }
 }
 
@@ -74,5 +95,20 @@ nlohmann::json JsonRows(const Eigen::MatrixXd& m) {
   for (Eigen::Index i = 0; i < m.rows(); ++i) rows.push_back(JsonArray(m.row(i).transpose()));
   return rows;
 }
+
+const core::StopToken& RunStopToken() {
+  static const core::StopToken token = core::StopToken::After(0.0, &interrupted);
+  return token;
+}
+
+void InstallInterruptHandler() {
+  struct sigaction action {};
+  action.sa_handler = OnInterrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+bool Interrupted() { return interrupted.load(); }
 
 }  // namespace nauplius::cli

@@ -1,5 +1,6 @@
-// Shared plumbing of the `nauplius` subcommands (CLI.md): the --json destination, exit
-// statuses, and the registration signature every subcommand file implements.
+// Shared plumbing of the `nauplius` subcommands (docs/cli.md): the --json destination, the
+// integration options, strict parsing of number options, exit statuses, the run's stop token
+// (Ctrl-C, --max-seconds) and the registration signature every subcommand file implements.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -7,26 +8,30 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "nauplius/core/stop_token.h"
 #include "nauplius/hamiltonian/ode_solver.h"
 
 namespace nauplius::cli {
 
-// Exit statuses of CLI.md.
+// Exit statuses (docs/guarantees.md).
 inline constexpr int kExitSuccess = 0;
-inline constexpr int kExitNotConverged = 1;  // ran, but did not meet its tolerances
+inline constexpr int kExitNotConverged = 1;  // ran, but did not meet its tolerances; I/O failed
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInterrupted = 130;  // Ctrl-C
 
 // Options every subcommand accepts.
 struct OutputOptions {
   std::string json_path;  // empty: human-readable text on stdout; "-": JSON on stdout
-  bool text() const { return json_path.empty(); }
+  bool json_given = false;
+  bool text() const { return !json_given; }
+  // Throws core::InputError for an empty or unwritable --json path (checked before computing).
+  void Validate() const;
 };
 
 // Adds --json FILE to `command`.
 void AddOutputOptions(CLI::App& command, OutputOptions& options);
 
-// Writes `document` (pretty-printed) to options.json_path. Throws std::invalid_argument when
-// the file cannot be written.
+// Writes `document` (pretty-printed) to options.json_path, atomically. Throws core::IoError.
 void EmitJson(const OutputOptions& options, const nlohmann::json& document);
 
 // --rtol, --atol, --method, --max-steps for subcommands that integrate (defaults:
@@ -36,18 +41,24 @@ struct IntegrationOptions {
   double atol = hamiltonian::kDefaultAtol;
   std::string method = "adams";
   long max_steps = hamiltonian::kDefaultMaxSteps;
-  // Throws std::invalid_argument for non-positive tolerances or an unknown method.
+  // Throws core::InputError for bad tolerances or an unknown method.
   hamiltonian::IntegratorOptions ToIntegrator() const;
 };
 // The current values of `options` are the documented defaults.
 void AddIntegrationOptions(CLI::App& command, IntegrationOptions& options);
 
-// A number option given as an expression ("2*pi"); throws std::invalid_argument naming it.
+// A number option given as an expression ("2*pi"); throws core::InputError naming it (also
+// for an empty value).
 double ParseValue(const std::string& text, const std::string& option);
 
 // The JSON array of an Eigen vector or of a matrix's rows.
 nlohmann::json JsonArray(const Eigen::VectorXd& v);
 nlohmann::json JsonRows(const Eigen::MatrixXd& m);
+
+// The process's stop token: cancelled by SIGINT/SIGTERM (installed by main).
+const core::StopToken& RunStopToken();
+void InstallInterruptHandler();
+bool Interrupted();
 
 // Each subcommand file registers itself; `exit_status` receives the command's status.
 void RegisterBracketsCommand(CLI::App& app, int& exit_status);

@@ -7,10 +7,14 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "nauplius/cli/command_support.h"
 #include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/io/files.h"
+#include "nauplius/shooting/problem/shooting_problem.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
@@ -20,18 +24,44 @@ namespace {
 struct FlowCommandOptions {
   OutputOptions output;
   IntegrationOptions integration;
-  std::string q0, p0, horizon = "2*pi", sensitivity_method = "augmented", csv;
+  std::string q0, p0, horizon = "2*pi", sensitivity_method = "augmented";
+  std::optional<std::string> csv;
   bool sensitivities = false;
   int samples = 200;
 };
+
+// Samples in one CSV: enough for any plot, bounded so a typo cannot fill the disk.
+constexpr int kMaxSamples = 10000000;
+
+// An integration that failed: one line on stderr, and the JSON (when asked for) says why.
+int ReportFailure(const FlowCommandOptions& options, const std::string& what,
+                  const hamiltonian::IntegrationStatus& status) {
+  const std::string reason =
+      fmt::format("{} at t = {:.6g}: {}", what, status.t_reached, status.message);
+  if (Interrupted()) return kExitInterrupted;
+  if (!options.output.text()) {
+    EmitJson(options.output, {{"status", "integration_failed"},
+                              {"reason", reason},
+                              {"code", hamiltonian::IntegrationCodeName(status.code)},
+                              {"t_reached", status.t_reached}});
+  }
+  std::cerr << "nauplius: " << reason << '\n';
+  return kExitNotConverged;
+}
 
 int RunFlow(const FlowCommandOptions& options) {
   const std::vector<double> q0 =
       shooting::ParseNumberList(options.q0, "--q0", 5, "x,y,phi,theta1,theta2");
   const std::vector<double> p0 = shooting::ParseNumberList(options.p0, "--p0", 5, "p1,...,p5");
+  options.output.Validate();
+  if (options.csv) shooting::ValidateOutputPath(*options.csv, "--csv");
   const double horizon = ParseValue(options.horizon, "--T");
-  if (!(horizon > 0.0)) throw std::invalid_argument("--T must be positive");
-  if (options.samples < 1) throw std::invalid_argument("--samples must be at least 1");
+  if (!(horizon > 0.0) || !(horizon <= shooting::kMaxHorizon)) {
+    throw core::InputError(fmt::format("--T must be a number in (0, {:g}]", shooting::kMaxHorizon));
+  }
+  if (options.samples < 1 || options.samples > kMaxSamples) {
+    throw core::InputError(fmt::format("--samples must be between 1 and {}", kMaxSamples));
+  }
   hamiltonian::FlowOptions flow_options;
   flow_options.integrator = options.integration.ToIntegrator();
   if (options.sensitivity_method == "augmented") {
@@ -39,7 +69,7 @@ int RunFlow(const FlowCommandOptions& options) {
   } else if (options.sensitivity_method == "staggered") {
     flow_options.sensitivity_method = hamiltonian::SensitivityMethod::kStaggered;
   } else {
-    throw std::invalid_argument("--sensitivity-method must be 'augmented' or 'staggered'");
+    throw core::InputError("--sensitivity-method must be 'augmented' or 'staggered'");
   }
   hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
   const auto& h = flow.hamiltonian();
@@ -53,15 +83,19 @@ int RunFlow(const FlowCommandOptions& options) {
   std::vector<std::vector<double>> rows;
   hamiltonian::OutputRequest output;
   output.every_step = true;
-  if (!options.csv.empty()) {
-    for (int k = 0; k <= options.samples; ++k)
+  if (options.csv) {
+    for (int k = 0; k <= options.samples; ++k) {
       output.times.push_back(horizon * k / options.samples);
+    }
   }
+  // The observer sees the sample times in order, interleaved with the steps: a cursor into
+  // the sorted times (not a search per call, which made 10⁵ samples quadratic) tells them apart.
+  std::size_t next_sample = 0;
   output.observer = [&](double t, const double* y) {
     drift = std::max(drift, std::abs(h.Value(y) - h0));
-    if (options.csv.empty()) return;
-    const bool sample =
-        std::find(output.times.begin(), output.times.end(), t) != output.times.end();
+    if (!options.csv) return;
+    while (next_sample < output.times.size() && output.times[next_sample] < t) ++next_sample;
+    const bool sample = next_sample < output.times.size() && output.times[next_sample] == t;
     // A step may land exactly on a sample time, which is then reported twice.
     if (!sample || (!rows.empty() && rows.back()[0] == t)) return;
     double u[2];
@@ -75,23 +109,16 @@ int RunFlow(const FlowCommandOptions& options) {
   };
   const hamiltonian::IntegrationStatus status =
       flow.Trace(0.0, horizon, z.data(), output, &quadrature);
-  if (!status.ok()) {
-    std::cerr << "nauplius: integration failed at t = " << status.t_reached << ": "
-              << status.message << '\n';
-    return kExitNotConverged;
-  }
+  if (!status.ok()) return ReportFailure(options, "integration failed", status);
   Eigen::MatrixXd stm;
   hamiltonian::IntegrationStatus stm_status;
   if (options.sensitivities) {
     Eigen::VectorXd zs = z0;
     stm_status = flow.Propagate(0.0, horizon, zs, &stm);
-    if (!stm_status.ok()) {
-      std::cerr << "nauplius: sensitivity integration failed: " << stm_status.message << '\n';
-      return kExitNotConverged;
-    }
+    if (!stm_status.ok()) return ReportFailure(options, "sensitivity integration failed", stm_status);
   }
-  if (!options.csv.empty()) {
-    shooting::WriteCsv(options.csv,
+  if (options.csv) {
+    shooting::WriteCsv(*options.csv,
              {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
               "u1", "u2", "H"},
              rows);
@@ -99,6 +126,7 @@ int RunFlow(const FlowCommandOptions& options) {
   const double energy = 2.0 * h0 * horizon;
   if (!options.output.text()) {
     nlohmann::json doc;
+    doc["status"] = "ok";
     doc["qT"] = JsonArray(z.head(5));
     doc["pT"] = JsonArray(z.tail(5));
     doc["H0"] = h0;

@@ -1,13 +1,16 @@
-// The `nauplius` command-line program (CLI.md): one subcommand per capability, JSON for
-// scripts, text for people, exit status 0 / 1 (tolerances not met) / 2 (bad input).
+// The `nauplius` command-line program (docs/cli.md): one subcommand per capability, JSON for
+// scripts, text for people, exit status 0 / 1 (tolerances not met, I/O failure) / 2 (bad
+// input) / 130 (interrupted), one line per message on standard error.
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <iostream>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "nauplius/cli/command_support.h"
+#include "nauplius/core/errors.h"
 
 namespace {
 
@@ -20,10 +23,26 @@ std::string OneLine(std::string text) {
   return text;
 }
 
+// CLI11 checks required options before it complains about unknown ones; a user who mistyped
+// an option wants to hear about the typo first.
+std::string ParseErrorMessage(const CLI::App& app, const CLI::ParseError& e) {
+  std::vector<std::string> unknown = app.remaining();
+  for (const CLI::App* command : app.get_subcommands()) {
+    for (const std::string& extra : command->remaining()) unknown.push_back(extra);
+    for (const CLI::App* nested : command->get_subcommands()) {
+      for (const std::string& extra : nested->remaining()) unknown.push_back(extra);
+    }
+  }
+  if (unknown.empty()) return OneLine(e.what());
+  return (app.get_subcommands().empty() ? "unknown subcommand '" : "unknown argument '") +
+         unknown.front() + "'";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace nauplius::cli;
+  InstallInterruptHandler();
   CLI::App app{
       "nauplius: energy-optimal strokes of a two-legged copepod nauplius (Pontryagin maximum "
       "principle, indirect multiple shooting)",
@@ -47,25 +66,19 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // CLI11 checks required options before it complains about unknown ones; a user who
-    // mistyped an option wants to hear about the typo first.
-    std::string message = OneLine(e.what());
-    std::vector<std::string> unknown = app.remaining();
-    for (const CLI::App* command : app.get_subcommands()) {
-      for (const std::string& extra : command->remaining()) unknown.push_back(extra);
-    }
-    if (!unknown.empty()) {
-      message = (app.get_subcommands().empty() ? "unknown subcommand '" : "unknown argument '") +
-                unknown.front() + "'";
-    }
-    std::cerr << "nauplius: error: " << message << " (see nauplius --help)\n";
+    std::cerr << "nauplius: error: " << ParseErrorMessage(app, e) << " (see nauplius --help)\n";
     return kExitBadInput;
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::invalid_argument& e) {  // core::InputError and the like
     std::cerr << "nauplius: error: " << OneLine(e.what()) << '\n';
     return kExitBadInput;
-  } catch (const std::exception& e) {
+  } catch (const std::bad_alloc&) {
+    std::cerr << "nauplius: failed: out of memory\n";
+    return kExitNotConverged;
+  } catch (const std::exception& e) {  // core::IoError, core::NumericalError
+    if (Interrupted()) return kExitInterrupted;
     std::cerr << "nauplius: failed: " << OneLine(e.what()) << '\n';
     return kExitNotConverged;
   }
+  if (Interrupted() && exit_status != kExitSuccess) return kExitInterrupted;
   return exit_status;
 }

@@ -1,17 +1,22 @@
-// `nauplius shoot`: normal extremals of a boundary-value problem (MODEL.md §3, §6, §8). With
-// --guess, a local solve from the guess; without, the global search (CLI.md).
+// `nauplius shoot`: normal extremals of a boundary-value problem (docs/model.md §3, §6, §8).
+// With --guess, a local solve from the guess; without, the global search (docs/cli.md).
 #include <fmt/format.h>
 #include <unistd.h>
 
 #include <iostream>
+#include <cmath>
 #include <memory>
+#include <optional>
 
 #include "nauplius/cli/command_support.h"
 #include "nauplius/cli/extremal_report.h"
-#include "nauplius/shooting/io/guess_file.h"
 #include "nauplius/cli/problem_options.h"
-#include "nauplius/shooting/solver/extremal.h"
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/io/files.h"
+#include "nauplius/shooting/io/guess_file.h"
+#include "nauplius/shooting/io/result_json.h"
 #include "nauplius/shooting/search/global_search.h"
+#include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::cli {
 
@@ -21,126 +26,155 @@ struct ShootOptions {
   OutputOptions output;
   ProblemOptions problem;
   IntegrationOptions integration;
-  std::string guess, csv, plot;
-  int starts = shooting::kDefaultStarts;
-  int shoot_best = shooting::kDefaultShootBest;
-  double energy_window = shooting::kDefaultEnergyWindow;
-  int random_starts = -1;
+  std::optional<std::string> guess, csv, plot;
+  shooting::GlobalSearchOptions search;
   int max_iterations = 100;
-  int threads = 2;
-  unsigned seed = 1;
   double max_seconds = 0.0;
 };
 
-shooting::ExtremalOptions MakeExtremalOptions(const ShootOptions& options, bool box) {
-  shooting::ExtremalOptions extremal;
-  extremal.shooting.flow.integrator = options.integration.ToIntegrator();
-  extremal.verification.require_box = box;
-  if (options.max_iterations < 1)
-    throw std::invalid_argument("--max-iterations must be at least 1");
+// Every output path is checked before any computation.
+void ValidateOutputs(const ShootOptions& options) {
+  options.output.Validate();
+  if (options.csv) shooting::ValidateOutputPath(*options.csv, "--csv");
+  if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg"});
+}
+
+shooting::ExtremalOptions MakeExtremalOptions(const ShootOptions& options, bool box,
+                                              const core::StopToken& stop) {
+  shooting::ExtremalOptions extremal =
+      shooting::ExtremalOptions::ForIntegrator(options.integration.ToIntegrator(), box);
+  extremal.set_stop(stop);
   extremal.shooting.max_iterations = options.max_iterations;
-  extremal.shooting.threads = options.threads;
-  // Verification stays 100× tighter than the solve.
-  extremal.verification.rtol = extremal.shooting.flow.integrator.rtol / 100.0;
-  extremal.verification.atol = extremal.shooting.flow.integrator.atol / 100.0;
+  extremal.shooting.threads = options.search.threads;
   if (isatty(STDERR_FILENO)) {
     extremal.shooting.progress = [](int iteration, double residual) {
       std::cerr << fmt::format("\r  LM iteration {:3d}  residual {:.3e}", iteration, residual)
                 << std::flush;
     };
   }
+  extremal.Validate();
   return extremal;
 }
 
-nlohmann::json SummaryJson(const ResolvedProblem& problem, const shooting::Extremal& extremal) {
-  nlohmann::json summary = ExtremalJson(problem, extremal, false);
-  for (const char* key : {"verification", "solve", "T", "bc", "qT", "H_drift"}) summary.erase(key);
-  return summary;
-}
-
-// Writes the requested outputs for the reported extremal and the list of distinct ones.
-int Report(const ShootOptions& options, const ResolvedProblem& problem,
-           const shooting::Extremal& best, const std::vector<const shooting::Extremal*>& all,
-           nlohmann::json search) {
-  if (!options.csv.empty()) WriteTrajectoryCsv(options.csv, best);
-  if (!options.plot.empty()) PlotExtremal(options.plot, problem, best);
+// Writes the requested outputs for the report; returns the exit status.
+int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
+           const shooting::ShootReport& report) {
+  if (Interrupted()) return kExitInterrupted;
+  if (report.best && options.csv) WriteTrajectoryCsv(*options.csv, *report.best);
+  if (report.best && options.plot) PlotExtremal(*options.plot, spec, *report.best);
   if (!options.output.text()) {
-    nlohmann::json doc = ExtremalJson(problem, best, true);
-    doc["extremals"] = nlohmann::json::array();
-    for (const shooting::Extremal* e : all) doc["extremals"].push_back(SummaryJson(problem, *e));
-    if (!problem.name.empty()) doc["case"] = problem.name;
-    if (problem.paper_energy) doc["paper_energy"] = *problem.paper_energy;
-    if (problem.peer_energy) doc["peer_energy"] = *problem.peer_energy;
-    doc["box"] = problem.box;
-    if (!search.is_null()) doc["search"] = std::move(search);
-    EmitJson(options.output, doc);
-  } else {
-    PrintExtremal(std::cout, problem, best);
-    if (all.size() > 1) {
-      std::cout << fmt::format("{} distinct converged extremals (energy):", all.size());
-      for (const shooting::Extremal* e : all) std::cout << fmt::format(" {:.8g}", e->energy());
+    EmitJson(options.output, shooting::ShootJson(spec, report));
+  } else if (report.best) {
+    PrintExtremal(std::cout, spec, *report.best);
+    if (report.extremals.size() > 1) {
+      std::cout << fmt::format("{} distinct converged extremals (energy):", report.extremals.size());
+      for (const shooting::Extremal* e : report.extremals) std::cout << fmt::format(" {:.10g}", e->energy());
       std::cout << '\n';
     }
   }
-  return best.converged() ? kExitSuccess : kExitNotConverged;
+  if (!report.best || !report.best->converged()) {
+    std::cerr << "nauplius: " << report.reason << '\n';
+    return kExitNotConverged;
+  }
+  return kExitSuccess;
+}
+
+int RunLocalSolve(const ShootOptions& options, const shooting::ProblemSpec& spec,
+                  const shooting::ExtremalOptions& extremal_options) {
+  shooting::Guess guess;
+  try {
+    guess = shooting::ReadGuess(*options.guess, spec.problem);
+  } catch (const core::NumericalError& e) {
+    shooting::ShootReport failed;
+    failed.status = "not_converged";
+    failed.reason = e.what();
+    return Report(options, spec, failed);
+  }
+  const shooting::Extremal extremal =
+      shooting::SolveExtremal(spec.problem, guess.structure, guess.nodes, extremal_options);
+  if (extremal_options.shooting.progress) std::cerr << '\n';
+  shooting::ShootReport report;
+  report.best = &extremal;
+  report.extremals = {&extremal};
+  if (extremal.converged()) {
+    report.status = "converged";
+    report.reason = "converged from the guess";
+  } else {
+    report.status = extremal.solve.termination == shooting::ShootingTermination::kStopped
+                        ? "stopped"
+                        : "not_converged";
+    const auto unmet = extremal.verification.unmet_messages();
+    report.reason = "not converged from the guess (" +
+                    (unmet.empty() ? extremal.solve.message : unmet.front()) + ")";
+    report.extremals.clear();
+  }
+  return Report(options, spec, report);
+}
+
+std::function<void(const shooting::SearchProgress&)> SearchProgressPrinter() {
+  if (!isatty(STDERR_FILENO)) return {};
+  return [](const shooting::SearchProgress& p) {
+    const std::string best = p.converged > 0 ? fmt::format("{:.8g}", p.best_energy) : "-";
+    std::cerr << fmt::format("\r  global search: {:<10} {}/{}   converged {}   best E {}   ",
+                             p.stage, p.done, p.total, p.converged, best)
+              << std::flush;
+  };
+}
+
+int RunGlobalSearch(const ShootOptions& options, const shooting::ProblemSpec& spec,
+                    const shooting::ExtremalOptions& extremal_options,
+                    const core::StopToken& stop) {
+  shooting::GlobalSearchOptions search = options.search;
+  search.extremal = extremal_options;
+  search.extremal.shooting.progress = nullptr;
+  search.stop = stop;
+  search.max_seconds = 0.0;  // the deadline is in the stop token, for the whole run
+  search.progress = SearchProgressPrinter();
+  const shooting::GlobalSearchResult found = shooting::FindExtremals(spec.problem, search);
+  if (search.progress) std::cerr << '\n';
+  shooting::ShootReport report;
+  report.search = &found;
+  report.seed = options.search.seed;
+  for (const auto& e : found.extremals) report.extremals.push_back(&e);
+  const char* limited = found.time_limited ? " (time limit reached)" : "";
+  if (!found.extremals.empty()) {
+    report.best = &found.extremals.front();
+    report.status = "converged";
+    report.reason = fmt::format("lowest of {} distinct converged extremals{}",
+                                found.extremals.size(), limited);
+  } else if (!found.outside_box.empty()) {
+    report.best = &found.outside_box.front();
+    report.status = "outside_box";
+    report.reason = fmt::format("the extremals found leave the leg box (by {:.3g}){}",
+                                report.best->verification.box_violation, limited);
+  } else if (found.any_attempt) {
+    report.best = &found.best_failed;
+    report.status = found.time_limited ? "stopped" : "not_converged";
+    report.reason = fmt::format("no shooting run converged ({} runs){}", found.shooting_runs, limited);
+  } else {
+    report.status = found.time_limited ? "stopped" : "no_start";
+    report.reason = fmt::format("the global search found no usable start ({} candidates){}",
+                                found.candidates, limited);
+  }
+  return Report(options, spec, report);
 }
 
 int RunShoot(const ShootOptions& options) {
-  const ResolvedProblem problem = ResolveProblem(options.problem);
-  const shooting::ExtremalOptions extremal_options = MakeExtremalOptions(options, problem.box);
-  if (!options.guess.empty()) {
-    shooting::Nodes guess = shooting::ReadGuess(options.guess, problem.problem);
-    const shooting::Extremal extremal =
-        shooting::SolveExtremal(problem.problem, std::move(guess), extremal_options);
-    if (extremal_options.shooting.progress) std::cerr << '\n';
-    return Report(options, problem, extremal, {&extremal}, nullptr);
+  ValidateOutputs(options);
+  if (!(options.max_seconds >= 0.0) || !std::isfinite(options.max_seconds)) {
+    throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
   }
-  shooting::GlobalSearchOptions search;
-  search.starts = options.starts;
-  search.shoot_best = options.shoot_best;
-  search.energy_window = options.energy_window;
-  if (!(options.energy_window >= 0.0)) throw std::invalid_argument("--energy-window must be >= 0");
-  search.random_costate_starts = options.random_starts;
-  search.seed = options.seed;
-  if (options.threads < 1) throw std::invalid_argument("--threads must be at least 1");
-  search.threads = options.threads;
-  search.max_seconds = options.max_seconds;
-  search.extremal = extremal_options;
-  if (search.shoot_best < 1) throw std::invalid_argument("--shoot-best must be at least 1");
-  const bool tty = isatty(STDERR_FILENO);
-  if (tty) {
-    search.progress = [](const shooting::SearchProgress& p) {
-      const std::string best = p.converged > 0 ? fmt::format("{:.8g}", p.best_energy) : "-";
-      std::cerr << fmt::format("\r  global search: {:<8} {}/{}   converged {}   best E {}   ",
-                               p.stage, p.done, p.total, p.converged, best)
-                << std::flush;
-    };
-  }
-  const shooting::GlobalSearchResult found = shooting::FindExtremals(problem.problem, search);
-  if (tty) std::cerr << '\n';
-  nlohmann::json stats = {{"starts", found.candidates},
-                          {"seed", options.seed},
-                          {"direct_solutions", found.direct_converged},
-                          {"shooting_runs", found.shooting_runs},
-                          {"converged_runs", found.converged_runs},
-                          {"distinct", found.extremals.size()},
-                          {"seconds", found.seconds},
-                          {"direct_seconds", found.direct_seconds},
-                          {"time_limited", found.time_limited}};
-  if (!found.outside_box.empty()) {
-    stats["outside_box"] = nlohmann::json::array();
-    for (const auto& e : found.outside_box) stats["outside_box"].push_back(SummaryJson(problem, e));
-  }
-  std::vector<const shooting::Extremal*> all;
-  for (const auto& e : found.extremals) all.push_back(&e);
-  if (!found.extremals.empty())
-    return Report(options, problem, found.extremals.front(), all, stats);
-  if (!found.outside_box.empty())
-    return Report(options, problem, found.outside_box.front(), {}, stats);
-  if (found.any_attempt) return Report(options, problem, found.best_failed, {}, stats);
-  std::cerr << "nauplius: the global search found no usable start (" << found.candidates
-            << " candidates" << (found.time_limited ? ", time limit reached" : "") << ")\n";
-  return kExitNotConverged;
+  // The deadline covers the whole run from here: search, local solves, verification.
+  const core::StopToken stop = options.max_seconds > 0.0
+                                   ? RunStopToken().WithDeadline(options.max_seconds)
+                                   : RunStopToken();
+  const shooting::ProblemSpec spec = ResolveProblem(options.problem);
+  const shooting::ExtremalOptions extremal_options = MakeExtremalOptions(options, spec.box, stop);
+  shooting::GlobalSearchOptions check = options.search;
+  check.extremal = extremal_options;
+  check.Validate();
+  if (options.guess) return RunLocalSolve(options, spec, extremal_options);
+  return RunGlobalSearch(options, spec, extremal_options, stop);
 }
 
 }  // namespace
@@ -154,29 +188,29 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
   AddProblemOptions(*command, options->problem);
   command
       ->add_option("--guess", options->guess,
-                   "Local solve from a guess: JSON of an earlier shoot, or a CSV trajectory "
-                   "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2")
+                   "Local solve from a guess: JSON of an earlier shoot, a CSV trajectory (with "
+                   "or without costates), or a one-row CSV initial point")
       ->type_name("FILE");
-  command
-      ->add_option("--starts", options->starts,
-                   "Global search: candidate leg motions for the direct stage")
+  auto& search = options->search;
+  command->add_option("--starts", search.starts, "Global search: candidate leg motions")
       ->default_val(shooting::kDefaultStarts);
   command
-      ->add_option("--shoot-best", options->shoot_best,
+      ->add_option("--shoot-best", search.shoot_best,
                    "Global search: distinct direct solutions passed to shooting")
       ->default_val(shooting::kDefaultShootBest);
   command
-      ->add_option("--energy-window", options->energy_window,
+      ->add_option("--energy-window", search.energy_window,
                    "Global search: shoot direct solutions within this fraction of the best")
       ->default_val(shooting::kDefaultEnergyWindow);
   command
-      ->add_option("--random-starts", options->random_starts,
+      ->add_option("--random-starts", search.random_costate_starts,
                    "Global search: random costate starts (-1: automatic)")
       ->default_val(-1);
-  command->add_option("--seed", options->seed, "Global search: random seed")->default_val(1);
-  command->add_option("--threads", options->threads, "Worker threads (both cores by default)")
+  command->add_option("--seed", search.seed, "Global search: random seed")->default_val(1);
+  command->add_option("--threads", search.threads, "Worker threads (both cores by default)")
       ->default_val(2);
-  command->add_option("--max-seconds", options->max_seconds, "Global search: time budget");
+  command->add_option("--max-seconds", options->max_seconds,
+                      "Hard time budget for the whole run (0: none); the best so far is returned");
   command
       ->add_option("--max-iterations", options->max_iterations,
                    "Levenberg-Marquardt iterations per local solve")

@@ -4,10 +4,13 @@
 #include <iostream>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "nauplius/cli/command_support.h"
 #include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/hamiltonian/prescribed_stroke.h"
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
@@ -17,58 +20,73 @@ namespace {
 struct SimulateOptions {
   OutputOptions output;
   IntegrationOptions integration;
-  std::string legs, example, q0 = "0,0,0", csv;
+  std::string legs, example, q0 = "0,0,0";
+  std::optional<std::string> csv;
   int samples = 50;
 };
+
+constexpr int kMaxSamplesPerPiece = 100000;
 
 hamiltonian::LegPath LoadLegPath(const SimulateOptions& options) {
   if (!options.example.empty()) {
     if (options.example != "triangle") {
-      throw std::invalid_argument("unknown example '" + options.example + "' (known: triangle)");
+      throw core::InputError("unknown example '" + options.example + "' (known: triangle)");
     }
     return hamiltonian::TriangleStroke();
   }
-  const shooting::CsvTable table = shooting::ReadCsv(options.legs, {"t", "theta1", "theta2"}, "leg file");
+  const shooting::CsvTable table = shooting::ReadCsv(options.legs, "leg file");
+  shooting::RequireColumns(table, {"t", "theta1", "theta2"}, "leg file '" + options.legs + "'");
+  const auto rows = shooting::Columns(table, {"t", "theta1", "theta2"});
   hamiltonian::LegPath path;
-  path.times.resize(static_cast<Eigen::Index>(table.rows.size()));
-  path.angles.resize(static_cast<Eigen::Index>(table.rows.size()), 2);
-  for (std::size_t k = 0; k < table.rows.size(); ++k) {
-    path.times[Eigen::Index(k)] = table.rows[k][0];
-    path.angles(Eigen::Index(k), 0) = table.rows[k][1];
-    path.angles(Eigen::Index(k), 1) = table.rows[k][2];
+  path.times.resize(static_cast<Eigen::Index>(rows.size()));
+  path.angles.resize(static_cast<Eigen::Index>(rows.size()), 2);
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    path.times[Eigen::Index(k)] = rows[k][0];
+    path.angles(Eigen::Index(k), 0) = rows[k][1];
+    path.angles(Eigen::Index(k), 1) = rows[k][2];
   }
   try {
     hamiltonian::ValidateLegPath(path);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("leg file '" + options.legs + "': " + e.what());
+  } catch (const core::InputError& e) {
+    throw core::InputError("leg file '" + options.legs + "': " + e.what());
   }
   return path;
 }
 
 int RunSimulate(const SimulateOptions& options) {
+  options.output.Validate();
+  if (options.csv) shooting::ValidateOutputPath(*options.csv, "--csv");
   if (options.legs.empty() == options.example.empty()) {
-    throw std::invalid_argument("give exactly one of --legs FILE.csv and --example NAME");
+    throw core::InputError("give exactly one of --legs FILE.csv and --example NAME");
   }
   const std::vector<double> pose = shooting::ParseNumberList(options.q0, "--q0", 3, "x,y,phi");
-  if (options.samples < 1) throw std::invalid_argument("--samples must be at least 1");
+  if (options.samples < 1 || options.samples > kMaxSamplesPerPiece) {
+    throw core::InputError(fmt::format("--samples must be between 1 and {}", kMaxSamplesPerPiece));
+  }
   const hamiltonian::LegPath path = LoadLegPath(options);
   std::vector<std::vector<double>> rows;
   const hamiltonian::StrokeResult result = hamiltonian::SimulateStroke(
       core::SwimmerModel{2}, path, Eigen::Vector3d(pose[0], pose[1], pose[2]),
-      options.integration.ToIntegrator(), options.csv.empty() ? 0 : options.samples,
+      options.integration.ToIntegrator(), options.csv ? options.samples : 0,
       [&](double t, const double* q, const double* u) {
         rows.push_back({t, q[0], q[1], q[2], q[3], q[4], u[0], u[1]});
       });
   if (!result.status.ok()) {
-    std::cerr << "nauplius: integration failed at t = " << result.status.t_reached << ": "
-              << result.status.message << '\n';
+    if (Interrupted()) return kExitInterrupted;
+    const std::string reason = fmt::format("integration failed at t = {:.6g}: {}",
+                                           result.status.t_reached, result.status.message);
+    if (!options.output.text()) {
+      EmitJson(options.output, {{"status", "integration_failed"}, {"reason", reason}});
+    }
+    std::cerr << "nauplius: " << reason << '\n';
     return kExitNotConverged;
   }
-  if (!options.csv.empty()) {
-    shooting::WriteCsv(options.csv, {"t", "x", "y", "phi", "theta1", "theta2", "u1", "u2"}, rows);
+  if (options.csv) {
+    shooting::WriteCsv(*options.csv, {"t", "x", "y", "phi", "theta1", "theta2", "u1", "u2"}, rows);
   }
   if (!options.output.text()) {
     nlohmann::json doc;
+    doc["status"] = "ok";
     doc["qT"] = JsonArray(result.q_final);
     doc["energy"] = result.energy;
     doc["net_rotation"] = result.net_rotation;

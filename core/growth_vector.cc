@@ -6,6 +6,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "nauplius/core/errors.h"
 #include "nauplius/core/lie_brackets.h"
 
 namespace nauplius::core {
@@ -46,7 +47,7 @@ GrowthVector SmallGrowthVector(const SwimmerModel& model,
                                const Eigen::Ref<const Eigen::VectorXd>& q, double rank_tolerance) {
   ValidateModel(model);
   if (q.size() != model.state_dim()) {
-    throw std::invalid_argument("state must have " + std::to_string(model.state_dim()) +
+    throw core::InputError("state must have " + std::to_string(model.state_dim()) +
                                 " components, got " + std::to_string(q.size()));
   }
   const int dim = model.state_dim();

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "nauplius/core/errors.h"
+
 namespace nauplius::core {
 
 const std::vector<std::vector<int>>& PaperBracketWords() {
@@ -25,15 +27,15 @@ Eigen::VectorXd EvaluateBracket(const SwimmerModel& model, const std::vector<int
                                 const Eigen::Ref<const Eigen::VectorXd>& q) {
   ValidateModel(model);
   if (q.size() != model.state_dim()) {
-    throw std::invalid_argument("state must have " + std::to_string(model.state_dim()) +
+    throw core::InputError("state must have " + std::to_string(model.state_dim()) +
                                 " components, got " + std::to_string(q.size()));
   }
   if (word.empty() || static_cast<int>(word.size()) > kMaxBracketLength) {
-    throw std::invalid_argument("bracket length must be 1.." + std::to_string(kMaxBracketLength));
+    throw core::InputError("bracket length must be 1.." + std::to_string(kMaxBracketLength));
   }
   for (int leg : word) {
     if (leg < 0 || leg >= model.legs) {
-      throw std::invalid_argument("bracket word refers to leg " + std::to_string(leg + 1) +
+      throw core::InputError("bracket word refers to leg " + std::to_string(leg + 1) +
                                   " of a " + std::to_string(model.legs) + "-leg model");
     }
   }
@@ -64,7 +66,7 @@ Eigen::VectorXd EvaluateBracket(const SwimmerModel& model, const std::vector<int
 
 Eigen::Matrix<double, 5, 10> PaperFields(const SwimmerModel& model,
                                          const Eigen::Ref<const Eigen::VectorXd>& q) {
-  if (model.legs != 2) throw std::invalid_argument("F1..F10 are defined for two legs");
+  if (model.legs != 2) throw core::InputError("F1..F10 are defined for two legs");
   Eigen::Matrix<double, 5, 10> fields;
   const auto& words = PaperBracketWords();
   for (int k = 0; k < 10; ++k) fields.col(k) = EvaluateBracket(model, words[k], q);

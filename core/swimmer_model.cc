@@ -3,15 +3,17 @@
 #include <stdexcept>
 #include <string>
 
+#include "nauplius/core/errors.h"
+
 namespace nauplius::core {
 
 void ValidateModel(const SwimmerModel& model) {
   if (model.legs < 1 || model.legs > kMaxLegs) {
-    throw std::invalid_argument("number of legs must be in 1.." + std::to_string(kMaxLegs) +
+    throw core::InputError("number of legs must be in 1.." + std::to_string(kMaxLegs) +
                                 ", got " + std::to_string(model.legs));
   }
   if (!(model.rotational_resistance > 0.0)) {
-    throw std::invalid_argument("rotational resistance M33 must be positive");
+    throw core::InputError("rotational resistance M33 must be positive");
   }
 }
 
@@ -19,7 +21,7 @@ namespace {
 void CheckStateSize(const SwimmerModel& model, Eigen::Index size) {
   ValidateModel(model);
   if (size != model.state_dim()) {
-    throw std::invalid_argument("state must have " + std::to_string(model.state_dim()) +
+    throw core::InputError("state must have " + std::to_string(model.state_dim()) +
                                 " components for " + std::to_string(model.legs) + " legs, got " +
                                 std::to_string(size));
   }

@@ -2,17 +2,30 @@
 
 #include <stdexcept>
 
+#include "nauplius/core/errors.h"
+
 #include "nauplius/hamiltonian/hamiltonian_ad.h"
 #include "nauplius/hamiltonian/hamiltonian_values.h"
 
 namespace nauplius::hamiltonian {
 
+namespace {
+
+void ReducedAbnormalVectorField(const core::SwimmerModel& model, const double* z, double* f) {
+  HamiltonianVectorFieldByAD<ReducedAbnormalFlow::kDim>(
+      [&model](const auto* zd) { return ReducedAbnormalHamiltonianValue(model, zd); }, z, f);
+}
+
+}  // namespace
+
+// Holds its own copy of the model (not a reference to the flow object), so moving the flow
+// cannot leave the integrator's problem pointing at a moved-from object.
 struct ReducedAbnormalFlow::Problem final : OdeProblem {
-  explicit Problem(const ReducedAbnormalFlow& flow) : flow(flow) {}
-  const ReducedAbnormalFlow& flow;
+  explicit Problem(const core::SwimmerModel& model) : model(model) {}
+  core::SwimmerModel model;
   int dim() const override { return kDim; }
   int Rhs(double, const double* z, double* f) override {
-    flow.VectorField(z, f);
+    ReducedAbnormalVectorField(model, z, f);
     return 0;
   }
 };
@@ -21,8 +34,8 @@ ReducedAbnormalFlow::ReducedAbnormalFlow(const core::SwimmerModel& model,
                                          const IntegratorOptions& options)
     : model_(model), solver_(options) {
   core::ValidateModel(model);
-  if (model.legs != 2) throw std::invalid_argument("the abnormal flow is defined for two legs");
-  problem_ = std::make_unique<Problem>(*this);
+  if (model.legs != 2) throw core::InputError("the abnormal flow is defined for two legs");
+  problem_ = std::make_unique<Problem>(model);
 }
 
 ReducedAbnormalFlow::~ReducedAbnormalFlow() = default;
@@ -33,8 +46,7 @@ double ReducedAbnormalFlow::Value(const double* z) const {
 }
 
 void ReducedAbnormalFlow::VectorField(const double* z, double* f) const {
-  HamiltonianVectorFieldByAD<kDim>(
-      [this](const auto* zd) { return ReducedAbnormalHamiltonianValue(model_, zd); }, z, f);
+  ReducedAbnormalVectorField(model_, z, f);
 }
 
 std::array<double, 5> ReducedAbnormalFlow::Momenta(const double* z) const {

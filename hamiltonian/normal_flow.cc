@@ -4,6 +4,8 @@
 #include <cstring>
 #include <vector>
 
+#include "nauplius/core/errors.h"
+
 namespace nauplius::hamiltonian {
 
 namespace {
@@ -143,9 +145,19 @@ class StaggeredFlowProblem final : public VectorFieldProblem {
 
 }  // namespace
 
+// Heap-held and never moved, so the problems' references to `hamiltonian` stay valid when the
+// NormalFlow that owns this is moved (a defaulted move of a flow holding them by value would
+// leave them pointing into the moved-from object).
 struct NormalFlow::Problems {
-  explicit Problems(const NormalHamiltonian& h)
-      : plain(h), augmented(h), staggered(h), y(std::size_t(h.dim()) * (h.dim() + 1)) {}
+  Problems(const core::SwimmerModel& model, unsigned active_legs)
+      : hamiltonian(model, active_legs),
+        plain(hamiltonian),
+        augmented(hamiltonian),
+        staggered(hamiltonian),
+        y(std::size_t(hamiltonian.dim()) * (hamiltonian.dim() + 1)) {}
+  Problems(const Problems&) = delete;
+  Problems& operator=(const Problems&) = delete;
+  NormalHamiltonian hamiltonian;
   PlainFlowProblem plain;
   AugmentedFlowProblem augmented;
   StaggeredFlowProblem staggered;
@@ -153,10 +165,11 @@ struct NormalFlow::Problems {
 };
 
 NormalFlow::NormalFlow(const core::SwimmerModel& model, const FlowOptions& options)
-    : hamiltonian_(model),
-      options_(options),
+    : options_(options),
       solver_(options.integrator),
-      problems_(std::make_unique<Problems>(hamiltonian_)) {}
+      problems_(std::make_unique<Problems>(model, options.active_legs)) {}
+
+const NormalHamiltonian& NormalFlow::hamiltonian() const { return problems_->hamiltonian; }
 
 NormalFlow::~NormalFlow() = default;
 NormalFlow::NormalFlow(NormalFlow&&) noexcept = default;
@@ -164,6 +177,9 @@ NormalFlow& NormalFlow::operator=(NormalFlow&&) noexcept = default;
 
 void NormalFlow::set_options(const FlowOptions& options) {
   solver_.set_options(options.integrator);
+  if (options.active_legs != options_.active_legs) {
+    problems_ = std::make_unique<Problems>(hamiltonian().model(), options.active_legs);
+  }
   options_ = options;
 }
 
@@ -189,7 +205,8 @@ IntegrationStatus NormalFlow::Propagate(double t0, double t1, double* z, double*
 IntegrationStatus NormalFlow::Propagate(double t0, double t1, Eigen::VectorXd& z,
                                         Eigen::MatrixXd* stm) {
   if (z.size() != dim()) {
-    throw std::invalid_argument("flow state must have " + std::to_string(dim()) + " values");
+    throw core::InputError("flow state must have " + std::to_string(dim()) + " values, got " +
+                           std::to_string(z.size()));
   }
   if (stm) stm->resize(dim(), dim());
   return Propagate(t0, t1, z.data(), stm ? stm->data() : nullptr);

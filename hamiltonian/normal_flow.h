@@ -2,7 +2,8 @@
 // dz/dt = (∂H_n/∂p, −∂H_n/∂q), optionally with the state-transition matrix
 // Φ(t) = ∂z(t)/∂z(t0) (variational equations dΦ/dt = J(z)Φ, J exact), dense trajectories and
 // the energy ∫|u|² dt by quadrature. One NormalFlow reuses its CVODES memory across calls;
-// it is not thread-safe (use one per thread).
+// it is not thread-safe (use one per thread). Movable: everything the integrator refers to
+// lives on the heap with it.
 #pragma once
 
 #include <Eigen/Core>
@@ -22,6 +23,8 @@ enum class SensitivityMethod { kAugmented, kStaggered };
 struct FlowOptions {
   IntegratorOptions integrator;
   SensitivityMethod sensitivity_method = SensitivityMethod::kAugmented;
+  // The legs that take part in H (normal_hamiltonian.h): all of them on interior arcs.
+  unsigned active_legs = kAllLegs;
 };
 
 class NormalFlow {
@@ -32,8 +35,8 @@ class NormalFlow {
   NormalFlow(NormalFlow&&) noexcept;
   NormalFlow& operator=(NormalFlow&&) noexcept;
 
-  const NormalHamiltonian& hamiltonian() const { return hamiltonian_; }
-  int dim() const { return hamiltonian_.dim(); }
+  const NormalHamiltonian& hamiltonian() const;
+  int dim() const { return hamiltonian().dim(); }
   const FlowOptions& options() const { return options_; }
   void set_options(const FlowOptions& options);
 
@@ -50,7 +53,6 @@ class NormalFlow {
 
  private:
   struct Problems;
-  NormalHamiltonian hamiltonian_;
   FlowOptions options_;
   OdeSolver solver_;
   std::unique_ptr<Problems> problems_;

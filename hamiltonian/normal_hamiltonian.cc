@@ -5,6 +5,7 @@
 #include <string>
 
 #include "nauplius/core/dual.h"
+#include "nauplius/core/errors.h"
 #include "nauplius/hamiltonian/hamiltonian_values.h"
 
 namespace nauplius::hamiltonian {
@@ -86,9 +87,13 @@ double FieldComponent(const ModelJet<Legs>& jet, int i, int k) {
   return k < 3 ? jet.w[k][i] : (k - 3 == i ? 1.0 : 0.0);
 }
 
+// Leg i takes part in the Hamiltonian when bit i of `active` is set (docs/box.md: on a
+// boundary arc the frozen leg's momentum drops out of H).
+inline double ActiveFactor(unsigned active, int leg) { return (active >> leg) & 1u ? 1.0 : 0.0; }
+
 template <int Legs>
-void VectorFieldKernel(const core::SwimmerModel& model, const double* z, double* f,
-                       double* jacobian) {
+void VectorFieldKernel(const core::SwimmerModel& model, unsigned active, const double* z,
+                       double* f, double* jacobian) {
   constexpr int kState = 3 + Legs, kDim = 2 * kState, kVars = Legs + 1;
   ModelJet<Legs> jet;
   if (jacobian) {
@@ -97,8 +102,14 @@ void VectorFieldKernel(const core::SwimmerModel& model, const double* z, double*
     EvaluateModelJet<Legs, 1>(model, z, jet);
   }
   const double* p = z + kState;
-  double P[Legs], G[Legs][kVars];
+  double P[Legs], G[Legs][kVars], A[Legs];
   Momenta<Legs>(jet, p, P, G);
+  // An inactive leg contributes nothing: its P_i and ∂P_i/∂s vanish from every term below.
+  for (int i = 0; i < Legs; ++i) {
+    A[i] = ActiveFactor(active, i);
+    P[i] *= A[i];
+    for (int a = 0; a < kVars; ++a) G[i][a] *= A[i];
+  }
   // dq/dt = Σ P_i F_i; dp/dt = −Σ P_i ∂P_i/∂q (x, y do not enter).
   for (int k = 0; k < kState; ++k) {
     double sum = 0.0;
@@ -128,7 +139,9 @@ void VectorFieldKernel(const core::SwimmerModel& model, const double* z, double*
     // ∂(dq_k/dt)/∂p_m = Σ_i F_i[k] F_i[m].
     for (int m = 0; m < kState; ++m) {
       double sum = 0.0;
-      for (int i = 0; i < Legs; ++i) sum += FieldComponent(jet, i, k) * FieldComponent(jet, i, m);
+      for (int i = 0; i < Legs; ++i) {
+        sum += A[i] * FieldComponent(jet, i, k) * FieldComponent(jet, i, m);
+      }
       J(k, kState + m) = sum;
     }
   }
@@ -168,33 +181,61 @@ auto DispatchLegs(int legs, Kernel&& kernel) {
 
 }  // namespace
 
-NormalHamiltonian::NormalHamiltonian(const core::SwimmerModel& model) : model_(model) {
+NormalHamiltonian::NormalHamiltonian(const core::SwimmerModel& model, unsigned active_legs)
+    : model_(model) {
   core::ValidateModel(model);
   if (model.legs > kMaxLegs) {
-    throw std::invalid_argument("the Hamiltonian flows support 1.." + std::to_string(kMaxLegs) +
-                                " legs, got " + std::to_string(model.legs));
+    throw core::InputError("the Hamiltonian flows support 1.." + std::to_string(kMaxLegs) +
+                           " legs, got " + std::to_string(model.legs));
   }
+  active_legs_ = active_legs & ((1u << model.legs) - 1u);
 }
 
-double NormalHamiltonian::Value(const double* z) const { return NormalHamiltonianValue(model_, z); }
+double NormalHamiltonian::Value(const double* z) const {
+  std::array<double, core::kMaxLegs> u;
+  Controls(z, u.data());
+  double h = 0.0;
+  for (int leg = 0; leg < model_.legs; ++leg) h += 0.5 * u[leg] * u[leg];
+  return h;
+}
 
 void NormalHamiltonian::Controls(const double* z, double* u) const {
   const int d = model_.state_dim();
   std::array<double, core::kMaxStateDim> field;
   for (int leg = 0; leg < model_.legs; ++leg) {
     core::ControlField(model_, leg, z, field.data());
-    u[leg] = Pairing(d, z + d, field.data());
+    u[leg] = ActiveFactor(active_legs_, leg) * Pairing(d, z + d, field.data());
   }
 }
 
+double NormalHamiltonian::Momentum(const double* z, int leg) const {
+  const int d = model_.state_dim();
+  std::array<double, core::kMaxStateDim> field;
+  core::ControlField(model_, leg, z, field.data());
+  return Pairing(d, z + d, field.data());
+}
+
+void NormalHamiltonian::MomentumGradient(const double* z, int leg, double* gradient) const {
+  using D = core::Dual<double, 2 * core::kMaxStateDim>;
+  const int d = model_.state_dim();
+  std::array<D, 2 * core::kMaxStateDim> zd;
+  for (int k = 0; k < 2 * d; ++k) zd[k] = D::Variable(z[k], k);
+  std::array<D, core::kMaxStateDim> field;
+  core::ControlField(model_, leg, zd.data(), field.data());
+  const D P = Pairing(d, zd.data() + d, field.data());
+  for (int k = 0; k < 2 * d; ++k) gradient[k] = P.d[k];
+}
+
 void NormalHamiltonian::VectorField(const double* z, double* f) const {
-  DispatchLegs(model_.legs,
-               [&](auto legs) { VectorFieldKernel<legs.value>(model_, z, f, nullptr); });
+  DispatchLegs(model_.legs, [&](auto legs) {
+    VectorFieldKernel<legs.value>(model_, active_legs_, z, f, nullptr);
+  });
 }
 
 void NormalHamiltonian::VectorFieldAndJacobian(const double* z, double* f, double* jacobian) const {
-  DispatchLegs(model_.legs,
-               [&](auto legs) { VectorFieldKernel<legs.value>(model_, z, f, jacobian); });
+  DispatchLegs(model_.legs, [&](auto legs) {
+    VectorFieldKernel<legs.value>(model_, active_legs_, z, f, jacobian);
+  });
 }
 
 Eigen::VectorXd HamiltonianVectorField(const NormalHamiltonian& h, const Eigen::VectorXd& z) {

@@ -13,21 +13,36 @@
 
 namespace nauplius::hamiltonian {
 
+// Every leg takes part (bit i of a leg set = leg i).
+inline constexpr unsigned kAllLegs = ~0u;
+
 // z = (q, p) ∈ R^{2(3+n)}; q = (x, y, φ, θ1..θn).
+//
+// With a leg set `active_legs` that omits some legs, H = ½ Σ_{i active} P_i²: the Hamiltonian
+// of a boundary arc, where the omitted legs rest on a face of the box (docs/box.md, eq. B2);
+// their angles then stay constant along the flow.
 class NormalHamiltonian {
  public:
-  // Throws std::invalid_argument for an invalid model (legs outside 1..6).
-  explicit NormalHamiltonian(const core::SwimmerModel& model);
+  // Throws core::InputError for an invalid model (legs outside 1..6).
+  explicit NormalHamiltonian(const core::SwimmerModel& model, unsigned active_legs = kAllLegs);
 
   const core::SwimmerModel& model() const { return model_; }
   int state_dim() const { return model_.state_dim(); }
   int dim() const { return 2 * model_.state_dim(); }
 
+  unsigned active_legs() const { return active_legs_; }
+
   // H_n(z). z: dim() values.
   double Value(const double* z) const;
 
-  // The extremal controls u_i = P_i(z) = ⟨p, F_i(q)⟩. u: n values.
+  // The extremal controls u_i = P_i(z) = ⟨p, F_i(q)⟩ for active legs, 0 for the others.
+  // u: n values.
   void Controls(const double* z, double* u) const;
+
+  // P_leg(z) = ⟨p, F_leg(q)⟩ whether or not the leg is active, and its gradient ∂P/∂z
+  // (dim() values).
+  double Momentum(const double* z, int leg) const;
+  void MomentumGradient(const double* z, int leg, double* gradient) const;
 
   // f(z) = (∂H/∂p, −∂H/∂q). z, f: dim() values. Allocation-free.
   void VectorField(const double* z, double* f) const;
@@ -41,6 +56,7 @@ class NormalHamiltonian {
 
  private:
   core::SwimmerModel model_;
+  unsigned active_legs_ = kAllLegs;
 };
 
 // Convenience wrappers for tests and the CLI (allocate; not for hot paths).

@@ -12,6 +12,9 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "nauplius/core/errors.h"
+#include "nauplius/hamiltonian/sundials_compat_internal.h"
+
 namespace nauplius::hamiltonian {
 
 namespace {
@@ -90,18 +93,18 @@ double WeightedSquareSum(const double* x, const double* w, sunindextype n) {
   for (; i < n; ++i) s0 += (x[i] * w[i]) * (x[i] * w[i]);
   return (s0 + s1) + (s2 + s3);
 }
-realtype FastWrmsNorm(N_Vector x, N_Vector w) {
+sunrealtype FastWrmsNorm(N_Vector x, N_Vector w) {
   const sunindextype n = NV_LENGTH_S(x);
   return std::sqrt(WeightedSquareSum(NV_DATA_S(x), NV_DATA_S(w), n) / double(n));
 }
-void FastLinearSum(realtype a, N_Vector x, realtype b, N_Vector y, N_Vector z) {
+void FastLinearSum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
   const sunindextype n = NV_LENGTH_S(x);
   const double* xd = NV_DATA_S(x);
   const double* yd = NV_DATA_S(y);
   double* zd = NV_DATA_S(z);
   for (sunindextype i = 0; i < n; ++i) zd[i] = a * xd[i] + b * yd[i];
 }
-void FastScale(realtype c, N_Vector x, N_Vector z) {
+void FastScale(sunrealtype c, N_Vector x, N_Vector z) {
   const sunindextype n = NV_LENGTH_S(x);
   const double* xd = NV_DATA_S(x);
   double* zd = NV_DATA_S(z);
@@ -118,13 +121,44 @@ void InstallFastOperations(N_Vector v) {
 }  // namespace
 
 void ValidateOptions(const IntegratorOptions& options) {
-  if (!(options.rtol > 0.0) || !std::isfinite(options.rtol)) {
-    throw std::invalid_argument("--rtol must be a positive number");
+  // Below ~1e-16 relative, CVODES can only report "too much accuracy requested".
+  constexpr double kFinestTolerance = 1e-16;
+  if (!(options.rtol >= kFinestTolerance) || !std::isfinite(options.rtol) || options.rtol > 1.0) {
+    throw core::InputError("--rtol must be a number in [1e-16, 1]");
   }
-  if (!(options.atol > 0.0) || !std::isfinite(options.atol)) {
-    throw std::invalid_argument("--atol must be a positive number");
+  if (!(options.atol > 0.0) || !std::isfinite(options.atol) || options.atol > 1.0) {
+    throw core::InputError("--atol must be a number in (0, 1]");
   }
-  if (options.max_steps < 1) throw std::invalid_argument("--max-steps must be at least 1");
+  if (options.max_steps < 1 || options.max_steps > kMaxStepsLimit) {
+    throw core::InputError("--max-steps must be between 1 and " + std::to_string(kMaxStepsLimit));
+  }
+}
+
+const char* IntegrationCodeName(IntegrationStatus::Code code) {
+  using Code = IntegrationStatus::Code;
+  switch (code) {
+    case Code::kSuccess:
+      return "success";
+    case Code::kTooMuchWork:
+      return "too much work";
+    case Code::kTooMuchAccuracy:
+      return "too much accuracy requested";
+    case Code::kErrorTestFailure:
+      return "error test failures";
+    case Code::kConvergenceFailure:
+      return "convergence failures";
+    case Code::kRhsFailure:
+      return "right-hand side failure";
+    case Code::kBadInput:
+      return "bad input";
+    case Code::kStopped:
+      return "stopped";
+    case Code::kSetupFailure:
+      return "setup failure";
+    case Code::kOtherFailure:
+      break;
+  }
+  return "other failure";
 }
 
 struct OdeSolver::Impl {
@@ -138,6 +172,7 @@ struct OdeSolver::Impl {
 
   IntegratorOptions options;
   Shape shape;
+  bool built = false;
   OdeProblem* problem = nullptr;
   std::string last_error;
   std::vector<const double*> s_in;
@@ -152,19 +187,24 @@ struct OdeSolver::Impl {
   NonlinearSolverPtr nonlinear_solver, sensitivity_solver;
   CvodePtr cvode;
 
-  static int RhsTrampoline(realtype t, N_Vector y, N_Vector ydot, void* data) {
+  static int RhsTrampoline(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
     auto* self = static_cast<Impl*>(data);
+    if (self->options.stop.stop_requested()) {
+      self->last_error = std::string("stopped at t = ") + std::to_string(t) + " (" +
+                         self->options.stop.reason() + ")";
+      return -1;
+    }
     const int n = self->shape.dim;
     const int flag = self->problem->Rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
     if (flag != 0) return flag;
     // Non-finite derivatives: let CVODES retry with a smaller step, then fail cleanly.
     return AllFinite(N_VGetArrayPointer(ydot), n) ? 0 : 1;
   }
-  static int QuadratureTrampoline(realtype t, N_Vector y, N_Vector qdot, void* data) {
+  static int QuadratureTrampoline(sunrealtype t, N_Vector y, N_Vector qdot, void* data) {
     auto* self = static_cast<Impl*>(data);
     return self->problem->QuadratureRhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot));
   }
-  static int SensitivityTrampoline(int count, realtype t, N_Vector y, N_Vector /*ydot*/,
+  static int SensitivityTrampoline(int count, sunrealtype t, N_Vector y, N_Vector /*ydot*/,
                                    N_Vector* s, N_Vector* sdot, void* data, N_Vector /*tmp1*/,
                                    N_Vector /*tmp2*/) {
     auto* self = static_cast<Impl*>(data);
@@ -175,20 +215,24 @@ struct OdeSolver::Impl {
     return self->problem->SensitivityRhs(t, N_VGetArrayPointer(y), count, self->s_in.data(),
                                          self->s_out.data());
   }
-  static int JacobianTrampoline(realtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix jacobian,
+  static int JacobianTrampoline(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix jacobian,
                                 void* data, N_Vector, N_Vector, N_Vector) {
     auto* self = static_cast<Impl*>(data);
     // SUNDenseMatrix storage is column-major with leading dimension = rows.
     return self->problem->Jacobian(t, N_VGetArrayPointer(y), SUNDenseMatrix_Data(jacobian));
   }
-  static void ErrorTrampoline(int /*code*/, const char* module, const char* function, char* msg,
-                              void* data) {
-    auto* self = static_cast<Impl*>(data);
-    self->last_error = std::string(module) + "/" + function + ": " + msg;
+
+  // A failed SUNDIALS setup call: the status says which one.
+  static IntegrationStatus SetupFailure(const std::string& call, int flag) {
+    IntegrationStatus status;
+    status.code = IntegrationStatus::Code::kSetupFailure;
+    status.cvodes_flag = flag;
+    status.message = call + " failed (flag " + std::to_string(flag) + ")";
+    return status;
   }
 
-  // Builds CVODES memory for `wanted`, initialized at (t0, y0, s0).
-  void Build(const Shape& wanted, double t0, const double* y0, const double* s0) {
+  void Release() {
+    built = false;
     cvode.reset();
     sensitivity_solver.reset();
     nonlinear_solver.reset();
@@ -196,49 +240,105 @@ struct OdeSolver::Impl {
     matrix.reset();
     sensitivities = VectorArray();
     quadrature.reset();
+  }
+
+  // Builds CVODES memory for `wanted`, initialized at (t0, y0, s0).
+  IntegrationStatus Build(const Shape& wanted, double t0, const double* y0, const double* s0) {
+    Release();
     SUNContext ctx = context.get();
     shape = wanted;
     y.reset(N_VNew_Serial(wanted.dim, ctx));
     scratch.reset(N_VNew_Serial(wanted.dim, ctx));
+    if (!y || !scratch) return SetupFailure("N_VNew_Serial", 0);
     std::memcpy(N_VGetArrayPointer(y.get()), y0, sizeof(double) * wanted.dim);
     InstallFastOperations(y.get());
     cvode.reset(CVodeCreate(wanted.method == IntegrationMethod::kAdams ? CV_ADAMS : CV_BDF, ctx));
-    if (!cvode) throw std::runtime_error("CVodeCreate failed");
+    if (!cvode) return SetupFailure("CVodeCreate", 0);
     void* mem = cvode.get();
-    CVodeSetErrHandlerFn(mem, ErrorTrampoline, this);
-    CVodeInit(mem, RhsTrampoline, t0, y.get());
-    CVodeSetUserData(mem, this);
+    if (int f = internal::CaptureErrors(ctx, mem, &last_error); f != 0) {
+      return SetupFailure("installing the CVODES error handler", f);
+    }
+    if (int f = CVodeInit(mem, RhsTrampoline, t0, y.get()); f != CV_SUCCESS) {
+      return SetupFailure("CVodeInit", f);
+    }
+    if (int f = CVodeSetUserData(mem, this); f != CV_SUCCESS) {
+      return SetupFailure("CVodeSetUserData", f);
+    }
+    IntegrationStatus status = BuildNonlinearSolver(wanted);
+    if (status.ok() && wanted.quadratures > 0) status = BuildQuadratures(wanted);
+    if (status.ok() && wanted.sensitivities > 0) status = BuildSensitivities(wanted, s0);
+    built = status.ok();
+    return status;
+  }
+
+  IntegrationStatus BuildNonlinearSolver(const Shape& wanted) {
+    SUNContext ctx = context.get();
+    void* mem = cvode.get();
     if (wanted.method == IntegrationMethod::kAdams) {
       // Non-stiff: fixed-point iteration needs no Jacobian or linear solve.
       nonlinear_solver.reset(SUNNonlinSol_FixedPoint(y.get(), 0, ctx));
-      CVodeSetNonlinearSolver(mem, nonlinear_solver.get());
-    } else {
-      matrix.reset(SUNDenseMatrix(wanted.dim, wanted.dim, ctx));
-      linear_solver.reset(SUNLinSol_Dense(y.get(), matrix.get(), ctx));
-      CVodeSetLinearSolver(mem, linear_solver.get(), matrix.get());
-      if (wanted.jacobian) CVodeSetJacFn(mem, JacobianTrampoline);
-    }
-    if (wanted.quadratures > 0) {
-      quadrature.reset(N_VNew_Serial(wanted.quadratures, ctx));
-      N_VConst(0.0, quadrature.get());
-      CVodeQuadInit(mem, QuadratureTrampoline, quadrature.get());
-      CVodeSetQuadErrCon(mem, SUNTRUE);
-    }
-    if (wanted.sensitivities > 0) {
-      sensitivities = VectorArray(wanted.sensitivities, y.get());
-      LoadSensitivities(s0);
-      CVodeSensInit(mem, wanted.sensitivities, CV_STAGGERED, SensitivityTrampoline,
-                    sensitivities.get());
-      CVodeSensEEtolerances(mem);
-      CVodeSetSensErrCon(mem, SUNTRUE);
-      if (wanted.method == IntegrationMethod::kAdams) {
-        sensitivity_solver.reset(
-            SUNNonlinSol_FixedPointSens(wanted.sensitivities, y.get(), 0, ctx));
-        CVodeSetNonlinearSolverSensStg(mem, sensitivity_solver.get());
+      if (!nonlinear_solver) return SetupFailure("SUNNonlinSol_FixedPoint", 0);
+      if (int f = CVodeSetNonlinearSolver(mem, nonlinear_solver.get()); f != CV_SUCCESS) {
+        return SetupFailure("CVodeSetNonlinearSolver", f);
       }
-      s_in.assign(wanted.sensitivities, nullptr);
-      s_out.assign(wanted.sensitivities, nullptr);
+      return {};
     }
+    matrix.reset(SUNDenseMatrix(wanted.dim, wanted.dim, ctx));
+    if (!matrix) return SetupFailure("SUNDenseMatrix", 0);
+    linear_solver.reset(SUNLinSol_Dense(y.get(), matrix.get(), ctx));
+    if (!linear_solver) return SetupFailure("SUNLinSol_Dense", 0);
+    if (int f = CVodeSetLinearSolver(mem, linear_solver.get(), matrix.get()); f != CV_SUCCESS) {
+      return SetupFailure("CVodeSetLinearSolver", f);
+    }
+    if (wanted.jacobian) {
+      if (int f = CVodeSetJacFn(mem, JacobianTrampoline); f != CV_SUCCESS) {
+        return SetupFailure("CVodeSetJacFn", f);
+      }
+    }
+    return {};
+  }
+
+  IntegrationStatus BuildQuadratures(const Shape& wanted) {
+    quadrature.reset(N_VNew_Serial(wanted.quadratures, context.get()));
+    if (!quadrature) return SetupFailure("N_VNew_Serial", 0);
+    N_VConst(0.0, quadrature.get());
+    if (int f = CVodeQuadInit(cvode.get(), QuadratureTrampoline, quadrature.get());
+        f != CV_SUCCESS) {
+      return SetupFailure("CVodeQuadInit", f);
+    }
+    if (int f = CVodeSetQuadErrCon(cvode.get(), SUNTRUE); f != CV_SUCCESS) {
+      return SetupFailure("CVodeSetQuadErrCon", f);
+    }
+    return {};
+  }
+
+  IntegrationStatus BuildSensitivities(const Shape& wanted, const double* s0) {
+    void* mem = cvode.get();
+    sensitivities = VectorArray(wanted.sensitivities, y.get());
+    if (!sensitivities.get()) return SetupFailure("N_VCloneVectorArray", 0);
+    LoadSensitivities(s0);
+    if (int f = CVodeSensInit(mem, wanted.sensitivities, CV_STAGGERED, SensitivityTrampoline,
+                              sensitivities.get());
+        f != CV_SUCCESS) {
+      return SetupFailure("CVodeSensInit", f);
+    }
+    if (int f = CVodeSensEEtolerances(mem); f != CV_SUCCESS) {
+      return SetupFailure("CVodeSensEEtolerances", f);
+    }
+    if (int f = CVodeSetSensErrCon(mem, SUNTRUE); f != CV_SUCCESS) {
+      return SetupFailure("CVodeSetSensErrCon", f);
+    }
+    if (wanted.method == IntegrationMethod::kAdams) {
+      sensitivity_solver.reset(
+          SUNNonlinSol_FixedPointSens(wanted.sensitivities, y.get(), 0, context.get()));
+      if (!sensitivity_solver) return SetupFailure("SUNNonlinSol_FixedPointSens", 0);
+      if (int f = CVodeSetNonlinearSolverSensStg(mem, sensitivity_solver.get()); f != CV_SUCCESS) {
+        return SetupFailure("CVodeSetNonlinearSolverSensStg", f);
+      }
+    }
+    s_in.assign(wanted.sensitivities, nullptr);
+    s_out.assign(wanted.sensitivities, nullptr);
+    return {};
   }
 
   void LoadSensitivities(const double* s0) {
@@ -247,14 +347,124 @@ struct OdeSolver::Impl {
                   sizeof(double) * shape.dim);
     }
   }
+
+  // Re-initializes existing memory of the same shape at (t0, y0, s0).
+  IntegrationStatus Reinitialize(double t0, const double* y0, const double* s0) {
+    void* mem = cvode.get();
+    std::memcpy(N_VGetArrayPointer(y.get()), y0, sizeof(double) * shape.dim);
+    if (int f = CVodeReInit(mem, t0, y.get()); f != CV_SUCCESS) return SetupFailure("CVodeReInit", f);
+    if (shape.quadratures > 0) {
+      N_VConst(0.0, quadrature.get());
+      if (int f = CVodeQuadReInit(mem, quadrature.get()); f != CV_SUCCESS) {
+        return SetupFailure("CVodeQuadReInit", f);
+      }
+    }
+    if (shape.sensitivities > 0) {
+      LoadSensitivities(s0);
+      if (int f = CVodeSensReInit(mem, CV_STAGGERED, sensitivities.get()); f != CV_SUCCESS) {
+        return SetupFailure("CVodeSensReInit", f);
+      }
+    }
+    return {};
+  }
+
+  // Tolerances, step limit and stop time of one run.
+  IntegrationStatus Configure(double t1) {
+    void* mem = cvode.get();
+    if (int f = CVodeSStolerances(mem, options.rtol, options.atol); f != CV_SUCCESS) {
+      return SetupFailure("CVodeSStolerances", f);
+    }
+    if (shape.quadratures > 0) {
+      if (int f = CVodeQuadSStolerances(mem, options.rtol, options.atol); f != CV_SUCCESS) {
+        return SetupFailure("CVodeQuadSStolerances", f);
+      }
+    }
+    if (int f = CVodeSetMaxNumSteps(mem, options.max_steps); f != CV_SUCCESS) {
+      return SetupFailure("CVodeSetMaxNumSteps", f);
+    }
+    if (int f = CVodeSetStopTime(mem, t1); f != CV_SUCCESS) return SetupFailure("CVodeSetStopTime", f);
+    return {};
+  }
+
+  // Steps one at a time to t1, calling the observer at the requested times (each found by a
+  // forward scan of the sorted list: linear in the number of requests) and after every step.
+  int AdvanceWithOutput(double t0, double t1, const double* y0, const OutputRequest& output,
+                        sunrealtype& t) {
+    void* mem = cvode.get();
+    const double direction = t1 > t0 ? 1.0 : -1.0;
+    const auto emit = [&](double time, const double* values) {
+      if (output.observer) output.observer(time, values);
+    };
+    std::size_t next = 0;
+    while (next < output.times.size() && direction * (output.times[next] - t0) <= 0.0) {
+      if (output.times[next] == t0) emit(t0, y0);
+      ++next;
+    }
+    double* interpolated = N_VGetArrayPointer(scratch.get());
+    for (;;) {
+      int flag = CVode(mem, t1, y.get(), &t, CV_ONE_STEP);
+      if (flag < 0) return flag;
+      while (next < output.times.size() && direction * (output.times[next] - t) <= 0.0) {
+        if (direction * (output.times[next] - t1) > 0.0) {
+          next = output.times.size();
+          break;
+        }
+        if (int f = CVodeGetDky(mem, output.times[next], 0, scratch.get()); f != CV_SUCCESS) {
+          return f;
+        }
+        emit(output.times[next], interpolated);
+        ++next;
+      }
+      if (output.every_step) emit(t, N_VGetArrayPointer(y.get()));
+      if (flag == CV_TSTOP_RETURN || t == t1) return flag;
+      // In one-step mode CVODES' step limit applies per call; enforce it over the whole run.
+      long steps = 0;
+      CVodeGetNumSteps(mem, &steps);
+      if (steps >= options.max_steps) {
+        last_error = "at t = " + std::to_string(t) + ", max_steps = " +
+                     std::to_string(options.max_steps) + " taken before reaching tout";
+        return CV_TOO_MUCH_WORK;
+      }
+    }
+  }
+
+  // Counters, the final state, and sensitivities/quadratures on success.
+  void Collect(int flag, sunrealtype t, int n, double* out, double* s, double* q,
+               IntegrationStatus& status) {
+    void* mem = cvode.get();
+    status.t_reached = t;
+    CVodeGetNumSteps(mem, &status.steps);
+    CVodeGetNumRhsEvals(mem, &status.rhs_evaluations);
+    CVodeGetNumErrTestFails(mem, &status.error_test_failures);
+    if (shape.sensitivities > 0) CVodeGetSensNumRhsEvals(mem, &status.sensitivity_rhs_evaluations);
+    std::memcpy(out, N_VGetArrayPointer(y.get()), sizeof(double) * n);
+    if (flag < 0) {
+      status.code = options.stop.stop_requested() ? IntegrationStatus::Code::kStopped
+                                                   : CodeOfFlag(flag);
+      status.cvodes_flag = flag;
+      status.message =
+          last_error.empty() ? std::string(CVodeGetReturnFlagName(flag)) : last_error;
+      return;
+    }
+    if (shape.sensitivities > 0 && CVodeGetSens(mem, &t, sensitivities.get()) == CV_SUCCESS) {
+      for (int j = 0; j < shape.sensitivities; ++j) {
+        std::memcpy(s + std::size_t(j) * n, N_VGetArrayPointer(sensitivities.get()[j]),
+                    sizeof(double) * n);
+      }
+    }
+    if (shape.quadratures > 0 && CVodeGetQuad(mem, &t, quadrature.get()) == CV_SUCCESS && q) {
+      std::memcpy(q, N_VGetArrayPointer(quadrature.get()), sizeof(double) * shape.quadratures);
+    }
+  }
+
+  static IntegrationStatus::Code CodeOfFlag(int flag);
 };
 
 OdeSolver::OdeSolver(const IntegratorOptions& options) : impl_(std::make_unique<Impl>()) {
   set_options(options);
   SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) throw std::runtime_error("SUNContext_Create failed");
+  if (internal::CreateContext(&ctx) != 0) throw core::NumericalError("SUNContext_Create failed");
   impl_->context.reset(ctx);
-  impl_->y.reset(N_VNew_Serial(1, ctx));
 }
 
 OdeSolver::~OdeSolver() = default;
@@ -268,9 +478,7 @@ void OdeSolver::set_options(const IntegratorOptions& options) {
   impl_->options = options;
 }
 
-namespace {
-
-IntegrationStatus::Code CodeOfFlag(int flag) {
+IntegrationStatus::Code OdeSolver::Impl::CodeOfFlag(int flag) {
   using Code = IntegrationStatus::Code;
   switch (flag) {
     case CV_TOO_MUCH_WORK:
@@ -302,8 +510,6 @@ IntegrationStatus::Code CodeOfFlag(int flag) {
   }
 }
 
-}  // namespace
-
 IntegrationStatus OdeSolver::Integrate(OdeProblem& problem, double t0, double t1, double* y,
                                        double* sensitivities, double* quadrature,
                                        const OutputRequest* output) {
@@ -323,104 +529,27 @@ IntegrationStatus OdeSolver::Integrate(OdeProblem& problem, double t0, double t1
   if (wanted.quadratures > 0 && quadrature) {
     for (int k = 0; k < wanted.quadratures; ++k) quadrature[k] = 0.0;
   }
-  const auto emit = [&](double t, const double* values) {
-    if (output && output->observer) output->observer(t, values);
-  };
   if (t1 == t0) {
-    if (output) {
+    if (output && output->observer) {
       for (double t : output->times) {
-        if (t == t0) emit(t, y);
+        if (t == t0) output->observer(t, y);
       }
     }
     return status;
   }
   s.problem = &problem;
   s.last_error.clear();
-  if (!(wanted == s.shape) || !s.cvode) {
-    s.Build(wanted, t0, y, sensitivities);
-  } else {
-    std::memcpy(N_VGetArrayPointer(s.y.get()), y, sizeof(double) * n);
-    CVodeReInit(s.cvode.get(), t0, s.y.get());
-    if (wanted.quadratures > 0) {
-      N_VConst(0.0, s.quadrature.get());
-      CVodeQuadReInit(s.cvode.get(), s.quadrature.get());
-    }
-    if (wanted.sensitivities > 0) {
-      s.LoadSensitivities(sensitivities);
-      CVodeSensReInit(s.cvode.get(), CV_STAGGERED, s.sensitivities.get());
-    }
-  }
-  void* mem = s.cvode.get();
-  CVodeSStolerances(mem, s.options.rtol, s.options.atol);
-  if (wanted.quadratures > 0) CVodeQuadSStolerances(mem, s.options.rtol, s.options.atol);
-  CVodeSetMaxNumSteps(mem, s.options.max_steps);
-  CVodeSetStopTime(mem, t1);
-
-  const double direction = t1 > t0 ? 1.0 : -1.0;
-  realtype t = t0;
-  int flag = 0;
-  if (!output) {
-    flag = CVode(mem, t1, s.y.get(), &t, CV_NORMAL);
-  } else {
-    std::size_t next = 0;
-    while (next < output->times.size() && direction * (output->times[next] - t0) <= 0.0) {
-      if (output->times[next] == t0) emit(t0, y);
-      ++next;
-    }
-    double* interpolated = N_VGetArrayPointer(s.scratch.get());
-    for (;;) {
-      flag = CVode(mem, t1, s.y.get(), &t, CV_ONE_STEP);
-      if (flag < 0) break;
-      while (next < output->times.size() && direction * (output->times[next] - t) <= 0.0) {
-        if (direction * (output->times[next] - t1) > 0.0) {
-          next = output->times.size();
-          break;
-        }
-        CVodeGetDky(mem, output->times[next], 0, s.scratch.get());
-        emit(output->times[next], interpolated);
-        ++next;
-      }
-      if (output->every_step) emit(t, N_VGetArrayPointer(s.y.get()));
-      if (flag == CV_TSTOP_RETURN || t == t1) break;
-      // In one-step mode CVODES' step limit applies per call; enforce it over the whole run.
-      long steps = 0;
-      CVodeGetNumSteps(mem, &steps);
-      if (steps >= s.options.max_steps) {
-        flag = CV_TOO_MUCH_WORK;
-        s.last_error = "at t = " + std::to_string(t) +
-                       ", max_steps = " + std::to_string(s.options.max_steps) +
-                       " taken before reaching tout";
-        break;
-      }
-    }
-  }
-  status.t_reached = t;
-  CVodeGetNumSteps(mem, &status.steps);
-  CVodeGetNumRhsEvals(mem, &status.rhs_evaluations);
-  CVodeGetNumErrTestFails(mem, &status.error_test_failures);
-  if (wanted.sensitivities > 0) CVodeGetSensNumRhsEvals(mem, &status.sensitivity_rhs_evaluations);
-  std::memcpy(y, N_VGetArrayPointer(s.y.get()), sizeof(double) * n);
-  if (flag < 0) {
-    status.code = CodeOfFlag(flag);
-    status.cvodes_flag = flag;
-    status.message =
-        s.last_error.empty() ? std::string(CVodeGetReturnFlagName(flag)) : s.last_error;
+  status = (wanted == s.shape && s.built) ? s.Reinitialize(t0, y, sensitivities)
+                                          : s.Build(wanted, t0, y, sensitivities);
+  if (status.ok()) status = s.Configure(t1);
+  if (!status.ok()) {
+    s.Release();  // never reuse half-configured memory
     return status;
   }
-  if (wanted.sensitivities > 0) {
-    CVodeGetSens(mem, &t, s.sensitivities.get());
-    for (int j = 0; j < wanted.sensitivities; ++j) {
-      std::memcpy(sensitivities + std::size_t(j) * n, N_VGetArrayPointer(s.sensitivities.get()[j]),
-                  sizeof(double) * n);
-    }
-  }
-  if (wanted.quadratures > 0) {
-    CVodeGetQuad(mem, &t, s.quadrature.get());
-    if (quadrature) {
-      std::memcpy(quadrature, N_VGetArrayPointer(s.quadrature.get()),
-                  sizeof(double) * wanted.quadratures);
-    }
-  }
+  sunrealtype t = t0;
+  const int flag = output ? s.AdvanceWithOutput(t0, t1, y, *output, t)
+                          : CVode(s.cvode.get(), t1, s.y.get(), &t, CV_NORMAL);
+  s.Collect(flag, t, n, y, sensitivities, quadrature, status);
   return status;
 }
 

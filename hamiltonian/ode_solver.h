@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "nauplius/core/stop_token.h"
+
 namespace nauplius::hamiltonian {
 
 enum class IntegrationMethod { kAdams, kBdf };
@@ -28,10 +30,17 @@ struct IntegratorOptions {
   double atol = kDefaultAtol;
   IntegrationMethod method = IntegrationMethod::kAdams;
   long max_steps = kDefaultMaxSteps;
+  // Polled in every right-hand-side evaluation: a stopped run ends the integration with
+  // Code::kStopped (deadline or cancellation, docs/guarantees.md).
+  core::StopToken stop;
 };
 
-// Throws std::invalid_argument when a tolerance is not a positive finite number or
-// max_steps < 1 (messages name --rtol/--atol as the CLI spells them).
+// Largest accepted max_steps (a bound on work per call, docs/guarantees.md "Limits").
+inline constexpr long kMaxStepsLimit = 100000000;
+
+// Throws core::InputError when a tolerance is not a positive finite number (or below 1e-16,
+// beyond double precision) or max_steps is outside 1..kMaxStepsLimit (messages name
+// --rtol/--atol/--max-steps as the CLI spells them).
 void ValidateOptions(const IntegratorOptions& options);
 
 // Outcome of one integration, with the solver's counters.
@@ -44,6 +53,8 @@ struct IntegrationStatus {
     kConvergenceFailure,  // nonlinear solver failed repeatedly
     kRhsFailure,          // the right-hand side reported a failure (e.g. non-finite values)
     kBadInput,            // non-finite initial values or an unusable request
+    kStopped,             // the run's deadline passed or it was cancelled (StopToken)
+    kSetupFailure,        // SUNDIALS could not allocate or configure its memory
     kOtherFailure,
   };
   Code code = Code::kSuccess;
@@ -56,6 +67,9 @@ struct IntegrationStatus {
   long error_test_failures = 0;
   bool ok() const { return code == Code::kSuccess; }
 };
+
+// "success", "too much work", ... (for messages and JSON).
+const char* IntegrationCodeName(IntegrationStatus::Code code);
 
 // The system dy/dt = f(t, y) an OdeSolver integrates. Return values of the callbacks: 0 ok,
 // > 0 recoverable (CVODES retries with a smaller step), < 0 unrecoverable.

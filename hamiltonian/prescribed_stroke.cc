@@ -6,22 +6,24 @@
 #include <stdexcept>
 #include <string>
 
+#include "nauplius/core/errors.h"
+
 namespace nauplius::hamiltonian {
 
 void ValidateLegPath(const LegPath& path) {
-  if (path.times.size() < 2) throw std::invalid_argument("leg path needs at least 2 rows");
+  if (path.times.size() < 2) throw core::InputError("leg path needs at least 2 rows");
   if (path.angles.rows() != path.times.size()) {
-    throw std::invalid_argument("leg path has " + std::to_string(path.times.size()) +
+    throw core::InputError("leg path has " + std::to_string(path.times.size()) +
                                 " times but " + std::to_string(path.angles.rows()) +
                                 " rows of angles");
   }
   for (Eigen::Index k = 0; k < path.times.size(); ++k) {
     if (!std::isfinite(path.times[k]) || !path.angles.row(k).allFinite()) {
-      throw std::invalid_argument("leg path row " + std::to_string(k + 1) +
+      throw core::InputError("leg path row " + std::to_string(k + 1) +
                                   " has a value that is not a finite number");
     }
     if (k > 0 && !(path.times[k] > path.times[k - 1])) {
-      throw std::invalid_argument("leg path times must increase strictly (row " +
+      throw core::InputError("leg path times must increase strictly (row " +
                                   std::to_string(k + 1) + ")");
     }
   }
@@ -67,11 +69,11 @@ StrokeResult SimulateStroke(
   core::ValidateModel(model);
   ValidateLegPath(path);
   if (path.angles.cols() != model.legs) {
-    throw std::invalid_argument("leg path has " + std::to_string(path.angles.cols()) +
+    throw core::InputError("leg path has " + std::to_string(path.angles.cols()) +
                                 " angle columns for a " + std::to_string(model.legs) +
                                 "-leg model");
   }
-  if (!pose0.allFinite()) throw std::invalid_argument("initial pose is not finite");
+  if (!pose0.allFinite()) throw core::InputError("initial pose is not finite");
   StrokeProblem problem(model);
   OdeSolver solver(options);
   StrokeResult result;

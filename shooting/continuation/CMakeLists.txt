@@ -1,4 +1,4 @@
 nauplius_library(shooting_continuation
-  SOURCES continuation.cc
+  SOURCES continuation.cc sweep.cc
   PUBLIC nauplius::shooting_search
   PRIVATE fmt::fmt)

@@ -4,11 +4,13 @@
 
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <stdexcept>
 
+#include "nauplius/core/errors.h"
+#include "nauplius/core/thread_pool.h"
 #include "nauplius/shooting/solver/shooting_system.h"
 
 namespace nauplius::shooting {
@@ -17,24 +19,40 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A generic parameter value for gauges and phase conditions (the golden section of the
+// interval): a special value such as Δφ = 0, where periodic strokes gain the time-shift
+// symmetry, then shows as a singular start instead of fixing the wrong gauges for the sweep.
+constexpr double kGenericFraction = 0.3819660112501051;
+// Relative size of the smallest singular value of ∂R/∂y below which a start is singular.
+constexpr double kSingularStart = 1e-10;
+
 struct Linearization {
   Eigen::VectorXd residual;
   Eigen::MatrixXd jacobian;  // equations × (unknowns + 1), scaled columns, λ last
 };
 
 // Follows one branch of R(y, λ) = 0 from a solution, in scaled coordinates x = (y/scale, λ).
+// y: every node value except the symmetry gauges of z(0), then the junction times.
 class BranchFollower {
  public:
-  BranchFollower(const ShootingProblem& generic, int parameter_equation, const Nodes& start,
-                 double lambda, const ContinuationOptions& options)
-      : options_(options),
-        system_(generic, parameter_equation, start, options.flow, options.threads),
-        n_(system_.unknowns()) {
-    Nodes scales(10, generic.segments + 1);
-    scales.colwise() = ResidualScales(start);
-    scale_ = system_.Pack(scales);
+  BranchFollower(const ShootingProblem& generic, const ArcStructure& structure,
+                 int parameter_equation, const Nodes& start, double lambda,
+                 const ContinuationOptions& options)
+      : system_(generic, structure, start, options.flow, options.threads),
+        parameter_equation_(parameter_equation),
+        held_values_(start.col(0)) {
+    const std::vector<int>& held = system_.gauges().symmetry_held;
+    for (int i = 0; i < 10 * (system_.segments() + 1); ++i) {
+      if (i < 10 && std::find(held.begin(), held.end(), i) != held.end()) continue;
+      free_.push_back(i);
+    }
+    n_ = static_cast<int>(free_.size()) + system_.junction_count();
+    const Vector10 scales = ResidualScales(start);
+    scale_.resize(n_);
+    for (std::size_t j = 0; j < free_.size(); ++j) scale_[j] = scales[free_[j] % 10];
+    for (int a = 0; a < system_.junction_count(); ++a) scale_[free_.size() + a] = 1.0;
     x_.resize(n_ + 1);
-    x_.head(n_) = system_.Pack(start).cwiseQuotient(scale_);
+    x_.head(n_) = Pack(start, structure.junctions).cwiseQuotient(scale_);
     x_[n_] = lambda;
   }
 
@@ -42,9 +60,25 @@ class BranchFollower {
   double lambda() const { return x_[n_]; }
   double tangent_lambda() const { return tangent_.size() ? tangent_[n_] : 0.0; }
   long integrations() const { return system_.integrations(); }
-  ShootingProblem ProblemAt(double lambda) const { return system_.ProblemAt(lambda); }
+  ShootingProblem ProblemAt(double lambda) const {
+    ShootingProblem p = system_.problem();
+    p.bc.SetValue(parameter_equation_, lambda);
+    return p;
+  }
+  // The nodes and the structure (with junction times) of a point.
   Nodes NodesOf(const Eigen::VectorXd& x) const {
-    return system_.Unpack(x.head(n_).cwiseProduct(scale_));
+    const Eigen::VectorXd y = x.head(n_).cwiseProduct(scale_);
+    Nodes nodes(10, system_.segments() + 1);
+    nodes.col(0) = held_values_;
+    for (std::size_t j = 0; j < free_.size(); ++j) nodes.data()[free_[j]] = y[j];
+    return nodes;
+  }
+  ArcStructure StructureOf(const Eigen::VectorXd& x) const {
+    ArcStructure structure = system_.structure();
+    for (int a = 0; a < system_.junction_count(); ++a) {
+      structure.junctions[a] = x[free_.size() + a] * scale_[free_.size() + a];
+    }
+    return structure;
   }
 
   // Gauss–Newton at fixed λ (minimum-norm steps) or with the arclength condition
@@ -61,33 +95,25 @@ class BranchFollower {
       last = residual;
       if (residual <= kCorrectorTolerance && extra <= 1e-12) return iteration;
       if (iteration == kCorrectorIterations) break;
-      Eigen::VectorXd step = Eigen::VectorXd::Zero(n_ + 1);
-      if (normal) {
-        Eigen::MatrixXd a(lin_.jacobian.rows() + 1, n_ + 1);
-        a.topRows(lin_.jacobian.rows()) = lin_.jacobian;
-        a.row(lin_.jacobian.rows()) = normal->transpose();
-        Eigen::VectorXd b(a.rows());
-        b.head(lin_.jacobian.rows()) = -lin_.residual;
-        b[lin_.jacobian.rows()] = -normal->dot(x - anchor);
-        step = a.colPivHouseholderQr().solve(b);
-      } else {
-        // Minimum-norm steps do not wander along null directions at singular points.
-        step.head(n_) =
-            lin_.jacobian.leftCols(n_).completeOrthogonalDecomposition().solve(-lin_.residual);
-      }
+      const Eigen::VectorXd step = CorrectorStep(x, normal, anchor);
       if (!step.allFinite()) return -1;
       x += step;
     }
     return -1;
   }
 
-  // Tightens the start on this map; detects a singular start (∂R/∂y rank-deficient beyond
-  // the gauges, e.g. the zero-control solution of a rotation problem at Δφ = 0, where any leg
-  // angle solves it), where the tangent is not unique.
+  // Tightens the start on this map; `singular` when ∂R/∂y is rank-deficient beyond the gauges
+  // (e.g. the zero-control solution of a rotation problem at Δφ = 0, where any leg angle
+  // solves it), where the tangent is not unique.
   int Start(bool& singular) {
     const int iterations = Correct(x_, nullptr, x_);
     if (iterations < 0) return -1;
-    singular = Eigen::ColPivHouseholderQR<Eigen::MatrixXd>(lin_.jacobian.leftCols(n_)).rank() < n_;
+    // Singular means a null direction to rounding (σ_min ≤ kSingularStart·σ_max): near-singular
+    // points of a regular branch (σ_min/σ_max ≈ 1e-6 occurs) must not be mistaken for one, or
+    // the path would depend on the rounding of a particular build.
+    const Eigen::VectorXd sigma =
+        Eigen::JacobiSVD<Eigen::MatrixXd>(lin_.jacobian.leftCols(n_)).singularValues();
+    singular = sigma.size() == 0 || sigma[sigma.size() - 1] <= kSingularStart * sigma[0];
     return iterations;
   }
 
@@ -97,43 +123,53 @@ class BranchFollower {
     if (previous) trial.head(n_) += x_.head(n_) - previous->head(n_);
     trial[n_] = target;
     const int iterations = Correct(trial, nullptr, trial);
-    if (iterations >= 0) x_ = trial;
+    if (iterations >= 0) {
+      previous_ = x_;
+      x_ = trial;
+    }
     return iterations;
   }
 
   // Sets the tangent at the current point, oriented towards increasing direction·λ, and the
-  // square row selection of the branch-point test function.
-  void InitTangent(double direction) {
+  // square row selection of the branch-point test function. False when the linearization
+  // fails (an integration does not go through).
+  bool InitTangent(double direction) {
     Eigen::VectorXd e = Eigen::VectorXd::Zero(n_ + 1);
     e[n_] = direction;
-    Linearize(x_);
+    if (!Linearize(x_)) return false;
     tangent_ = TangentFrom(e);
     if (tangent_[n_] * direction < 0) tangent_ = -tangent_;
     const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(lin_.jacobian.transpose());
     selected_.clear();
     for (int i = 0; i < n_; ++i) selected_.push_back(qr.colsPermutation().indices()[i]);
     tau_ = TestFunction(tangent_);
+    return true;
   }
 
-  // One pseudo-arclength step of length ds. On success x, tangent, test function advance and
-  // fold / branch report what was crossed.
-  int ArclengthStep(double ds, bool& fold, bool& branch, double& fold_fraction) {
+  struct StepReport {
+    int iterations = -1;
+    bool fold = false, branch = false;
+    double fold_fraction = 0.0;
+  };
+  // One pseudo-arclength step of length ds. On success x, tangent, test function advance.
+  StepReport ArclengthStep(double ds) {
+    StepReport report;
     Eigen::VectorXd trial = x_ + ds * tangent_;
     const Eigen::VectorXd anchor = trial;
-    const int iterations = Correct(trial, &tangent_, anchor);
-    if (iterations < 0) return -1;
+    report.iterations = Correct(trial, &tangent_, anchor);
+    if (report.iterations < 0) return report;
     const Eigen::VectorXd next = TangentFrom(tangent_);
     const double next_tau = TestFunction(next);
-    fold = next[n_] * tangent_[n_] < 0.0;
-    fold_fraction = fold ? tangent_[n_] / (tangent_[n_] - next[n_]) : 0.0;
-    branch = next_tau * tau_ < 0.0;
+    report.fold = next[n_] * tangent_[n_] < 0.0;
+    report.fold_fraction = report.fold ? tangent_[n_] / (tangent_[n_] - next[n_]) : 0.0;
+    report.branch = next_tau * tau_ < 0.0;
     previous_ = x_;
     x_ = trial;
     tangent_ = next;
     tau_ = next_tau;
-    return iterations;
+    return report;
   }
-  const Eigen::VectorXd& previous() const { return previous_; }
+  double previous_lambda() const { return previous_[n_]; }
 
   // Replaces the current point by the point at λ = target on the secant previous → current.
   int LandOn(double target) {
@@ -146,14 +182,51 @@ class BranchFollower {
   }
 
  private:
+  Eigen::VectorXd Pack(const Nodes& nodes, const std::vector<double>& junctions) const {
+    Eigen::VectorXd y(n_);
+    for (std::size_t j = 0; j < free_.size(); ++j) y[j] = nodes.data()[free_[j]];
+    for (int a = 0; a < system_.junction_count(); ++a) y[free_.size() + a] = junctions[a];
+    return y;
+  }
+
+  Eigen::VectorXd CorrectorStep(const Eigen::VectorXd& x, const Eigen::VectorXd* normal,
+                                const Eigen::VectorXd& anchor) const {
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(n_ + 1);
+    if (normal) {
+      Eigen::MatrixXd a(lin_.jacobian.rows() + 1, n_ + 1);
+      a.topRows(lin_.jacobian.rows()) = lin_.jacobian;
+      a.row(lin_.jacobian.rows()) = normal->transpose();
+      Eigen::VectorXd b(a.rows());
+      b.head(lin_.jacobian.rows()) = -lin_.residual;
+      b[lin_.jacobian.rows()] = -normal->dot(x - anchor);
+      return a.colPivHouseholderQr().solve(b);
+    }
+    // Minimum-norm steps do not wander along null directions at singular points.
+    step.head(n_) =
+        lin_.jacobian.leftCols(n_).completeOrthogonalDecomposition().solve(-lin_.residual);
+    return step;
+  }
+
   bool Linearize(const Eigen::VectorXd& x) {
-    Eigen::MatrixXd jy;
-    Eigen::VectorXd jl;
-    if (!system_.Evaluate(x.head(n_).cwiseProduct(scale_), x[n_], lin_.residual, &jy, &jl))
-      return false;
-    lin_.jacobian.resize(system_.equations(), n_ + 1);
-    lin_.jacobian.leftCols(n_) = jy * scale_.asDiagonal();
-    lin_.jacobian.col(n_) = jl;
+    system_.SetEquationValue(parameter_equation_, x[n_]);
+    const ArcStructure structure = StructureOf(x);
+    const SystemEvaluation e = system_.Evaluate(NodesOf(x), structure.junctions, true);
+    if (!e.ok()) return false;
+    const Eigen::MatrixXd full = system_.DenseJacobian(e);
+    lin_.residual = e.residual;
+    lin_.jacobian.resize(system_.rows(), n_ + 1);
+    for (std::size_t j = 0; j < free_.size(); ++j) {
+      lin_.jacobian.col(Eigen::Index(j)) = full.col(free_[j]) * scale_[j];
+    }
+    const int junction_column = 10 * (system_.segments() + 1);
+    for (int a = 0; a < system_.junction_count(); ++a) {
+      lin_.jacobian.col(Eigen::Index(free_.size() + a)) =
+          full.col(junction_column + a) * scale_[free_.size() + a];
+    }
+    lin_.jacobian.col(n_).setZero();
+    // The equation is a·c(0) + b·c(T) − λ = 0 (weighted).
+    lin_.jacobian(system_.EquationRow(parameter_equation_), n_) =
+        -system_.EquationRowWeight(parameter_equation_);
     return true;
   }
   // Unit tangent of {R = 0} at the last linearization: [J; previousᵀ] t = (0, 1).
@@ -173,227 +246,340 @@ class BranchFollower {
     return Eigen::PartialPivLU<Eigen::MatrixXd>(b).determinant();
   }
 
-  const ContinuationOptions& options_;
   ShootingSystem system_;
-  int n_;
+  int parameter_equation_;
+  Vector10 held_values_;
+  std::vector<int> free_;  // indices into the 10(K+1) node values
+  int n_ = 0;
   Eigen::VectorXd scale_, x_, tangent_, previous_;
   Linearization lin_;
   std::vector<int> selected_;
   double tau_ = 0.0;
 };
 
-}  // namespace
-
-ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
-                            const Nodes& start, const ContinuationOptions& options) {
-  if (options.steps < 1) throw std::invalid_argument("--steps must be at least 1");
-  if (!(options.to != options.from)) throw std::invalid_argument("--from and --to must differ");
-  if (parameter_equation < 0 ||
-      parameter_equation >= static_cast<int>(problem.bc.equations().size())) {
-    throw std::invalid_argument("the swept equation does not exist");
+// One sweep: follows branches from the start, records verified points, folds, branch points
+// and jumps to lower extremals the probe finds.
+class Sweep {
+ public:
+  Sweep(const ShootingProblem& problem, int parameter_equation, const ContinuationOptions& options)
+      : problem_(problem),
+        parameter_equation_(parameter_equation),
+        options_(options),
+        direction_(options.to > options.from ? 1.0 : -1.0),
+        span_(std::abs(options.to - options.from)),
+        grid_(span_ / options.steps),
+        generic_(problem) {
+    generic_.bc.SetValue(parameter_equation, options.from + kGenericFraction * (options.to - options.from));
   }
-  const auto started = Clock::now();
-  ContinuationResult result;
-  // Gauges and phase conditions must hold along the whole sweep: take them from a generic
-  // parameter value; a special value (e.g. Δφ = 0, where periodic strokes gain the
-  // time-shift symmetry) then shows as a singular start.
-  ShootingProblem generic = problem;
-  generic.bc.SetValue(parameter_equation,
-                      options.from + 0.3819660112501051 * (options.to - options.from));
-  const double direction = options.to > options.from ? 1.0 : -1.0;
-  const double span = std::abs(options.to - options.from);
-  const double grid = span / options.steps;
-  const int max_points = options.max_points > 0 ? options.max_points : 20 * options.steps;
-  long integrations = 0;
 
-  auto record = [&](const BranchFollower& f, int iterations) {
+  ContinuationResult Run(const Extremal& start) {
+    const auto started = Clock::now();
+    Extremal from = start;
+    double from_value = options_.from;
+    bool first_segment = true;
+    for (;;) {
+      BranchFollower f(generic_, from.structure, parameter_equation_, from.nodes, from_value,
+                       options_);
+      std::optional<Extremal> next = FollowBranch(f, first_segment, from_value);
+      integrations_ += f.integrations();
+      if (!next) break;
+      from = std::move(*next);
+      first_segment = true;
+    }
+    if (result_.message.empty()) result_.message = ContinuationStatusName(result_.status);
+    result_.integrations = integrations_;
+    result_.seconds = std::chrono::duration<double>(Clock::now() - started).count();
+    return std::move(result_);
+  }
+
+ private:
+  // Follows one branch; returns the extremal to restart from (a jump or a singular start's
+  // replacement), or nothing when the sweep is over. `from_value` is updated for restarts.
+  std::optional<Extremal> FollowBranch(BranchFollower& f, bool& first_segment,
+                                       double& from_value) {
+    bool singular = false;
+    const int first = f.Start(singular);
+    if (first < 0) {
+      Finish(ContinuationStatus::kStartFailed,
+             fmt::format("the start point does not solve the problem at {:.6g} (corrector failed)",
+                         from_value));
+      return std::nullopt;
+    }
+    if (first_segment) Record(f, first);
+    first_segment = false;
+    if (options_.method == ContinuationMethod::kNatural) return FollowNatural(f, from_value);
+    if (singular) {
+      std::optional<Extremal> replacement = StepOverSingularStart(f, from_value);
+      if (replacement || Finished()) return replacement;
+    }
+    return FollowArclength(f, from_value);
+  }
+
+  std::optional<Extremal> FollowNatural(BranchFollower& f, double& from_value) {
+    bool have_previous = false;
+    Eigen::VectorXd previous;
+    for (;;) {
+      if (Stopped()) return std::nullopt;
+      const int k = static_cast<int>(std::llround(std::abs(f.lambda() - options_.from) / grid_)) + 1;
+      if (k > options_.steps) {
+        Finish(ContinuationStatus::kCompleted, "completed");
+        return std::nullopt;
+      }
+      const double target = options_.from + direction_ * grid_ * k;
+      const Eigen::VectorXd before = f.x();
+      const int iterations = f.NaturalStep(target, have_previous ? &previous : nullptr);
+      if (iterations < 0) {
+        Finish(ContinuationStatus::kCorrectorFailed,
+               fmt::format("corrector failed at the parameter value {:.6g} (natural-parameter "
+                           "step from {:.6g}; a fold is likely: use the arclength method)",
+                           target, before[before.size() - 1]));
+        return std::nullopt;
+      }
+      previous = before;
+      have_previous = true;
+      Record(f, iterations);
+      if (ProbeDue()) {
+        if (std::optional<Extremal> jump = ProbeForLower(f)) {
+          from_value = f.lambda();
+          return jump;
+        }
+      }
+    }
+  }
+
+  // At a singular start (the branch is not unique here: a symmetry the rest of the sweep
+  // lacks, or a degenerate solution) take the probe's solution one grid step on, else a
+  // natural step.
+  std::optional<Extremal> StepOverSingularStart(BranchFollower& f, double& from_value) {
+    const double next = f.lambda() + direction_ * grid_;
+    if (options_.probe) {
+      std::optional<Extremal> found = options_.probe(f.ProblemAt(next));
+      if (found && found->converged()) {
+        from_value = next;
+        return found;
+      }
+    }
+    const int iterations = f.NaturalStep(next, nullptr);
+    if (iterations < 0) {
+      Finish(ContinuationStatus::kCorrectorFailed,
+             fmt::format("singular start at {:.6g} and the first step failed", f.lambda()));
+      return std::nullopt;
+    }
+    Record(f, iterations);
+    return std::nullopt;
+  }
+
+  std::optional<Extremal> FollowArclength(BranchFollower& f, double& from_value) {
+    if (!f.InitTangent(direction_)) {
+      Finish(ContinuationStatus::kCorrectorFailed,
+             fmt::format("cannot linearize at the parameter value {:.6g}", f.lambda()));
+      return std::nullopt;
+    }
+    double ds = grid_ / std::max(std::abs(f.tangent_lambda()), 1e-3);
+    const double ds_cap = 4.0 * ds, ds_min = ds / 256.0;
+    for (;;) {
+      if (Stopped()) return std::nullopt;
+      if (static_cast<int>(result_.points.size()) >= options_.point_limit()) {
+        Finish(ContinuationStatus::kMaxPoints,
+               fmt::format("stopped after {} points (--max-points)", options_.point_limit()));
+        return std::nullopt;
+      }
+      // Never coarser than the requested resolution in λ.
+      const double step = std::min({ds, ds_cap, grid_ / std::max(std::abs(f.tangent_lambda()), 1e-3)});
+      const BranchFollower::StepReport report = f.ArclengthStep(step);
+      if (report.iterations < 0) {
+        ds = step * 0.5;
+        if (ds < ds_min) {
+          Finish(ContinuationStatus::kCorrectorFailed,
+                 fmt::format("corrector failed near the parameter value {:.6g} after halving the "
+                             "step to {:.2e}",
+                             f.lambda(), ds));
+          return std::nullopt;
+        }
+        continue;
+      }
+      if (LandedOnEnd(f, report)) return std::nullopt;
+      Record(f, report.iterations);
+      NoteTurningPoints(f, report);
+      if ((report.fold || report.branch) ? bool(options_.probe) : ProbeDue(1)) {
+        if (std::optional<Extremal> jump = ProbeForLower(f)) {
+          from_value = f.lambda();
+          return jump;
+        }
+      }
+      if (report.iterations <= 2) ds = std::min(1.5 * step, ds_cap);
+      if (report.iterations >= 5) ds = step * 0.6;
+      if (LeftInterval(f)) return std::nullopt;
+    }
+  }
+
+  // Passing `to` (no fold in between): land on it exactly and finish.
+  bool LandedOnEnd(BranchFollower& f, const BranchFollower::StepReport& report) {
+    if ((f.lambda() - options_.to) * direction_ < 0.0 || report.fold) return false;
+    const int landed = std::abs(f.lambda() - options_.to) <= 1e-12 * span_ ? report.iterations
+                                                                            : f.LandOn(options_.to);
+    if (landed < 0) return false;
+    Record(f, landed);
+    Finish(ContinuationStatus::kCompleted, "completed");
+    return true;
+  }
+
+  void NoteTurningPoints(const BranchFollower& f, const BranchFollower::StepReport& report) {
+    const int last = static_cast<int>(result_.points.size()) - 1;
+    const double before = f.previous_lambda();
+    const double e0 = result_.points[last - 1].extremal.energy();
+    const double e1 = result_.points[last].extremal.energy();
+    if (report.fold) {
+      const double w = report.fold_fraction;
+      result_.folds.push_back({before + w * (f.lambda() - before), e0 * (1 - w) + e1 * w, last - 1});
+    }
+    if (report.branch) {
+      result_.branch_points.push_back({0.5 * (before + f.lambda()), 0.5 * (e0 + e1), last - 1});
+    }
+  }
+
+  bool LeftInterval(const BranchFollower& f) {
+    const double low = std::min(options_.from, options_.to) - span_;
+    const double high = std::max(options_.from, options_.to) + span_;
+    if (f.lambda() >= low && f.lambda() <= high) return false;
+    Finish(ContinuationStatus::kLeftInterval,
+           fmt::format("the branch left the interval (parameter {:.6g})", f.lambda()));
+    return true;
+  }
+
+  void Record(const BranchFollower& f, int iterations) {
     ContinuationPoint point;
     point.value = f.lambda();
     point.tangent_parameter = f.tangent_lambda();
     point.corrector_iterations = iterations;
     const ShootingProblem here = f.ProblemAt(point.value);
-    Nodes nodes = f.NodesOf(f.x());
-    point.extremal.gauges = ChooseGauges(here.bc);
-    point.extremal.box_shift = FitToBox(here.bc, SampleLegAngles(here, nodes));
-    if (point.extremal.box_shift.any()) ApplyBoxShift(point.extremal.box_shift, nodes);
-    point.extremal.verification = VerifyExtremal(here, nodes, options.verification);
-    point.extremal.nodes = std::move(nodes);
-    if (options.progress) {
-      options.progress(static_cast<int>(result.points.size()), point.value,
-                       point.extremal.energy());
+    Extremal& e = point.extremal;
+    e.structure = f.StructureOf(f.x());
+    e.nodes = f.NodesOf(f.x());
+    e.gauges = ChooseGauges(here.bc, !e.structure.unconstrained(), e.structure.pins_ends());
+    if (e.structure.unconstrained()) {
+      bool sampled = false;
+      const auto samples = SampleLegAngles(here, e.nodes, 32, &sampled);
+      if (sampled) e.box_shift = FitToBox(here.bc, samples);
+      if (e.box_shift.any()) ApplyBoxShift(e.box_shift, e.nodes);
     }
-    result.points.push_back(std::move(point));
-  };
-  // A lower extremal at the current value from the probe (global search), if any.
-  auto probe = [&](const BranchFollower& f) -> std::optional<Extremal> {
-    if (!options.probe) return std::nullopt;
-    std::optional<Extremal> found = options.probe(f.ProblemAt(f.lambda()));
-    const double current = result.points.back().extremal.energy();
-    if (found && found->converged() &&
-        found->energy() < current - 1e-6 * std::abs(current) - 1e-12) {
-      return found;
+    e.verification = VerifyExtremal(here, e.structure, e.nodes, options_.verification);
+    if (options_.progress) {
+      options_.progress(static_cast<int>(result_.points.size()), point.value, e.energy());
     }
-    return std::nullopt;
-  };
-
-  Nodes from_nodes = start;
-  double from_value = options.from;
-  bool first_segment = true;
-  while (true) {
-    BranchFollower f(generic, parameter_equation, from_nodes, from_value, options);
-    bool singular = false;
-    const int first = f.Start(singular);
-    if (first < 0) {
-      result.status = fmt::format(
-          "the start point does not solve the problem at {:.6g} (corrector failed)", from_value);
-      break;
-    }
-    if (first_segment) record(f, first);
-    first_segment = false;
-    std::optional<Extremal> jump;
-    bool finished = false;
-
-    if (options.method == ContinuationMethod::kNatural) {
-      std::optional<Eigen::VectorXd> previous;
-      while (!finished && !jump) {
-        const int k =
-            static_cast<int>(std::llround(std::abs(f.lambda() - options.from) / grid)) + 1;
-        if (k > options.steps) {
-          finished = true;
-          result.completed = true;
-          break;
-        }
-        const double target = options.from + direction * grid * k;
-        const Eigen::VectorXd before = f.x();
-        const int iterations = f.NaturalStep(target, previous ? &*previous : nullptr);
-        if (iterations < 0) {
-          result.status = fmt::format(
-              "corrector failed at the parameter value {:.6g} (natural-parameter "
-              "step from {:.6g}; a fold is likely: use the arclength method)",
-              target, before[before.size() - 1]);
-          finished = true;
-          break;
-        }
-        previous = before;
-        record(f, iterations);
-        if (options.probe_every > 0 &&
-            static_cast<int>(result.points.size()) % options.probe_every == 0)
-          jump = probe(f);
-      }
-    } else {
-      if (singular) {
-        // The branch is not unique here (a symmetry that the rest of the sweep does not have,
-        // or a degenerate solution): take the probe's solution one grid step on, else a
-        // natural step.
-        const double next = f.lambda() + direction * grid;
-        if (options.probe) {
-          std::optional<Extremal> found = options.probe(f.ProblemAt(next));
-          if (found && found->converged()) {
-            from_nodes = found->nodes;
-            from_value = next;
-            first_segment = true;
-            integrations += f.integrations();
-            continue;
-          }
-        }
-        const int iterations = f.NaturalStep(next, nullptr);
-        if (iterations < 0) {
-          result.status =
-              fmt::format("singular start at {:.6g} and the first step failed", f.lambda());
-          break;
-        }
-        record(f, iterations);
-      }
-      f.InitTangent(direction);
-      double ds = grid / std::max(std::abs(f.tangent_lambda()), 1e-3);
-      const double ds_cap = 4.0 * ds, ds_min = ds / 256.0;
-      while (!finished && !jump) {
-        if (static_cast<int>(result.points.size()) >= max_points) {
-          result.status = fmt::format("stopped after {} points (--max-points)", max_points);
-          finished = true;
-          break;
-        }
-        // Never coarser than the requested resolution in λ.
-        const double step =
-            std::min({ds, ds_cap, grid / std::max(std::abs(f.tangent_lambda()), 1e-3)});
-        bool fold = false, branch = false;
-        double fraction = 0.0;
-        const double before_tangent = f.tangent_lambda();
-        const int iterations = f.ArclengthStep(step, fold, branch, fraction);
-        if (iterations < 0) {
-          ds = step * 0.5;
-          if (ds < ds_min) {
-            result.status = fmt::format(
-                "corrector failed near the parameter value {:.6g} after halving "
-                "the step to {:.2e}",
-                f.lambda(), ds);
-            finished = true;
-          }
-          continue;
-        }
-        // Passing `to` (no fold in between): land on it exactly.
-        if ((f.lambda() - options.to) * direction >= 0.0 && !fold) {
-          const int landed =
-              std::abs(f.lambda() - options.to) <= 1e-12 * span ? iterations : f.LandOn(options.to);
-          if (landed >= 0) {
-            record(f, landed);
-            result.completed = true;
-            finished = true;
-            break;
-          }
-        }
-        record(f, iterations);
-        const int last = static_cast<int>(result.points.size()) - 1;
-        if (fold) {
-          const double value = f.previous()[f.previous().size() - 1] +
-                               fraction * (f.lambda() - f.previous()[f.previous().size() - 1]);
-          result.folds.push_back({value,
-                                  result.points[last - 1].extremal.energy() * (1 - fraction) +
-                                      result.points[last].extremal.energy() * fraction,
-                                  last - 1});
-          (void)before_tangent;
-        }
-        if (branch) {
-          result.branch_points.push_back(
-              {0.5 * (f.previous()[f.previous().size() - 1] + f.lambda()),
-               0.5 * (result.points[last - 1].extremal.energy() +
-                      result.points[last].extremal.energy()),
-               last - 1});
-        }
-        // Probes: right after a fold or branch point, and every probe_every points.
-        const bool due = options.probe_every > 0 && (last % options.probe_every == 0);
-        if ((fold || branch) && options.probe) {
-          jump = probe(f);
-        } else if (due) {
-          jump = probe(f);
-        }
-        if (iterations <= 2) ds = std::min(1.5 * step, ds_cap);
-        if (iterations >= 5) ds = step * 0.6;
-        const double low = std::min(options.from, options.to) - span;
-        const double high = std::max(options.from, options.to) + span;
-        if (f.lambda() < low || f.lambda() > high) {
-          result.status =
-              fmt::format("the branch left the interval (parameter {:.6g})", f.lambda());
-          finished = true;
-        }
-      }
-    }
-    integrations += f.integrations();
-    if (jump) {
-      result.jumps.push_back({f.lambda(), result.points.back().extremal.energy(), jump->energy(),
-                              static_cast<int>(result.points.size()) - 1});
-      from_nodes = jump->nodes;
-      from_value = f.lambda();
-      first_segment = true;
-      continue;
-    }
-    break;
+    result_.points.push_back(std::move(point));
   }
-  if (result.completed) result.status = "completed";
-  if (result.status.empty()) result.status = "stopped";
-  result.integrations = integrations;
-  result.seconds = std::chrono::duration<double>(Clock::now() - started).count();
-  return result;
+
+  // A probe every probe_every points; `offset` 1 counts the start point out.
+  bool ProbeDue(int offset = 0) const {
+    return options_.probe && options_.probe_every > 0 &&
+           (static_cast<int>(result_.points.size()) - offset) % options_.probe_every == 0;
+  }
+
+  // A lower extremal at the current value from the probe (global search), if any; the jump
+  // is recorded.
+  std::optional<Extremal> ProbeForLower(const BranchFollower& f) {
+    if (!options_.probe) return std::nullopt;
+    std::optional<Extremal> found = options_.probe(f.ProblemAt(f.lambda()));
+    const double current = result_.points.back().extremal.energy();
+    if (!found || !found->converged() ||
+        !(found->energy() < current - 1e-6 * std::abs(current) - 1e-12)) {
+      return std::nullopt;
+    }
+    result_.jumps.push_back({f.lambda(), current, found->energy(),
+                             static_cast<int>(result_.points.size()) - 1});
+    return found;
+  }
+
+  bool Stopped() {
+    if (!options_.flow.integrator.stop.stop_requested()) return false;
+    Finish(ContinuationStatus::kStopped,
+           std::string("stopped: ") + options_.flow.integrator.stop.reason());
+    return true;
+  }
+  bool Finished() const { return finished_; }
+  void Finish(ContinuationStatus status, std::string message) {
+    result_.status = status;
+    result_.message = std::move(message);
+    finished_ = true;
+  }
+
+  const ShootingProblem& problem_;
+  int parameter_equation_;
+  const ContinuationOptions& options_;
+  double direction_, span_, grid_;
+  ShootingProblem generic_;
+  ContinuationResult result_;
+  bool finished_ = false;
+  long integrations_ = 0;
+};
+
+}  // namespace
+
+void ContinuationOptions::Validate() const {
+  if (steps < 1 || steps > kMaxContinuationSteps) {
+    throw core::InputError(fmt::format("--steps must be between 1 and {}", kMaxContinuationSteps));
+  }
+  if (!std::isfinite(from) || !std::isfinite(to)) {
+    throw core::InputError("--from and --to must be finite numbers");
+  }
+  if (!(to != from)) throw core::InputError("--from and --to must differ");
+  if (max_points < 0 || max_points > kMaxContinuationPoints) {
+    throw core::InputError(
+        fmt::format("--max-points must be between 0 and {}", kMaxContinuationPoints));
+  }
+  if (threads < 1 || threads > core::kMaxThreads) {
+    throw core::InputError(fmt::format("--threads must be between 1 and {}", core::kMaxThreads));
+  }
+  if (probe_every < 0) throw core::InputError("--probe-every must not be negative");
+  hamiltonian::ValidateOptions(flow.integrator);
+}
+
+int ContinuationOptions::point_limit() const {
+  if (max_points > 0) return max_points;
+  // 20 points per grid step at most; computed in 64 bits, then capped.
+  return static_cast<int>(std::min<long long>(20LL * steps, kMaxContinuationPoints));
+}
+
+const char* ContinuationStatusName(ContinuationStatus status) {
+  switch (status) {
+    case ContinuationStatus::kCompleted:
+      return "completed";
+    case ContinuationStatus::kStartFailed:
+      return "start failed";
+    case ContinuationStatus::kCorrectorFailed:
+      return "corrector failed";
+    case ContinuationStatus::kLeftInterval:
+      return "left the interval";
+    case ContinuationStatus::kMaxPoints:
+      return "point limit";
+    case ContinuationStatus::kStopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
+ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
+                            const Nodes& start, const ContinuationOptions& options) {
+  Extremal extremal;
+  extremal.structure = ArcStructure::SingleInterior(problem.segments);
+  extremal.nodes = start;
+  return Continue(problem, parameter_equation, extremal, options);
+}
+
+ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
+                            const Extremal& start, const ContinuationOptions& options) {
+  options.Validate();
+  problem.Validate();
+  if (parameter_equation < 0 ||
+      parameter_equation >= static_cast<int>(problem.bc.equations().size())) {
+    throw core::InputError("the swept equation does not exist");
+  }
+  if (start.nodes.cols() != start.structure.total_segments() + 1) {
+    throw core::InputError("continuation start has the wrong number of nodes");
+  }
+  Sweep sweep(problem, parameter_equation, options);
+  return sweep.Run(start);
 }
 
 }  // namespace nauplius::shooting

@@ -1,8 +1,8 @@
-// Continuation of normal extremals in the value λ of one boundary equation (MODEL.md §8: the
-// energy as a function of the required rotation Δφ, or of any other BC value).
+// Continuation of normal extremals in the value λ of one boundary equation (docs/methods.md
+// §M7: the energy as a function of the required rotation Δφ, or of any other BC value).
 //
-// Pseudo-arclength (default): on the shooting system R(y, λ) = 0 (shooting_system.h), in
-// coordinates scaled like the residuals, the tangent t solves [∂R/∂(y,λ); t_prevᵀ] t = e and
+// Pseudo-arclength (default): on the shooting system R(y, λ) = 0 (solver/shooting_system.h),
+// in coordinates scaled like the residuals, the tangent t solves [∂R/∂(y,λ); t_prevᵀ] t = e and
 // is normalized; the predictor steps ds along it and Gauss–Newton corrects on
 // {R = 0, t·(x − x_pred) = 0}; ds adapts to the corrector's iterations and is halved on
 // failure. Turning points (folds) are where the λ-component of t changes sign; branch points
@@ -26,14 +26,17 @@ enum class ContinuationMethod { kPseudoArclength, kNatural };
 // polishing phase, so ~1e-13 is reachable); kCorrectorIterations bounds a correction.
 inline constexpr double kCorrectorTolerance = 1e-10;
 inline constexpr int kCorrectorIterations = 8;
+// Bounds on the grid (docs/guarantees.md, "Limits").
+inline constexpr int kMaxContinuationSteps = 100000;
+inline constexpr int kMaxContinuationPoints = 1000000;
 
 struct ContinuationOptions {
   ContinuationMethod method = ContinuationMethod::kPseudoArclength;
   double from = 0.0, to = 1.0;
   int steps = 20;      // grid steps (natural) or the initial step (span/steps) in λ
-  int max_points = 0;  // 0: 20 × steps
+  int max_points = 0;  // 0: 20 × steps (capped at kMaxContinuationPoints)
   int threads = 2;
-  hamiltonian::FlowOptions flow = ShootingOptions{}.flow;
+  hamiltonian::FlowOptions flow = ShootingOptions{}.flow;  // flow.integrator.stop: deadline
   VerificationOptions verification;
   std::function<void(int point, double lambda, double energy)> progress;
   // Optional probe, e.g. a global search at the current value: if it returns a converged
@@ -42,6 +45,11 @@ struct ContinuationOptions {
   // and right after each fold or branch point.
   std::function<std::optional<Extremal>(const ShootingProblem&)> probe;
   int probe_every = 0;
+
+  // Throws core::InputError for steps outside 1..kMaxContinuationSteps, equal or non-finite
+  // ends, max_points or threads out of range.
+  void Validate() const;
+  int point_limit() const;
 };
 
 struct ContinuationPoint {
@@ -62,19 +70,34 @@ struct Jump {
   int after_point = 0;  // the point before the jump; the next is its target
 };
 
+// Why a sweep ended.
+enum class ContinuationStatus {
+  kCompleted,        // reached `to`
+  kStartFailed,      // the start does not solve the problem at `from`
+  kCorrectorFailed,  // even after halving the step
+  kLeftInterval,     // the branch left [from − span, to + span]
+  kMaxPoints,        // the point limit
+  kStopped,          // deadline or cancellation
+};
+const char* ContinuationStatusName(ContinuationStatus status);  // "completed", ...
+
 struct ContinuationResult {
   std::vector<ContinuationPoint> points;  // in the order followed
   std::vector<TurningPoint> folds;
   std::vector<TurningPoint> branch_points;
   std::vector<Jump> jumps;
-  bool completed = false;  // reached `to`
-  std::string status;      // why it stopped
+  ContinuationStatus status = ContinuationStatus::kCompleted;
+  std::string message;  // why it stopped, readable
+  bool completed() const { return status == ContinuationStatus::kCompleted; }
   long integrations = 0;
   double seconds = 0.0;
 };
 
-// start: a solution of `problem` with equation `parameter_equation` at value options.from
-// (the nodes of a verified extremal). Throws std::invalid_argument for bad arguments.
+// start: a solution of `problem` with equation `parameter_equation` at value options.from.
+// Throws core::InputError for bad arguments.
+ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
+                            const Extremal& start, const ContinuationOptions& options);
+// The same from the nodes of an unconstrained extremal.
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
                             const Nodes& start, const ContinuationOptions& options);
 

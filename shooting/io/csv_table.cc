@@ -2,31 +2,36 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
-#include <stdexcept>
+#include <set>
+
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/io/files.h"
 
 namespace nauplius::shooting {
 
 namespace {
 
-std::string Trim(const std::string& s) {
+std::string_view Trim(std::string_view s) {
   std::size_t a = 0, b = s.size();
   while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
   while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
   return s.substr(a, b - a);
 }
 
-std::vector<std::string> Split(const std::string& line) {
+std::vector<std::string> Split(std::string_view line) {
   std::vector<std::string> fields;
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    fields.push_back(
-        Trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) return fields;
+    fields.emplace_back(
+        Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
+                                                                : comma - start)));
+    if (comma == std::string_view::npos) return fields;
     start = comma + 1;
   }
 }
@@ -37,60 +42,125 @@ std::string Join(const std::vector<std::string>& names) {
   return s;
 }
 
+// A field that is exactly one finite number (no spaces inside, nothing after it).
+bool ParseNumber(const std::string& field, double& value) {
+  if (field.empty()) return false;
+  const char* begin = field.data();
+  if (*begin == '+') ++begin;  // from_chars does not take a leading '+'
+  const auto [end, error] = std::from_chars(begin, field.data() + field.size(), value);
+  return error == std::errc() && end == field.data() + field.size() && std::isfinite(value);
+}
+
+std::string Printable(const std::string& text) {
+  std::string out;
+  for (char c : text.substr(0, 60)) out += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+  return out;
+}
+
+void CheckHeader(const std::vector<std::string>& header, const std::string& where) {
+  std::set<std::string> seen;
+  for (const std::string& name : header) {
+    if (name.empty()) throw core::InputError(where + ": the header has an empty column name");
+    if (!seen.insert(name).second) {
+      throw core::InputError(where + ": column '" + Printable(name) + "' appears twice");
+    }
+  }
+}
+
 }  // namespace
 
-CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& expected_header,
-                 const std::string& what) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("cannot read " + what + " '" + path + "'");
+int CsvTable::column(const std::string& name) const {
+  const auto it = std::find(header.begin(), header.end(), name);
+  return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+}
+
+bool CsvTable::has(const std::vector<std::string>& names) const {
+  return std::all_of(names.begin(), names.end(),
+                     [&](const std::string& n) { return column(n) >= 0; });
+}
+
+CsvTable ParseCsv(std::string_view text, const std::string& where) {
   CsvTable table;
-  std::string line;
-  int line_number = 0;
   bool have_header = false;
-  while (std::getline(in, line)) {
+  int line_number = 0;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t newline = text.find('\n', start);
+    if (newline == std::string_view::npos) newline = text.size();
+    const std::string_view line = text.substr(start, newline - start);
+    start = newline + 1;
     ++line_number;
-    if (Trim(line).empty()) continue;
+    if (Trim(line).empty()) {
+      if (newline == text.size()) break;
+      continue;
+    }
+    const std::string at = where + " line " + std::to_string(line_number);
     std::vector<std::string> fields = Split(line);
-    const std::string where = what + " '" + path + "' line " + std::to_string(line_number);
     if (!have_header) {
-      if (fields != expected_header) {
-        throw std::invalid_argument(what + " '" + path + "': header must be '" +
-                                    Join(expected_header) + "', got '" + Trim(line) + "'");
-      }
-      table.header = fields;
+      CheckHeader(fields, at);
+      table.header = std::move(fields);
       have_header = true;
       continue;
     }
-    if (fields.size() != expected_header.size()) {
-      throw std::invalid_argument(where + ": expected " + std::to_string(expected_header.size()) +
-                                  " values, got " + std::to_string(fields.size()));
+    if (fields.size() != table.header.size()) {
+      throw core::InputError(fmt::format("{}: expected {} values ({}), got {}", at,
+                                         table.header.size(), Join(table.header), fields.size()));
     }
-    std::vector<double> row;
-    for (const std::string& field : fields) {
-      char* end = nullptr;
-      const double value = std::strtod(field.c_str(), &end);
-      if (field.empty() || end != field.c_str() + field.size() || !std::isfinite(value)) {
-        throw std::invalid_argument(where + ": '" + field + "' is not a finite number");
+    if (table.rows.size() >= kMaxCsvRows) {
+      throw core::InputError(fmt::format("{}: more than {} rows", where, kMaxCsvRows));
+    }
+    std::vector<double> row(fields.size());
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (!ParseNumber(fields[i], row[i])) {
+        throw core::InputError(at + ": '" + Printable(fields[i]) + "' is not a finite number");
       }
-      row.push_back(value);
     }
     table.rows.push_back(std::move(row));
+    if (newline == text.size()) break;
   }
-  if (!have_header) throw std::invalid_argument(what + " '" + path + "' is empty");
+  if (!have_header) throw core::InputError(where + " is empty");
   return table;
+}
+
+CsvTable ReadCsv(const std::string& path, const std::string& what) {
+  return ParseCsv(ReadInputFile(path, what), what + " '" + path + "'");
+}
+
+void RequireColumns(const CsvTable& table, const std::vector<std::string>& names,
+                    const std::string& where) {
+  std::vector<std::string> missing;
+  for (const std::string& name : names) {
+    if (table.column(name) < 0) missing.push_back(name);
+  }
+  if (!missing.empty()) {
+    throw core::InputError(where + ": header must have the columns " + Join(names) +
+                           " (missing " + Join(missing) + ")");
+  }
+}
+
+std::vector<std::vector<double>> Columns(const CsvTable& table,
+                                         const std::vector<std::string>& names) {
+  std::vector<int> index;
+  for (const std::string& name : names) index.push_back(table.column(name));
+  std::vector<std::vector<double>> out;
+  out.reserve(table.rows.size());
+  for (const auto& row : table.rows) {
+    std::vector<double> values;
+    values.reserve(index.size());
+    for (int i : index) values.push_back(row[std::size_t(i)]);
+    out.push_back(std::move(values));
+  }
+  return out;
 }
 
 void WriteCsv(const std::string& path, const std::vector<std::string>& header,
               const std::vector<std::vector<double>>& rows) {
-  std::ofstream out(path);
-  if (!out) throw std::invalid_argument("cannot write CSV file '" + path + "'");
-  out << Join(header) << '\n';
+  std::string text = Join(header) + '\n';
   for (const auto& row : rows) {
-    for (std::size_t i = 0; i < row.size(); ++i)
-      out << (i ? "," : "") << fmt::format("{:.17g}", row[i]);
-    out << '\n';
+    for (std::size_t i = 0; i < row.size(); ++i) text += fmt::format("{}{:.17g}", i ? "," : "", row[i]);
+    text += '\n';
   }
-  if (!out) throw std::invalid_argument("cannot write CSV file '" + path + "'");
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace nauplius::shooting

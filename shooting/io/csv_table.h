@@ -1,8 +1,11 @@
-// Numeric CSV files for the CLI: leg paths (`simulate --legs`), guess trajectories
-// (`shoot --guess`), and trajectory output (`--csv`).
+// Numeric CSV files (docs/cli.md "Files"): leg paths (`simulate --legs`), guess trajectories
+// (`shoot --guess`), and trajectory output (`--csv`). A header of distinct column names, then
+// rows of that many finite numbers; blank lines are skipped; columns are found by name, so
+// extra columns are ignored.
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace nauplius::shooting {
@@ -10,16 +13,30 @@ namespace nauplius::shooting {
 struct CsvTable {
   std::vector<std::string> header;
   std::vector<std::vector<double>> rows;
+  // Index of the column named `name`, or −1.
+  int column(const std::string& name) const;
+  bool has(const std::vector<std::string>& names) const;
 };
 
-// Reads a CSV file whose first line is exactly `expected_header` (comma-separated names,
-// spaces ignored) and whose other lines hold that many numbers. Blank lines are skipped.
-// Throws std::invalid_argument naming the file and line for every problem.
-CsvTable ReadCsv(const std::string& path, const std::vector<std::string>& expected_header,
-                 const std::string& what);
+// Parses CSV text. `where` names the source in messages ("guess file 'g.csv'"). Throws
+// core::InputError naming the line for every problem (no header, duplicate or empty names,
+// wrong field counts, a field that is not a finite number, more than kMaxCsvRows rows).
+inline constexpr std::size_t kMaxCsvRows = 1000000;
+CsvTable ParseCsv(std::string_view text, const std::string& where);
 
-// Writes a header and rows with 17 significant digits. Throws std::invalid_argument when the
-// file cannot be written.
+// Reads and parses a file (files.h: regular, bounded). `what` names it ("leg file").
+CsvTable ReadCsv(const std::string& path, const std::string& what);
+
+// Throws core::InputError unless every column of `names` is present, naming the missing ones.
+void RequireColumns(const CsvTable& table, const std::vector<std::string>& names,
+                    const std::string& where);
+
+// The values of `names` (in that order) from every row.
+std::vector<std::vector<double>> Columns(const CsvTable& table,
+                                         const std::vector<std::string>& names);
+
+// Writes a header and rows with 17 significant digits, atomically (files.h). Throws
+// core::IoError when the file cannot be written.
 void WriteCsv(const std::string& path, const std::vector<std::string>& header,
               const std::vector<std::vector<double>>& rows);
 

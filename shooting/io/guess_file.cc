@@ -1,10 +1,16 @@
 #include "nauplius/shooting/io/guess_file.h"
 
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <stdexcept>
+#include <fmt/format.h>
 
+#include <cctype>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/csv_table.h"
+#include "nauplius/shooting/io/files.h"
+#include "nauplius/shooting/problem/node_guesses.h"
+#include "nauplius/shooting/search/direct_transcription.h"
 
 namespace nauplius::shooting {
 
@@ -12,78 +18,163 @@ namespace {
 
 using Vector10 = Eigen::Matrix<double, 10, 1>;
 
+const std::vector<std::string> kStateColumns = {"t", "x", "y", "phi", "theta1", "theta2"};
+const std::vector<std::string> kCostateColumns = {"px", "py", "pphi", "ptheta1", "ptheta2"};
+
 Eigen::VectorXd Numbers(const nlohmann::json& array, std::size_t size, const std::string& what) {
   if (!array.is_array() || array.size() != size) {
-    throw std::invalid_argument(what + " must be an array of " + std::to_string(size) + " numbers");
+    throw core::InputError(what + " must be an array of " + std::to_string(size) + " numbers");
   }
   Eigen::VectorXd v(static_cast<Eigen::Index>(size));
   for (std::size_t i = 0; i < size; ++i) {
-    if (!array[i].is_number()) throw std::invalid_argument(what + " must contain numbers");
+    if (!array[i].is_number()) throw core::InputError(what + " must contain numbers");
     v[Eigen::Index(i)] = array[i].get<double>();
+    if (!std::isfinite(v[Eigen::Index(i)])) throw core::InputError(what + " must be finite");
   }
   return v;
 }
 
-shooting::Nodes FromJson(const std::string& path, const shooting::ShootingProblem& problem) {
-  std::ifstream in(path);
+// A structure from the "arcs" of a shoot JSON (kinds, faces, segments, t0/t1).
+ArcStructure StructureFromJson(const nlohmann::json& arcs, double horizon, const std::string& where) {
+  ArcStructure s;
+  s.arcs.clear();
+  for (const auto& arc : arcs) {
+    Arc a;
+    const std::string kind = arc.at("kind").get<std::string>();
+    if (kind == "boundary") {
+      a.kind = ArcKind::kBoundary;
+      a.face = ParseFace(arc.at("face").get<std::string>());
+    } else if (kind != "interior") {
+      throw core::InputError(where + ": arc kind must be 'interior' or 'boundary', got '" + kind + "'");
+    }
+    a.segments = arc.at("segments").get<int>();
+    if (!s.arcs.empty()) s.junctions.push_back(arc.at("t0").get<double>());
+    s.arcs.push_back(a);
+  }
+  s.Validate(horizon);
+  return s;
+}
+
+Guess FromJson(const std::string& text, const std::string& where, const ShootingProblem& problem) {
   nlohmann::json doc;
   try {
-    doc = nlohmann::json::parse(in);
+    doc = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
-    throw std::invalid_argument("guess file '" + path + "' is not valid JSON: " + e.what());
+    throw core::InputError(where + " is not valid JSON: " + e.what());
   }
-  const std::string where = "guess file '" + path + "': ";
+  if (!doc.is_object()) throw core::InputError(where + " must hold a JSON object");
+  Guess guess;
+  guess.structure = ArcStructure::SingleInterior(problem.segments);
   try {
+    const bool has_arcs = doc.contains("arcs") && doc["arcs"].is_array() && doc["arcs"].size() > 1;
     if (doc.contains("nodes") && doc["nodes"].is_array() && !doc["nodes"].empty()) {
       std::vector<double> times;
       std::vector<Vector10> states;
       for (const auto& node : doc["nodes"]) {
-        const Eigen::VectorXd v = Numbers(node, 11, where + "each node [t, z1..z10]");
+        const Eigen::VectorXd v = Numbers(node, 11, where + ": each node [t, z1..z10]");
         times.push_back(v[0]);
         states.push_back(v.tail(10));
       }
-      return shooting::NodesFromTrajectory(problem, times, states, true);
+      if (has_arcs) {
+        // A multi-arc solution: its own nodes, exactly.
+        guess.structure = StructureFromJson(doc["arcs"], problem.horizon, where);
+        if (static_cast<int>(states.size()) != guess.structure.total_segments() + 1) {
+          throw core::InputError(where + ": the node count does not match the arcs");
+        }
+        guess.nodes.resize(10, Eigen::Index(states.size()));
+        for (std::size_t k = 0; k < states.size(); ++k) guess.nodes.col(Eigen::Index(k)) = states[k];
+      } else {
+        guess.nodes = NodesFromTrajectory(problem, times, states, true);
+      }
+      guess.kind = "json nodes";
+      return guess;
     }
     if (!doc.contains("q0") || !doc.contains("p0")) {
-      throw std::invalid_argument(where + "needs 'q0' and 'p0' (or 'nodes')");
+      throw core::InputError(where + ": needs 'q0' and 'p0' (or 'nodes')");
     }
     Vector10 z0;
-    z0 << Numbers(doc["q0"], 5, where + "q0"), Numbers(doc["p0"], 5, where + "p0");
-    return shooting::NodesFromInitialState(problem, z0);
-  } catch (const std::invalid_argument& e) {
-    const std::string message = e.what();
-    throw std::invalid_argument(message.rfind(where, 0) == 0 ? message : where + message);
+    z0 << Numbers(doc["q0"], 5, where + ": q0"), Numbers(doc["p0"], 5, where + ": p0");
+    guess.nodes = NodesFromInitialState(problem, z0);
+    guess.kind = "json q0/p0";
+    return guess;
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(where + " is malformed: " + e.what());
   }
 }
 
-shooting::Nodes FromCsv(const std::string& path, const shooting::ShootingProblem& problem) {
-  const CsvTable table = ReadCsv(
-      path, {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2"},
-      "guess file");
+// A path without costates on its own grid, resampled to an equal grid and given costates by
+// the fit of the direct stage (direct_transcription.h).
+Nodes FromPathWithoutCostates(const ShootingProblem& problem, const CsvTable& table,
+                              const std::string& where) {
+  const auto rows = Columns(table, kStateColumns);
+  if (rows.size() < 3) throw core::InputError(where + ": a path needs at least 3 rows");
+  if (std::abs(rows.front()[0]) > 1e-9 || std::abs(rows.back()[0] - problem.horizon) > 1e-6 * problem.horizon) {
+    throw core::InputError(fmt::format("{}: the path must run from t = 0 to T = {:g}", where,
+                                       problem.horizon));
+  }
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    if (!(rows[i][0] > rows[i - 1][0])) {
+      throw core::InputError(fmt::format("{}: times must increase (row {})", where, i + 1));
+    }
+  }
+  const int n = static_cast<int>(std::clamp<std::size_t>(rows.size() - 1, 40, 400));
+  DirectSolution path;
+  path.times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, problem.horizon);
+  path.q.resize(5, n + 1);
+  std::size_t i = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double t = path.times[k];
+    while (i + 2 < rows.size() && rows[i + 1][0] <= t) ++i;
+    const double w = std::clamp((t - rows[i][0]) / (rows[i + 1][0] - rows[i][0]), 0.0, 1.0);
+    for (int c = 0; c < 5; ++c) path.q(c, k) = (1 - w) * rows[i][1 + c] + w * rows[i + 1][1 + c];
+  }
+  const double h = problem.horizon / n;
+  path.u = (path.q.bottomRows(2).rightCols(n) - path.q.bottomRows(2).leftCols(n)) / h;
+  path.energy = path.u.squaredNorm() * h;
+  return EstimateShootingNodes(problem, path);
+}
+
+Guess FromCsv(const std::string& text, const std::string& where, const ShootingProblem& problem) {
+  const CsvTable table = ParseCsv(text, where);
+  RequireColumns(table, kStateColumns, where);
+  if (table.rows.empty()) throw core::InputError(where + " has no rows");
+  Guess guess;
+  guess.structure = ArcStructure::SingleInterior(problem.segments);
+  if (!table.has(kCostateColumns)) {
+    guess.nodes = FromPathWithoutCostates(problem, table, where);
+    guess.kind = "csv without costates";
+    return guess;
+  }
+  std::vector<std::string> columns = kStateColumns;
+  columns.insert(columns.end(), kCostateColumns.begin(), kCostateColumns.end());
   std::vector<double> times;
   std::vector<Vector10> states;
-  for (const auto& row : table.rows) {
+  for (const auto& row : Columns(table, columns)) {
     times.push_back(row[0]);
     states.push_back(Eigen::Map<const Vector10>(row.data() + 1));
   }
-  if (times.empty()) throw std::invalid_argument("guess file '" + path + "' has no rows");
-  try {
-    return shooting::NodesFromTrajectory(problem, times, states, false);
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("guess file '" + path + "': " + e.what());
-  }
+  guess.nodes = NodesFromTrajectory(problem, times, states, true);
+  guess.kind = table.rows.size() == 1 ? "csv initial point" : "csv trajectory";
+  return guess;
 }
 
 }  // namespace
 
-shooting::Nodes ReadGuess(const std::string& path, const shooting::ShootingProblem& problem) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("cannot read guess file '" + path + "'");
-  char first = 0;
-  while (in.get(first) && std::isspace(static_cast<unsigned char>(first))) {
+Guess ParseGuess(const std::string& text, const std::string& where,
+                 const ShootingProblem& problem) {
+  std::size_t first = 0;
+  while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
+  if (first == text.size()) throw core::InputError(where + " is empty");
+  try {
+    return text[first] == '{' ? FromJson(text, where, problem) : FromCsv(text, where, problem);
+  } catch (const core::InputError& e) {
+    const std::string message = e.what();
+    throw core::InputError(message.rfind(where, 0) == 0 ? message : where + ": " + message);
   }
-  in.close();
-  return first == '{' ? FromJson(path, problem) : FromCsv(path, problem);
+}
+
+Guess ReadGuess(const std::string& path, const ShootingProblem& problem) {
+  return ParseGuess(ReadInputFile(path, "guess file"), "guess file '" + path + "'", problem);
 }
 
 }  // namespace nauplius::shooting

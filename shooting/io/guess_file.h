@@ -1,15 +1,32 @@
-// `shoot --guess FILE`: the JSON of an earlier `shoot` (q0, p0, and nodes when present) or a
-// CSV trajectory t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2 (CLI.md).
+// `shoot --guess FILE` (docs/cli.md "Guesses"): a starting point for a local solve, read from
+//   - the JSON of an earlier `shoot` (its nodes and arcs, else q0 and p0);
+//   - a CSV trajectory with costates (header t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,
+//     ptheta2; extra columns such as u1,u2 from `shoot --csv` are ignored): each node is
+//     integrated from the nearest row, so rows coarser than the nodes still give good nodes;
+//   - a one-row CSV: the initial point, integrated forward;
+//   - a direct-method solution without costates (t, x, y, phi, theta1, theta2, optionally u1,
+//     u2, as Bocop or Ipopt write it): costates fitted along the path as in the global search.
 #pragma once
 
 #include <string>
 
+#include "nauplius/shooting/problem/arc_structure.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 
 namespace nauplius::shooting {
 
-// Node guesses for `problem` from the file. Throws std::invalid_argument naming the file and
-// the problem (unreadable, malformed, missing keys, wrong sizes, bad times).
-shooting::Nodes ReadGuess(const std::string& path, const shooting::ShootingProblem& problem);
+struct Guess {
+  ArcStructure structure;  // from a JSON with boundary arcs; else one interior arc
+  Nodes nodes;             // 10 × (structure.total_segments() + 1)
+  std::string kind;        // "json nodes", "json q0/p0", "csv trajectory", "csv initial point",
+                           // "csv without costates"
+};
+
+// The guess for `problem` (problem.segments nodes unless the JSON carries arcs). Throws
+// core::InputError naming the file and the problem (unreadable, malformed, missing keys or
+// columns, wrong sizes, bad times) and core::NumericalError when integrating it fails.
+Guess ReadGuess(const std::string& path, const ShootingProblem& problem);
+// The same from text already read ("where" names it in messages).
+Guess ParseGuess(const std::string& text, const std::string& where, const ShootingProblem& problem);
 
 }  // namespace nauplius::shooting

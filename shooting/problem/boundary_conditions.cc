@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "nauplius/core/errors.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::shooting {
@@ -34,7 +35,7 @@ int ComponentIndex(const std::string& name, const std::string& item) {
   for (int c = 0; c < kComponents; ++c) {
     if (name == kNames[c]) return c;
   }
-  throw std::invalid_argument("unknown component '" + name + "' in '" + item +
+  throw core::InputError("unknown component '" + name + "' in '" + item +
                               "' (components: x, y, phi, theta1, theta2)");
 }
 
@@ -47,7 +48,7 @@ bool ReadReference(const std::string& s, std::size_t& pos, const std::string& it
   if (i == pos || i >= s.size() || s[i] != '(') return false;
   const std::string name = s.substr(pos, i - pos);
   const std::size_t close = s.find(')', i);
-  if (close == std::string::npos) throw std::invalid_argument("missing ')' in '" + item + "'");
+  if (close == std::string::npos) throw core::InputError("missing ')' in '" + item + "'");
   const std::string when = s.substr(i + 1, close - i - 1);
   if (name == "pi") return false;
   component = ComponentIndex(name, item);
@@ -56,7 +57,7 @@ bool ReadReference(const std::string& s, std::size_t& pos, const std::string& it
   } else if (when == "T") {
     at_end = true;
   } else {
-    throw std::invalid_argument("'" + name + "(" + when + ")' in '" + item +
+    throw core::InputError("'" + name + "(" + when + ")' in '" + item +
                                 "': a component is evaluated at 0 or T");
   }
   pos = close + 1;
@@ -67,7 +68,7 @@ double Value(const std::string& text, const std::string& item) {
   try {
     return EvaluateExpression(text);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument("in '" + item + "': " + e.what());
+    throw core::InputError("in '" + item + "': " + e.what());
   }
 }
 
@@ -75,7 +76,7 @@ BoundaryEquation ParseEquation(const std::string& item) {
   const std::string s = RemoveSpaces(item);
   const std::size_t eq = s.find('=');
   if (eq == std::string::npos || s.find('=', eq + 1) != std::string::npos) {
-    throw std::invalid_argument("'" + item +
+    throw core::InputError("'" + item +
                                 "' is not an equation 'c(0)=v', 'c(T)=v' or "
                                 "'c(T)=c(0)+v'");
   }
@@ -84,9 +85,9 @@ BoundaryEquation ParseEquation(const std::string& item) {
   int component = 0;
   bool left_at_end = false;
   if (!ReadReference(left, pos, item, component, left_at_end) || pos != left.size()) {
-    throw std::invalid_argument("left side of '" + item + "' must be c(0) or c(T)");
+    throw core::InputError("left side of '" + item + "' must be c(0) or c(T)");
   }
-  if (right.empty()) throw std::invalid_argument("missing value in '" + item + "'");
+  if (right.empty()) throw core::InputError("missing value in '" + item + "'");
   BoundaryEquation equation;
   equation.component = component;
   equation.text = Trim(item);
@@ -100,17 +101,17 @@ BoundaryEquation ParseEquation(const std::string& item) {
   }
   // A coupling c(T) = c(0) ± v (or c(0) = c(T) ± v).
   if (other != component) {
-    throw std::invalid_argument("'" + item +
+    throw core::InputError("'" + item +
                                 "' couples two different components; only "
                                 "c(T)=c(0)+v is supported");
   }
   if (right_at_end == left_at_end) {
-    throw std::invalid_argument("'" + item + "' relates a component to itself at the same end");
+    throw core::InputError("'" + item + "' relates a component to itself at the same end");
   }
   double offset = 0.0;
   if (rpos < right.size()) {
     if (right[rpos] != '+' && right[rpos] != '-') {
-      throw std::invalid_argument("in '" + item + "': expected '+' or '-' after " +
+      throw core::InputError("in '" + item + "': expected '+' or '-' after " +
                                   right.substr(0, rpos));
     }
     offset = Value(right.substr(rpos), item);  // the sign is part of the expression
@@ -167,7 +168,7 @@ BoundaryConditions BoundaryConditions::Parse(std::string_view text) {
     const std::string trimmed = Trim(raw);
     if (trimmed.empty()) {
       if (!Trim(text).empty())
-        throw std::invalid_argument("empty item in --bc '" + std::string(text) + "'");
+        throw core::InputError("empty item in --bc '" + std::string(text) + "'");
       return;
     }
     if (trimmed == "stroke") {
@@ -216,7 +217,7 @@ void BoundaryConditions::Validate() const {
       if (e.component == c) mine.push_back(&e);
     }
     if (mine.size() > 2) {
-      throw std::invalid_argument(fmt::format(
+      throw core::InputError(fmt::format(
           "too many equations for {} ({}): at most two, one per end or a coupling ('{}', '{}', "
           "'{}')",
           kNames[c], mine.size(), mine[0]->text, mine[1]->text, mine[2]->text));
@@ -226,7 +227,7 @@ void BoundaryConditions::Validate() const {
       const double scale = mine[1]->at_start != 0.0 ? mine[1]->at_start / mine[0]->at_start
                                                     : mine[1]->at_end / mine[0]->at_end;
       const bool same = std::abs(mine[1]->value - scale * mine[0]->value) <= 1e-12;
-      throw std::invalid_argument(fmt::format("{} equations for {}: '{}' and '{}'",
+      throw core::InputError(fmt::format("{} equations for {}: '{}' and '{}'",
                                               same ? "duplicate" : "contradictory", kNames[c],
                                               mine[0]->text, mine[1]->text));
     }
@@ -357,7 +358,7 @@ int BoundaryConditions::FindEquation(std::string_view lhs) const {
   for (std::size_t i = 0; i < equations_.size(); ++i) {
     if (equations_[i].lhs() == wanted) return static_cast<int>(i);
   }
-  throw std::invalid_argument("no boundary equation with left side '" + std::string(lhs) + "'");
+  throw core::InputError("no boundary equation with left side '" + std::string(lhs) + "'");
 }
 
 void BoundaryConditions::SetValue(int index, double value) {

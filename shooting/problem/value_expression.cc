@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "nauplius/core/errors.h"
+
 namespace nauplius::shooting {
 
 namespace {
@@ -26,7 +28,7 @@ class ExpressionParser {
 
  private:
   [[noreturn]] void Fail(const std::string& why) const {
-    throw std::invalid_argument("bad value '" + std::string(text_) + "': " + why);
+    throw core::InputError("bad value '" + std::string(text_) + "': " + why);
   }
   void SkipSpace() {
     while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
@@ -139,13 +141,13 @@ std::vector<double> ParseNumberList(std::string_view text, std::string_view what
     try {
       values.push_back(EvaluateExpression(item));
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string(what) + ": " + e.what());
+      throw core::InputError(std::string(what) + ": " + e.what());
     }
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
   if (expected >= 0 && static_cast<int>(values.size()) != expected) {
-    throw std::invalid_argument(std::string(what) + " expects " + std::to_string(expected) +
+    throw core::InputError(std::string(what) + " expects " + std::to_string(expected) +
                                 " comma-separated numbers (" + std::string(layout) + "), got " +
                                 std::to_string(values.size()));
   }

@@ -5,10 +5,16 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <numbers>
 #include <stdexcept>
 
+#include <fmt/format.h>
+
 #include "nauplius/core/dual.h"
+#include "nauplius/core/errors.h"
 #include "nauplius/core/swimmer_model.h"
+#include "nauplius/shooting/problem/symmetries.h"
 
 namespace nauplius::shooting {
 
@@ -143,7 +149,7 @@ void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
                                  FinalPoseDerivatives& out) {
   const int n = static_cast<int>(v.size()) / 2 - 2;  // intervals
   const Layout layout{n};
-  if (v.size() != layout.size()) throw std::invalid_argument("direct unknowns have the wrong size");
+  if (v.size() != layout.size()) throw core::InputError("direct unknowns have the wrong size");
   const double h = horizon / n;
   const int size = layout.size();
   // Forward: s_k and D = ∂s_k/∂v; keep ∂φ_k/∂v (row k of dphi) and the local derivatives.
@@ -204,124 +210,219 @@ FinalPoseDerivatives FinalPoseWithDerivatives(const Eigen::VectorXd& v, double h
   return out;
 }
 
-DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd& theta_guess,
-                           const Eigen::Vector3d& pose_guess, const DirectOptions& options) {
-  problem.Validate();
-  const int n = options.intervals;
-  if (n < 2 || theta_guess.rows() != 2 || theta_guess.cols() != n + 1) {
-    throw std::invalid_argument("direct guess must be 2 × (intervals + 1)");
+namespace {
+
+// min Σ h|u_k|² subject to the BC's boundary equations and the gauge rows, optionally with
+// the box as bounds on the angles: SQP with the exact Hessian of the Lagrangian, null-space
+// QP steps with an active set of bounds, ℓ1 merit function with backtracking.
+class DirectSqp {
+ public:
+  DirectSqp(const ShootingProblem& problem, const DirectOptions& options,
+            const Eigen::MatrixXd& theta_guess, const Eigen::Vector3d& pose_guess)
+      : problem_(problem),
+        options_(options),
+        layout_{options.intervals},
+        size_(layout_.size()),
+        h_(problem.horizon / options.intervals),
+        equations_(problem.bc.equations()) {
+    SetUpUnknowns(theta_guess, pose_guess);
+    SetUpGaugeRows(theta_guess);
+    SetUpEnergy();
+    SetUpBounds();
   }
-  const Layout layout{n};
-  const int size = layout.size();
-  const double h = problem.horizon / n;
-  Eigen::VectorXd v(size);
-  for (int k = 0; k <= n; ++k) v.segment<2>(layout.theta(k, 0)) = theta_guess.col(k);
-  for (int r = 0; r < 3; ++r) v[layout.pose(r)] = pose_guess[r];
-  // Held components: start values fixed by the BC and the symmetry gauges of the shooting
-  // (the same continuous symmetries make the direct problem's Hessian singular).
-  const std::vector<BoundaryEquation>& equations = problem.bc.equations();
-  for (const auto& e : equations) {
-    if (e.at_start != 0.0 && e.at_end == 0.0) v[layout.start(e.component)] = e.value / e.at_start;
+
+  DirectSolution Run() {
+    DirectSolution result;
+    mu_ = Eigen::VectorXd::Zero(m_);
+    for (int iteration = 0; iteration <= options_.max_iterations; ++iteration) {
+      Linearize();
+      result.iterations = iteration;
+      if (CheckConvergence(result)) break;
+      if (iteration == options_.max_iterations) {
+        result.termination = DirectTermination::kMaxIterations;
+        break;
+      }
+      if (options_.stop.stop_requested()) {
+        result.termination = DirectTermination::kStopped;
+        break;
+      }
+      Eigen::VectorXd mu_new;
+      const Eigen::VectorXd step = QpStep(mu_new);
+      double alpha = 1.0;
+      if (!LineSearch(step, mu_new, alpha)) {
+        result.termination = DirectTermination::kLineSearchFailure;  // report the current point
+        break;
+      }
+      const bool stalled = (alpha * step).cwiseAbs().maxCoeff() <=
+                           1e-13 * std::max(1.0, v_.cwiseAbs().maxCoeff());
+      v_ += alpha * step;
+      ClipToBounds(v_);
+      mu_ += alpha * (mu_new - mu_);
+      if (stalled) {
+        result.termination = DirectTermination::kStalled;
+        break;
+      }
+    }
+    return Finish(result);
   }
+
+ private:
+  void SetUpUnknowns(const Eigen::MatrixXd& theta_guess, const Eigen::Vector3d& pose_guess) {
+    v_.resize(size_);
+    for (int k = 0; k <= layout_.intervals; ++k) {
+      v_.segment<2>(layout_.theta(k, 0)) = theta_guess.col(k);
+    }
+    for (int r = 0; r < 3; ++r) v_[layout_.pose(r)] = pose_guess[r];
+    for (const auto& e : equations_) {
+      if (e.at_start != 0.0 && e.at_end == 0.0) v_[layout_.start(e.component)] = e.value / e.at_start;
+    }
+  }
+
   // Linear gauge rows gᵀv = gᵀv_guess: the shooting's symmetry gauges (the same continuous
   // symmetries make the direct problem's Hessian singular), and for periodic problems a phase
   // condition orthogonal to the guess's time derivative (time shifts are a near-symmetry of
   // the discretization, exact in the limit, which leaves the reduced Hessian nearly singular).
-  std::vector<Eigen::VectorXd> gauge_rows;
-  const Gauges gauges = ChooseGauges(problem.bc);
-  for (int index : gauges.held) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(size);
-    g[layout.start(index)] = 1.0;
-    gauge_rows.push_back(g);
-  }
-  if (gauges.time_shift_phase) {
-    Eigen::VectorXd g = Eigen::VectorXd::Zero(size);
-    for (int k = 0; k <= n; ++k) {
-      const int previous = k == 0 ? 0 : k - 1, next = k == n ? n : k + 1;
-      g.segment<2>(layout.theta(k, 0)) =
-          (theta_guess.col(next) - theta_guess.col(previous)) / ((next - previous) * h);
+  // With the box, the body-label shift moves the legs off the faces: not a symmetry.
+  void SetUpGaugeRows(const Eigen::MatrixXd& theta_guess) {
+    std::vector<Eigen::VectorXd> rows;
+    const Gauges gauges = ChooseGauges(problem_.bc, options_.box, options_.box);
+    for (int index : gauges.held) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(size_);
+      g[layout_.start(index)] = 1.0;
+      rows.push_back(g);
     }
-    if (g.norm() > 0.0) gauge_rows.push_back(g / g.norm());
+    const int n = layout_.intervals;
+    if (gauges.time_shift_phase) {
+      Eigen::VectorXd g = Eigen::VectorXd::Zero(size_);
+      for (int k = 0; k <= n; ++k) {
+        const int previous = k == 0 ? 0 : k - 1, next = k == n ? n : k + 1;
+        g.segment<2>(layout_.theta(k, 0)) =
+            (theta_guess.col(next) - theta_guess.col(previous)) / ((next - previous) * h_);
+      }
+      if (g.norm() > 0.0) rows.push_back(g / g.norm());
+    }
+    gauge_matrix_.resize(Eigen::Index(rows.size()), size_);
+    for (std::size_t j = 0; j < rows.size(); ++j) gauge_matrix_.row(Eigen::Index(j)) = rows[j].transpose();
+    gauge_values_ = gauge_matrix_ * v_;
+    boundary_rows_ = static_cast<int>(equations_.size());
+    m_ = boundary_rows_ + static_cast<int>(rows.size());
   }
-  Eigen::MatrixXd gauge_matrix(gauge_rows.size(), size);
-  for (std::size_t j = 0; j < gauge_rows.size(); ++j)
-    gauge_matrix.row(Eigen::Index(j)) = gauge_rows[j].transpose();
-  const Eigen::VectorXd gauge_values = gauge_matrix * v;
-  const int boundary_rows = static_cast<int>(equations.size());
-  const int m = boundary_rows + static_cast<int>(gauge_rows.size());
 
   // E = Σ_k Σ_i (θ_{k+1,i} − θ_{k,i})² / h = ½ vᵀ A v with a constant banded A.
-  Eigen::MatrixXd energy_hessian = Eigen::MatrixXd::Zero(size, size);
-  for (int k = 0; k < n; ++k) {
-    for (int leg = 0; leg < 2; ++leg) {
-      const int a = layout.theta(k, leg), b = layout.theta(k + 1, leg);
-      energy_hessian(a, a) += 2 / h;
-      energy_hessian(b, b) += 2 / h;
-      energy_hessian(a, b) -= 2 / h;
-      energy_hessian(b, a) -= 2 / h;
-    }
-  }
-  auto energy = [&](const Eigen::VectorXd& x) { return 0.5 * x.dot(energy_hessian * x); };
-  auto constraints = [&](const Eigen::VectorXd& x, const Eigen::Vector3d& final_pose) {
-    Eigen::VectorXd c(m);
-    for (int j = 0; j < boundary_rows; ++j)
-      c[j] = BoundaryValue(layout, equations[j], x, final_pose);
-    c.tail(m - boundary_rows) = gauge_matrix * x - gauge_values;
-    return c;
-  };
-
-  DirectSolution result;
-  Eigen::VectorXd mu = Eigen::VectorXd::Zero(m);
-  double penalty = kInitialMeritPenalty;
-  DerivativeWorkspace work;
-  FinalPoseDerivatives pose;
-  Eigen::MatrixXd jacobian(m, size), hessian(size, size), q(size, size), null, hessian_null,
-      reduced;
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(size, m);
-  Eigen::LLT<Eigen::MatrixXd> llt(size);
-  for (int iteration = 0; iteration <= options.max_iterations; ++iteration) {
-    Eigen::Vector3d nu = Eigen::Vector3d::Zero();  // multipliers' weights on the final pose
-    for (int j = 0; j < boundary_rows; ++j) {
-      if (equations[j].component < 3) nu[equations[j].component] += mu[j] * equations[j].at_end;
-    }
-    ComputeFinalPoseDerivatives(v, problem.horizon, nu, work, pose);
-    const Eigen::VectorXd c = constraints(v, pose.pose);
-    jacobian.setZero();
-    for (int j = 0; j < boundary_rows; ++j) {
-      const BoundaryEquation& e = equations[j];
-      jacobian(j, layout.start(e.component)) += e.at_start;
-      if (e.component < 3) {
-        jacobian.row(j) += e.at_end * pose.jacobian.row(e.component);
-      } else {
-        jacobian(j, layout.theta(n, e.component - 3)) += e.at_end;
+  void SetUpEnergy() {
+    energy_hessian_ = Eigen::MatrixXd::Zero(size_, size_);
+    for (int k = 0; k < layout_.intervals; ++k) {
+      for (int leg = 0; leg < 2; ++leg) {
+        const int a = layout_.theta(k, leg), b = layout_.theta(k + 1, leg);
+        energy_hessian_(a, a) += 2 / h_;
+        energy_hessian_(b, b) += 2 / h_;
+        energy_hessian_(a, b) -= 2 / h_;
+        energy_hessian_(b, a) -= 2 / h_;
       }
     }
-    jacobian.bottomRows(m - boundary_rows) = gauge_matrix;
-    const Eigen::VectorXd gradient = energy_hessian * v;
-    result.constraint_violation = c.cwiseAbs().maxCoeff();
-    result.optimality = (gradient + jacobian.transpose() * mu).cwiseAbs().maxCoeff() /
-                        std::max(1.0, gradient.cwiseAbs().maxCoeff());
-    result.iterations = iteration;
-    if (result.constraint_violation <= options.constraint_tolerance &&
-        result.optimality <= options.optimality_tolerance) {
-      result.converged = true;
-      break;
+  }
+
+  void SetUpBounds() {
+    constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    lower_ = Eigen::VectorXd::Constant(size_, -kInfinity);
+    upper_ = Eigen::VectorXd::Constant(size_, kInfinity);
+    if (!options_.box) return;
+    constexpr double kPi = std::numbers::pi;
+    for (int k = 0; k <= layout_.intervals; ++k) {
+      lower_[layout_.theta(k, 0)] = 0.0;
+      upper_[layout_.theta(k, 0)] = kPi;
+      lower_[layout_.theta(k, 1)] = kPi;
+      upper_[layout_.theta(k, 1)] = 2 * kPi;
     }
-    if (iteration == options.max_iterations) break;
-    // Null-space SQP step: C d = −c, then the quadratic model minimized on null(C).
-    hessian = energy_hessian + pose.hessian;
-    qr.compute(jacobian.transpose());
+    ClipToBounds(v_);
+  }
+  void ClipToBounds(Eigen::VectorXd& x) const { x = x.cwiseMax(lower_).cwiseMin(upper_); }
+
+  double Energy(const Eigen::VectorXd& x) const { return 0.5 * x.dot(energy_hessian_ * x); }
+  Eigen::VectorXd Constraints(const Eigen::VectorXd& x, const Eigen::Vector3d& final_pose) const {
+    Eigen::VectorXd c(m_);
+    for (int j = 0; j < boundary_rows_; ++j) c[j] = BoundaryValue(layout_, equations_[j], x, final_pose);
+    c.tail(m_ - boundary_rows_) = gauge_matrix_ * x - gauge_values_;
+    return c;
+  }
+
+  // c, its Jacobian, the gradient of E and the Hessian of the Lagrangian at v.
+  void Linearize() {
+    Eigen::Vector3d nu = Eigen::Vector3d::Zero();  // multipliers' weights on the final pose
+    for (int j = 0; j < boundary_rows_; ++j) {
+      if (equations_[j].component < 3) nu[equations_[j].component] += mu_[j] * equations_[j].at_end;
+    }
+    ComputeFinalPoseDerivatives(v_, problem_.horizon, nu, work_, pose_);
+    c_ = Constraints(v_, pose_.pose);
+    jacobian_.setZero(m_, size_);
+    for (int j = 0; j < boundary_rows_; ++j) {
+      const BoundaryEquation& e = equations_[j];
+      jacobian_(j, layout_.start(e.component)) += e.at_start;
+      if (e.component < 3) {
+        jacobian_.row(j) += e.at_end * pose_.jacobian.row(e.component);
+      } else {
+        jacobian_(j, layout_.theta(layout_.intervals, e.component - 3)) += e.at_end;
+      }
+    }
+    jacobian_.bottomRows(m_ - boundary_rows_) = gauge_matrix_;
+    gradient_ = energy_hessian_ * v_;
+    hessian_ = energy_hessian_ + pose_.hessian;
+  }
+
+  // ∂L/∂v with the bound multipliers of the angles on a face removed (they may push outward).
+  Eigen::VectorXd ReducedStationarity() const {
+    Eigen::VectorXd r = gradient_ + jacobian_.transpose() * mu_;
+    for (int j = 0; j < size_; ++j) {
+      if ((v_[j] <= lower_[j] && r[j] >= 0.0) || (v_[j] >= upper_[j] && r[j] <= 0.0)) r[j] = 0.0;
+    }
+    return r;
+  }
+
+  bool CheckConvergence(DirectSolution& result) const {
+    result.constraint_violation = c_.cwiseAbs().maxCoeff();
+    result.optimality = ReducedStationarity().cwiseAbs().maxCoeff() /
+                        std::max(1.0, gradient_.cwiseAbs().maxCoeff());
+    if (result.constraint_violation <= options_.constraint_tolerance &&
+        result.optimality <= options_.optimality_tolerance) {
+      result.converged = true;
+      result.termination = DirectTermination::kConverged;
+      return true;
+    }
+    return false;
+  }
+
+  // The equality-constrained QP step with the angles in `fixed` held at their bounds:
+  // C d = −c, the quadratic model minimized on null(C) over the free unknowns.
+  Eigen::VectorXd EqualityQpStep(const std::vector<char>& fixed, Eigen::VectorXd& mu_new) const {
+    std::vector<int> free;
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(size_);
+    for (int j = 0; j < size_; ++j) {
+      if (!fixed[j]) {
+        free.push_back(j);
+      } else {
+        d[j] = (v_[j] <= lower_[j] + kBoundSlack ? lower_[j] : upper_[j]) - v_[j];
+      }
+    }
+    const int nf = static_cast<int>(free.size());
+    Eigen::MatrixXd cf(m_, nf), hff(nf, nf);
+    Eigen::VectorXd gf(nf);
+    const Eigen::VectorXd hd = hessian_ * d, rhs = -c_ - jacobian_ * d;
+    for (int a = 0; a < nf; ++a) {
+      cf.col(a) = jacobian_.col(free[a]);
+      gf[a] = gradient_[free[a]] + hd[free[a]];
+      for (int b = 0; b < nf; ++b) hff(a, b) = hessian_(free[a], free[b]);
+    }
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(cf.transpose());
     const int rank = static_cast<int>(qr.rank());
-    q = qr.householderQ();
-    null = q.rightCols(size - rank);
+    const Eigen::MatrixXd q = qr.householderQ();
+    const Eigen::MatrixXd null = q.rightCols(nf - rank);
     const Eigen::VectorXd d_range =
-        q.leftCols(rank) * (jacobian * q.leftCols(rank)).colPivHouseholderQr().solve(-c);
-    hessian_null.noalias() = hessian * null;
-    reduced.noalias() = null.transpose() * hessian_null;
-    const Eigen::VectorXd reduced_gradient = null.transpose() * (gradient + hessian * d_range);
+        q.leftCols(rank) * (cf * q.leftCols(rank)).colPivHouseholderQr().solve(rhs);
+    Eigen::MatrixXd reduced = null.transpose() * hff * null;
+    const Eigen::VectorXd reduced_gradient = null.transpose() * (gf + hff * d_range);
+    Eigen::LLT<Eigen::MatrixXd> llt(reduced);
     // Far from a solution the reduced Hessian can be indefinite: shift it until it is not.
     double shift = 0.0;
-    llt.compute(reduced);
     const double scale = std::max(1.0, reduced.diagonal().cwiseAbs().maxCoeff());
     while (llt.info() != Eigen::Success) {
       const double next = shift == 0.0 ? 1e-8 * scale : 10.0 * shift;
@@ -329,51 +430,159 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
       shift = next;
       llt.compute(reduced);
     }
-    Eigen::VectorXd step = d_range - null * llt.solve(reduced_gradient);
+    const Eigen::VectorXd df = d_range - null * llt.solve(reduced_gradient);
+    for (int a = 0; a < nf; ++a) d[free[a]] = df[a];
+    // Multipliers from the free unknowns: C_Fᵀ μ = −(∇E + H d)_F.
+    mu_new = (cf * cf.transpose()).completeOrthogonalDecomposition().solve(
+        -cf * (gf + hff * df));
+    return d;
+  }
+
+  // The QP step with bounds: an active set of angles held on their faces, grown by the
+  // angles the step would push out of the box and shrunk by those whose multiplier pulls
+  // inward, until neither happens (a handful of passes in practice).
+  Eigen::VectorXd QpStep(Eigen::VectorXd& mu_new) {
+    std::vector<char> fixed(size_, 0);
+    for (int j = 0; j < size_; ++j) {
+      fixed[j] = v_[j] <= lower_[j] + kBoundSlack || v_[j] >= upper_[j] - kBoundSlack;
+    }
+    Eigen::VectorXd d;
+    for (int pass = 0; pass <= 2 * size_; ++pass) {
+      d = EqualityQpStep(fixed, mu_new);
+      if (!options_.box) break;
+      int worst = -1;
+      double worst_excess = 0.0;
+      for (int j = 0; j < size_; ++j) {
+        if (fixed[j]) continue;
+        const double excess = std::max(lower_[j] - (v_[j] + d[j]), (v_[j] + d[j]) - upper_[j]);
+        if (excess > worst_excess) worst = j, worst_excess = excess;
+      }
+      if (worst >= 0) {
+        fixed[worst] = 1;
+        continue;
+      }
+      const Eigen::VectorXd r = hessian_ * d + gradient_ + jacobian_.transpose() * mu_new;
+      int release = -1;
+      double pull = 0.0;
+      for (int j = 0; j < size_; ++j) {
+        if (!fixed[j]) continue;
+        const bool at_lower = v_[j] + d[j] <= lower_[j] + kBoundSlack;
+        const double wrong = at_lower ? -r[j] : r[j];  // > 0: the multiplier pulls inward
+        if (wrong > pull) release = j, pull = wrong;
+      }
+      if (release < 0) break;
+      fixed[release] = 0;
+    }
     // Bound the step: far from a solution the linearized boundary equations are poor, and a
     // full step typically shrinks a loop to zero motion, where the displacement (second order
     // in the loop size) has a degenerate Jacobian and the solver cannot recover.
-    const double longest = step.cwiseAbs().maxCoeff();
-    if (longest > kMaxDirectStep) step *= kMaxDirectStep / longest;
-    const Eigen::VectorXd mu_new = (jacobian * jacobian.transpose())
-                                       .completeOrthogonalDecomposition()
-                                       .solve(-jacobian * (gradient + hessian * step));
-    // ℓ1 merit function with backtracking.
-    penalty = std::max(penalty, 1.1 * mu_new.cwiseAbs().maxCoeff() + 1e-3);
-    const double merit = energy(v) + penalty * c.lpNorm<1>();
-    const double slope = gradient.dot(step) - penalty * c.lpNorm<1>();
-    double alpha = 1.0;
-    Eigen::VectorXd trial;
-    bool accepted = false;
-    while (alpha >= 1e-6) {
-      trial = v + alpha * step;
-      const Eigen::VectorXd trial_c = constraints(trial, FinalPoseOnly(layout, h, trial));
-      if (energy(trial) + penalty * trial_c.lpNorm<1>() <=
-          merit + 1e-4 * alpha * std::min(slope, 0.0)) {
-        accepted = true;
-        break;
+    const double longest = d.cwiseAbs().maxCoeff();
+    if (longest > kMaxDirectStep) {
+      d *= kMaxDirectStep / longest;
+      if (!options_.box) {
+        mu_new = (jacobian_ * jacobian_.transpose()).completeOrthogonalDecomposition().solve(
+            -jacobian_ * (gradient_ + hessian_ * d));
       }
-      alpha *= 0.5;
     }
-    if (!accepted) break;  // no descent: report the current point
-    const bool stalled =
-        (alpha * step).cwiseAbs().maxCoeff() <= 1e-13 * std::max(1.0, v.cwiseAbs().maxCoeff());
-    v = trial;
-    mu += alpha * (mu_new - mu);
-    if (stalled) break;
+    return d;
   }
-  result.feasible = result.constraint_violation <= options.constraint_tolerance;
-  result.times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, problem.horizon);
-  Eigen::MatrixXd theta(2, n + 1);
-  for (int k = 0; k <= n; ++k) theta.col(k) = v.segment<2>(layout.theta(k, 0));
-  result.q.resize(5, n + 1);
-  result.q.topRows(3) =
-      IntegratePose(theta, Eigen::Vector3d(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]),
-                    problem.horizon);
-  result.q.bottomRows(2) = theta;
-  result.u = (theta.rightCols(n) - theta.leftCols(n)) / h;
-  result.energy = result.u.squaredNorm() * h;
-  return result;
+
+  // ℓ1 merit function with backtracking; bounds hold along the whole step (a convex set).
+  bool LineSearch(const Eigen::VectorXd& step, const Eigen::VectorXd& mu_new, double& alpha) {
+    penalty_ = std::max(penalty_, 1.1 * mu_new.cwiseAbs().maxCoeff() + 1e-3);
+    const double merit = Energy(v_) + penalty_ * c_.lpNorm<1>();
+    const double slope = gradient_.dot(step) - penalty_ * c_.lpNorm<1>();
+    for (alpha = 1.0; alpha >= 1e-6; alpha *= 0.5) {
+      Eigen::VectorXd trial = v_ + alpha * step;
+      ClipToBounds(trial);
+      const Eigen::VectorXd trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
+      if (Energy(trial) + penalty_ * trial_c.lpNorm<1>() <=
+          merit + 1e-4 * alpha * std::min(slope, 0.0)) {
+        return true;
+      }
+    }
+    return false;
+  }
+
+  DirectSolution Finish(DirectSolution& result) const {
+    const int n = layout_.intervals;
+    result.feasible = result.constraint_violation <= options_.constraint_tolerance;
+    result.times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, problem_.horizon);
+    Eigen::MatrixXd theta(2, n + 1);
+    for (int k = 0; k <= n; ++k) theta.col(k) = v_.segment<2>(layout_.theta(k, 0));
+    result.q.resize(5, n + 1);
+    result.q.topRows(3) = IntegratePose(
+        theta, Eigen::Vector3d(v_[layout_.pose(0)], v_[layout_.pose(1)], v_[layout_.pose(2)]),
+        problem_.horizon);
+    result.q.bottomRows(2) = theta;
+    result.u = (theta.rightCols(n) - theta.leftCols(n)) / h_;
+    result.energy = result.u.squaredNorm() * h_;
+    result.on_face = Eigen::MatrixXi::Zero(2, n + 1);
+    result.bound_multipliers = Eigen::MatrixXd::Zero(2, n + 1);
+    if (options_.box) {
+      const Eigen::VectorXd r = gradient_ + jacobian_.transpose() * mu_;
+      for (int k = 0; k <= n; ++k) {
+        for (int leg = 0; leg < 2; ++leg) {
+          const int j = layout_.theta(k, leg);
+          result.on_face(leg, k) = v_[j] <= lower_[j] + kBoundSlack || v_[j] >= upper_[j] - kBoundSlack;
+          result.bound_multipliers(leg, k) = r[j];
+        }
+      }
+    }
+    return result;
+  }
+
+  // An angle within this of a bound counts as resting on it.
+  static constexpr double kBoundSlack = 1e-12;
+
+  const ShootingProblem& problem_;
+  const DirectOptions& options_;
+  Layout layout_;
+  int size_;
+  double h_;
+  const std::vector<BoundaryEquation>& equations_;
+  Eigen::VectorXd v_, lower_, upper_, gauge_values_;
+  Eigen::MatrixXd gauge_matrix_, energy_hessian_;
+  int boundary_rows_ = 0, m_ = 0;
+  Eigen::VectorXd mu_, c_, gradient_;
+  Eigen::MatrixXd jacobian_, hessian_;
+  double penalty_ = kInitialMeritPenalty;
+  DerivativeWorkspace work_;
+  FinalPoseDerivatives pose_;
+};
+
+}  // namespace
+
+const char* DirectTerminationName(DirectTermination termination) {
+  switch (termination) {
+    case DirectTermination::kConverged:
+      return "converged";
+    case DirectTermination::kMaxIterations:
+      return "iteration limit";
+    case DirectTermination::kLineSearchFailure:
+      return "line search failure";
+    case DirectTermination::kStalled:
+      return "stalled";
+    case DirectTermination::kStopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
+DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd& theta_guess,
+                           const Eigen::Vector3d& pose_guess, const DirectOptions& options) {
+  problem.Validate();
+  const int n = options.intervals;
+  if (n < 2 || n > kMaxDirectIntervals || theta_guess.rows() != 2 || theta_guess.cols() != n + 1) {
+    throw core::InputError(
+        fmt::format("direct guess must be 2 × (intervals + 1), 2 ≤ intervals ≤ {}",
+                    kMaxDirectIntervals));
+  }
+  if (!theta_guess.allFinite() || !pose_guess.allFinite()) {
+    throw core::InputError("direct guess is not finite");
+  }
+  DirectSqp sqp(problem, options, theta_guess, pose_guess);
+  return sqp.Run();
 }
 
 Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution& direct,

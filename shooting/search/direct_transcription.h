@@ -19,21 +19,39 @@
 
 #include <Eigen/Core>
 
+#include "nauplius/core/stop_token.h"
+
 #include "nauplius/shooting/problem/shooting_problem.h"
 
 namespace nauplius::shooting {
 
 // 60 intervals: the prototype's choice; resolves two laps of the elastica ellipse with RK4.
 inline constexpr int kDirectIntervals = 60;
+// Dense linear algebra on ~2N unknowns: beyond this an SQP iteration takes seconds.
+inline constexpr int kMaxDirectIntervals = 2000;
 
 struct DirectOptions {
   int intervals = kDirectIntervals;
+  // Impose the leg box 0 ≤ θ1 ≤ π ≤ θ2 ≤ 2π as bounds on the unknown angles (docs/box.md §B8);
+  // the QP steps then keep an active set of angles resting on faces.
+  bool box = false;
   int max_iterations = 30;  // SQP iterations (measured: 8–16 typical, 26 rarely)
   // The result only seeds the shooting, whose own tolerances decide; these sit well above
   // the rounding level of the merit function (where the line search stalls, ~1e-9).
   double constraint_tolerance = 1e-8;  // max |boundary equation| to call it feasible
   double optimality_tolerance = 1e-6;  // max |∇L| relative to max(1, |∇E|)
+  core::StopToken stop;                // checked every SQP iteration
 };
+
+// Why the SQP ended.
+enum class DirectTermination {
+  kConverged,          // feasible and stationary
+  kMaxIterations,      // the iteration limit
+  kLineSearchFailure,  // no step decreased the merit function
+  kStalled,            // steps below the rounding level
+  kStopped,            // deadline or cancellation
+};
+const char* DirectTerminationName(DirectTermination termination);
 
 struct DirectSolution {
   Eigen::VectorXd times;  // N+1
@@ -44,11 +62,16 @@ struct DirectSolution {
   double optimality = 0.0;  // final max |∇L| (relative)
   bool feasible = false;    // constraints met
   bool converged = false;   // feasible and stationary
+  DirectTermination termination = DirectTermination::kMaxIterations;
   int iterations = 0;       // SQP iterations
+  // With the box: which angles rest on a face at the solution (2 × (N+1), 0/1) and their
+  // bound multipliers ∂L/∂θ (≥ 0 at lower, ≤ 0 at upper bounds).
+  Eigen::MatrixXi on_face;
+  Eigen::MatrixXd bound_multipliers;
 };
 
-// theta_guess: 2 × (N+1) leg angles at the times; pose_guess: (x, y, φ)(0).
-// Throws std::invalid_argument on sizes.
+// theta_guess: 2 × (N+1) leg angles at the times (projected into the box with options.box);
+// pose_guess: (x, y, φ)(0). Throws core::InputError on sizes.
 DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd& theta_guess,
                            const Eigen::Vector3d& pose_guess, const DirectOptions& options = {});
 

@@ -1,5 +1,7 @@
 #include "nauplius/shooting/search/global_search.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -9,9 +11,11 @@
 #include <random>
 #include <stdexcept>
 
-#include "nauplius/shooting/search/direct_transcription.h"
-#include "nauplius/core/parallel_for.h"
+#include "nauplius/core/errors.h"
+#include "nauplius/core/thread_pool.h"
+#include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/candidates.h"
+#include "nauplius/shooting/search/direct_transcription.h"
 
 namespace nauplius::shooting {
 
@@ -82,6 +86,29 @@ Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng) {
 
 }  // namespace
 
+void GlobalSearchOptions::Validate() const {
+  if (starts < 1 || starts > kMaxStarts) {
+    throw core::InputError(fmt::format("--starts must be between 1 and {}", kMaxStarts));
+  }
+  if (shoot_best < 1 || shoot_best > kMaxStarts) {
+    throw core::InputError(fmt::format("--shoot-best must be between 1 and {}", kMaxStarts));
+  }
+  if (!(energy_window >= 0.0) || !std::isfinite(energy_window)) {
+    throw core::InputError("--energy-window must be a number >= 0");
+  }
+  if (random_costate_starts < -1 || random_costate_starts > kMaxStarts) {
+    throw core::InputError(
+        fmt::format("--random-starts must be -1 (automatic) or between 0 and {}", kMaxStarts));
+  }
+  if (!(max_seconds >= 0.0) || !std::isfinite(max_seconds)) {
+    throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
+  }
+  if (threads < 1 || threads > core::kMaxThreads) {
+    throw core::InputError(fmt::format("--threads must be between 1 and {}", core::kMaxThreads));
+  }
+  extremal.Validate();
+}
+
 bool SameExtremal(const Extremal& a, const Extremal& b) {
   const double scale = std::max({std::abs(a.energy()), std::abs(b.energy()), 1e-12});
   if (std::abs(a.energy() - b.energy()) > 1e-6 * scale) return false;
@@ -95,13 +122,14 @@ bool SameExtremal(const Extremal& a, const Extremal& b) {
 GlobalSearchResult FindExtremals(const ShootingProblem& problem,
                                  const GlobalSearchOptions& options) {
   problem.Validate();
-  if (options.starts < 1) throw std::invalid_argument("--starts must be at least 1");
-  if (options.max_seconds < 0.0) throw std::invalid_argument("--max-seconds must not be negative");
+  options.Validate();
   const auto started = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
   GlobalSearchResult result;
-  auto out_of_time = [&] {
-    if (options.max_seconds > 0.0 && elapsed() > options.max_seconds) {
+  const core::StopToken stop =
+      options.max_seconds > 0.0 ? options.stop.WithDeadline(options.max_seconds) : options.stop;
+  std::function<bool()> out_of_time = [&] {
+    if (stop.stop_requested()) {
       result.time_limited = true;
       return true;
     }
@@ -122,11 +150,12 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
   // Stage 1: direct solutions of the candidates, costates fitted along them.
   DirectOptions direct_options;
   direct_options.intervals = kSearchDirectIntervals;
+  direct_options.stop = stop;
   const std::vector<LegMotion> motions =
       CandidateLegMotions(problem, options.starts, options.seed, direct_options.intervals);
   result.candidates = static_cast<int>(motions.size());
   std::vector<DirectCandidate> direct(motions.size());
-  ParallelFor(
+  core::ParallelFor(
       result.candidates, options.threads,
       [&](int i) {
         const DirectSolution solution = SolveDirect(
@@ -177,27 +206,30 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
     random_starts = legs_periodic ? 0 : options.starts / 2;
   }
   std::mt19937 rng(options.seed ^ 0x9e3779b9u);
-  for (int r = 0; r < random_starts; ++r) {
+  for (int r = 0; r < random_starts && !out_of_time(); ++r) {
     try {
       starts.push_back(RandomCostateStart(problem, rng));
-    } catch (const std::invalid_argument&) {
+    } catch (const core::NumericalError&) {
       // The flow from this costate blew up before T: not a usable start.
     }
   }
 
   ExtremalOptions extremal_options = options.extremal;
+  extremal_options.set_stop(stop);
   // Parallel across starts; a lone start gets the threads for its segments instead.
   const int parallel_runs = std::max(1, std::min(options.threads, static_cast<int>(starts.size())));
   extremal_options.shooting.threads = std::max(1, options.threads / parallel_runs);
   extremal_options.shooting.abandon_after = 25;
   extremal_options.shooting.progress = nullptr;
   std::vector<Extremal> attempts(starts.size());
-  std::vector<bool> attempted(starts.size(), false);
-  ParallelFor(
+  // One byte per flag: std::vector<bool> packs flags into shared words, which concurrent
+  // workers must not write.
+  std::vector<char> attempted(starts.size(), 0);
+  core::ParallelFor(
       static_cast<int>(starts.size()), parallel_runs,
       [&](int i) {
         attempts[i] = SolveExtremal(problem, starts[i], extremal_options);
-        attempted[i] = true;
+        attempted[i] = 1;
         {
           std::lock_guard<std::mutex> lock(mutex);
           if (attempts[i].converged()) {
@@ -216,8 +248,7 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
     if (!attempted[i]) continue;
     ++result.shooting_runs;
     Extremal& a = attempts[i];
-    const bool only_box = !a.converged() && a.verification.unmet.size() == 1 &&
-                          a.verification.unmet.front().rfind("leaves the leg box", 0) == 0;
+    const bool only_box = a.verification.only_box_unmet();
     if (a.converged()) ++result.converged_runs;
     auto& list = a.converged() ? result.extremals : result.outside_box;
     if (a.converged() || only_box) {

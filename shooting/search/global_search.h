@@ -20,6 +20,7 @@ namespace nauplius::shooting {
 inline constexpr int kDefaultStarts = 12;
 inline constexpr int kDefaultShootBest = 4;
 inline constexpr double kDefaultEnergyWindow = 0.05;
+inline constexpr int kMaxStarts = 100000;  // bound on --starts, --shoot-best, --random-starts
 
 struct SearchProgress {
   std::string stage;  // "direct", "shooting"
@@ -34,10 +35,14 @@ struct GlobalSearchOptions {
   double energy_window = kDefaultEnergyWindow;
   int random_costate_starts = -1;  // −1: automatic (starts/2 when legs are not periodic)
   unsigned seed = 1;
-  double max_seconds = 0.0;  // 0: no limit
+  double max_seconds = 0.0;  // 0: no limit; a hard deadline for the whole search
+  core::StopToken stop;      // the caller's deadline and cancellation (Ctrl-C)
   int threads = 2;
   ExtremalOptions extremal;
   std::function<void(const SearchProgress&)> progress;
+
+  // Throws core::InputError for limits out of range (docs/guarantees.md, "Limits").
+  void Validate() const;
 };
 
 struct GlobalSearchResult {
@@ -50,7 +55,7 @@ struct GlobalSearchResult {
   bool time_limited = false;
 };
 
-// Throws std::invalid_argument for an invalid problem or options.
+// Throws core::InputError for an invalid problem or options.
 GlobalSearchResult FindExtremals(const ShootingProblem& problem,
                                  const GlobalSearchOptions& options);
 

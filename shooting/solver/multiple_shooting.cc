@@ -1,14 +1,15 @@
 #include "nauplius/shooting/solver/multiple_shooting.h"
 
 #include <ceres/ceres.h>
+#include <fmt/format.h>
 
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <stdexcept>
+#include <limits>
 
-#include "nauplius/shooting/solver/flow_pool.h"
-#include "nauplius/shooting/solver/shooting_residuals.h"
+#include "nauplius/core/errors.h"
+#include "nauplius/core/thread_pool.h"
+#include "nauplius/shooting/solver/shooting_system.h"
 
 namespace nauplius::shooting {
 
@@ -23,82 +24,60 @@ constexpr double kInitialTrustRegionRadius = 1e8;
 // Gauss–Newton steps allowed for polishing (it needs 1–2 from the 1e-9 level).
 constexpr int kPolishIterations = 5;
 
-// Ceres view of SegmentMismatch (shooting_residuals.h) on the blocks (z_k, z_{k+1}).
-class SegmentResidual final : public ceres::SizedCostFunction<10, 10, 10> {
+// Evaluates the whole system once per point Ceres asks for (every segment integrated on the
+// thread pool) and hands each residual block its rows.
+class SharedEvaluation final : public ceres::EvaluationCallback {
  public:
-  // consistent: integrate with Φ also when only residuals are needed, so that residual and
-  // Jacobian evaluations see the same step sequence (the same numerical flow map).
-  SegmentResidual(FlowPool& pool, double t0, double t1, const Vector10& weights,
-                  std::atomic<long>& integrations, const bool& consistent)
-      : pool_(pool),
-        t0_(t0),
-        t1_(t1),
-        weights_(weights),
-        integrations_(integrations),
-        consistent_(consistent) {}
+  SharedEvaluation(const ShootingSystem& system, const Nodes& nodes,
+                   const std::vector<double>& junctions)
+      : system_(system), nodes_(nodes), junctions_(junctions) {}
 
-  bool Evaluate(double const* const* parameters, double* residuals,
-                double** jacobians) const override {
-    const bool need_stm = consistent_ || (jacobians != nullptr && jacobians[0] != nullptr);
-    double stm[100];
-    auto flow = pool_.Acquire();
-    const hamiltonian::IntegrationStatus status =
-        SegmentMismatch(*flow, t0_, t1_, parameters[0], parameters[1], weights_, residuals,
-                        need_stm ? stm : nullptr);
-    ++integrations_;
-    if (!status.ok()) return false;  // Ceres rejects the step and shrinks the trust region
-    if (jacobians == nullptr) return true;
-    // Ceres Jacobians are row-major: J[i * 10 + j] = ∂r_i/∂x_j; stm is column-major.
-    if (jacobians[0]) {
-      for (int i = 0; i < 10; ++i) {
-        for (int j = 0; j < 10; ++j) jacobians[0][i * 10 + j] = -weights_[i] * stm[i + 10 * j];
-      }
-    }
-    if (jacobians[1]) {
-      for (int i = 0; i < 100; ++i) jacobians[1][i] = 0.0;
-      for (int i = 0; i < 10; ++i) jacobians[1][i * 10 + i] = weights_[i];
-    }
-    return true;
+  void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override {
+    if (!new_evaluation_point && (have_jacobians_ || !evaluate_jacobians)) return;
+    evaluation_ = system_.Evaluate(nodes_, junctions_, evaluate_jacobians);
+    have_jacobians_ = evaluate_jacobians;
   }
+  const SystemEvaluation& evaluation() const { return evaluation_; }
 
  private:
-  FlowPool& pool_;
-  double t0_, t1_;
-  Vector10 weights_;
-  std::atomic<long>& integrations_;
-  const bool& consistent_;
+  const ShootingSystem& system_;
+  const Nodes& nodes_;                    // Ceres writes each trial point into these
+  const std::vector<double>& junctions_;
+  SystemEvaluation evaluation_;
+  bool have_jacobians_ = false;
 };
 
-// Ceres view of BoundaryMismatch on the blocks (z(0), z(T)).
-class BoundaryResidual final : public ceres::CostFunction {
+// The rows of one group (shooting_system.h) as a Ceres residual block.
+class GroupResidual final : public ceres::CostFunction {
  public:
-  explicit BoundaryResidual(const ShootingEquations& equations)
-      : equations_(equations),
-        start_(BoundaryJacobian(equations, false)),
-        end_(BoundaryJacobian(equations, true)) {
-    set_num_residuals(equations.boundary_rows());
-    mutable_parameter_block_sizes()->push_back(10);
-    mutable_parameter_block_sizes()->push_back(10);
+  GroupResidual(const ShootingSystem& system, const SharedEvaluation& shared, int group)
+      : shared_(shared), group_(group), spec_(system.groups()[group]) {
+    set_num_residuals(spec_.rows);
+    for (int id : spec_.parameters) mutable_parameter_block_sizes()->push_back(system.parameter_size(id));
   }
 
-  bool Evaluate(double const* const* parameters, double* residuals,
+  bool Evaluate(double const* const* /*parameters*/, double* residuals,
                 double** jacobians) const override {
-    BoundaryMismatch(equations_, Eigen::Map<const Vector10>(parameters[0]),
-                     Eigen::Map<const Vector10>(parameters[1]), residuals);
+    const SystemEvaluation& e = shared_.evaluation();
+    // A failed integration anywhere makes the whole point unusable: Ceres rejects the step.
+    if (!e.ok()) return false;
+    for (int i = 0; i < spec_.rows; ++i) residuals[i] = e.residual[spec_.first_row + i];
     if (jacobians == nullptr) return true;
-    for (int block = 0; block < 2; ++block) {
-      if (!jacobians[block]) continue;
-      const Eigen::MatrixXd& d = block == 0 ? start_ : end_;
-      for (int i = 0; i < d.rows(); ++i) {
-        for (int j = 0; j < 10; ++j) jacobians[block][i * 10 + j] = d(i, j);
+    for (std::size_t p = 0; p < spec_.parameters.size(); ++p) {
+      if (jacobians[p] == nullptr) continue;
+      const Eigen::MatrixXd& block = e.blocks[group_][p];
+      // Ceres blocks are row-major: J[i·size + j] = ∂r_i/∂x_j.
+      for (int i = 0; i < block.rows(); ++i) {
+        for (int j = 0; j < block.cols(); ++j) jacobians[p][i * block.cols() + j] = block(i, j);
       }
     }
     return true;
   }
 
  private:
-  const ShootingEquations& equations_;
-  Eigen::MatrixXd start_, end_;
+  const SharedEvaluation& shared_;
+  int group_;
+  RowGroup spec_;
 };
 
 class ProgressCallback final : public ceres::IterationCallback {
@@ -110,103 +89,190 @@ class ProgressCallback final : public ceres::IterationCallback {
     const double bound = std::sqrt(2.0 * summary.cost);
     if (options_.progress) options_.progress(summary.iteration, bound);
     if (bound <= target_) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    if (options_.flow.integrator.stop.stop_requested()) {
+      stopped_ = true;
+      return ceres::SOLVER_ABORT;
+    }
     if (options_.abandon_after > 0 && summary.iteration >= options_.abandon_after &&
         bound > options_.abandon_above) {
+      abandoned_ = true;
       return ceres::SOLVER_ABORT;
     }
     return ceres::SOLVER_CONTINUE;
   }
+  bool stopped() const { return stopped_; }
+  bool abandoned() const { return abandoned_; }
 
  private:
   double target_;
   const ShootingOptions& options_;
+  bool stopped_ = false, abandoned_ = false;
 };
 
+ceres::Solver::Options SolverOptions(const ShootingOptions& options) {
+  ceres::Solver::Options solver;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  // Block-banded Jacobian: sparse Cholesky of the normal equations was faster than dense QR
+  // at K = 12–20 and converged in every measured case (docs/methods.md §M3); the
+  // verification re-checks every solution independently of how it was found.
+  solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  solver.max_num_iterations = options.max_iterations;
+  solver.num_threads = 1;  // the segments run on the process's pool, in SharedEvaluation
+  solver.function_tolerance = 1e-20;
+  solver.gradient_tolerance = 1e-30;
+  solver.parameter_tolerance = 1e-16;
+  solver.initial_trust_region_radius = kInitialTrustRegionRadius;
+  solver.logging_type = ceres::SILENT;
+  solver.minimizer_progress_to_stdout = false;
+  return solver;
+}
+
+// Ceres' problem over the node and junction blocks; held components of z(0) fixed.
+struct CeresSetup {
+  std::unique_ptr<SharedEvaluation> shared;
+  std::unique_ptr<ceres::Problem> problem;
+};
+
+CeresSetup BuildCeresProblem(const ShootingSystem& system, Nodes& nodes,
+                             std::vector<double>& junctions) {
+  CeresSetup setup;
+  setup.shared = std::make_unique<SharedEvaluation>(system, nodes, junctions);
+  ceres::Problem::Options problem_options;
+  problem_options.evaluation_callback = setup.shared.get();
+  setup.problem = std::make_unique<ceres::Problem>(problem_options);
+  const int segments = system.segments();
+  auto block = [&](int id) -> double* {
+    return id <= segments ? nodes.col(id).data() : &junctions[id - segments - 1];
+  };
+  for (std::size_t g = 0; g < system.groups().size(); ++g) {
+    std::vector<double*> blocks;
+    for (int id : system.groups()[g].parameters) blocks.push_back(block(id));
+    setup.problem->AddResidualBlock(new GroupResidual(system, *setup.shared, int(g)), nullptr,
+                                    blocks);
+  }
+  std::vector<int> held = system.gauges().held;
+  std::sort(held.begin(), held.end());
+  held.erase(std::unique(held.begin(), held.end()), held.end());
+  if (!held.empty()) {
+    setup.problem->SetManifold(nodes.col(0).data(), new ceres::SubsetManifold(10, held));
+  }
+  return setup;
+}
+
+// Max |residual| at the current point (+∞ when an integration fails).
+double EvaluateWorst(ceres::Problem& problem) {
+  double cost = 0.0;
+  std::vector<double> residuals;
+  if (!problem.Evaluate(ceres::Problem::EvaluateOptions(), &cost, &residuals, nullptr, nullptr)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  double worst = 0.0;
+  for (double r : residuals) worst = std::max(worst, std::abs(r));
+  return worst;
+}
+
+void SetTermination(const ProgressCallback& callback, const ShootingOptions& options,
+                    double worst, const std::string& ceres_message, ShootingSummary& summary) {
+  if (worst <= options.target_residual) {
+    summary.termination = ShootingTermination::kConverged;
+    summary.message = fmt::format("residual {:.2e} <= {:.0e}", worst, options.target_residual);
+  } else if (!std::isfinite(worst)) {
+    summary.termination = ShootingTermination::kIntegrationFailure;
+    summary.message = "a segment cannot be integrated at the last iterate";
+  } else if (callback.stopped() || options.flow.integrator.stop.stop_requested()) {
+    summary.termination = ShootingTermination::kStopped;
+    summary.message = std::string("stopped: ") + options.flow.integrator.stop.reason();
+  } else if (callback.abandoned()) {
+    summary.termination = ShootingTermination::kAbandoned;
+    summary.message = fmt::format("abandoned: residual {:.2e} > {:.0e} after {} iterations", worst,
+                                  options.abandon_above, options.abandon_after);
+  } else {
+    summary.termination = ShootingTermination::kNoConvergence;
+    summary.message = fmt::format("residual {:.2e} > {:.0e}: {}", worst, options.target_residual,
+                                  ceres_message);
+  }
+}
+
 }  // namespace
+
+void ShootingOptions::Validate() const {
+  hamiltonian::ValidateOptions(flow.integrator);
+  if (max_iterations < 1 || max_iterations > kMaxLmIterations) {
+    throw core::InputError(
+        fmt::format("--max-iterations must be between 1 and {}", kMaxLmIterations));
+  }
+  if (threads < 1 || threads > core::kMaxThreads) {
+    throw core::InputError(fmt::format("--threads must be between 1 and {}", core::kMaxThreads));
+  }
+  if (!(target_residual > 0.0) || !(polish_residual > 0.0)) {
+    throw core::InputError("shooting residual targets must be positive");
+  }
+}
+
+const char* TerminationName(ShootingTermination termination) {
+  switch (termination) {
+    case ShootingTermination::kConverged:
+      return "converged";
+    case ShootingTermination::kNoConvergence:
+      return "no convergence";
+    case ShootingTermination::kAbandoned:
+      return "abandoned";
+    case ShootingTermination::kIntegrationFailure:
+      return "integration failure";
+    case ShootingTermination::kStopped:
+      return "stopped";
+  }
+  return "unknown";
+}
 
 ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
                               const ShootingOptions& options) {
   problem.Validate();
-  const int segments = problem.segments;
-  if (nodes.cols() != segments + 1) {
-    throw std::invalid_argument("shooting guess has " + std::to_string(nodes.cols()) +
-                                " nodes, expected " + std::to_string(segments + 1));
+  ArcStructure structure = ArcStructure::SingleInterior(problem.segments);
+  return SolveShooting(problem, structure, nodes, options);
+}
+
+ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& structure,
+                              Nodes& nodes, const ShootingOptions& options) {
+  problem.Validate();
+  options.Validate();
+  structure.Validate(problem.horizon);
+  if (nodes.cols() != structure.total_segments() + 1) {
+    throw core::InputError(fmt::format("shooting guess has {} nodes, expected {}", nodes.cols(),
+                                       structure.total_segments() + 1));
   }
-  if (!nodes.allFinite()) throw std::invalid_argument("shooting guess is not finite");
+  if (!nodes.allFinite()) throw core::InputError("shooting guess is not finite");
   const auto started = std::chrono::steady_clock::now();
-  ShootingSummary summary;
   ApplyFixedStartValues(problem.bc, nodes);
-
   // Weights and phase condition fixed from the guess for the whole solve.
-  const ShootingEquations equations = ShootingEquations::For(problem, nodes);
-  FlowPool pool(core::SwimmerModel{2}, options.flow);
-  std::atomic<long> integrations{0};
-  bool consistent = false;
-  ceres::Problem::Options problem_options;
-  ceres::Problem ceres_problem(problem_options);
-  for (int k = 0; k < segments; ++k) {
-    ceres_problem.AddResidualBlock(
-        new SegmentResidual(pool, problem.node_time(k), problem.node_time(k + 1), equations.weights,
-                            integrations, consistent),
-        nullptr, nodes.col(k).data(), nodes.col(k + 1).data());
-  }
-  ceres_problem.AddResidualBlock(new BoundaryResidual(equations), nullptr, nodes.col(0).data(),
-                                 nodes.col(segments).data());
-  const Gauges& gauges = equations.gauges;
-  if (!gauges.held.empty()) {
-    std::vector<int> held = gauges.held;
-    std::sort(held.begin(), held.end());
-    held.erase(std::unique(held.begin(), held.end()), held.end());
-    ceres_problem.SetManifold(nodes.col(0).data(), new ceres::SubsetManifold(10, held));
-  }
+  ShootingSystem system(problem, structure, nodes, options.flow, options.threads);
+  system.set_consistent_map(false);
+  CeresSetup setup = BuildCeresProblem(system, nodes, structure.junctions);
 
-  ceres::Solver::Options solver_options;
-  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  // Block-banded Jacobian: sparse Cholesky of the normal equations was faster than dense QR
-  // at K = 12–20 and converged in every measured case (README, "Shooting"); the
-  // verification re-checks every solution independently of how it was found.
-  solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  solver_options.max_num_iterations = options.max_iterations;
-  solver_options.num_threads = options.threads;
-  solver_options.function_tolerance = 1e-20;
-  solver_options.gradient_tolerance = 1e-30;
-  solver_options.parameter_tolerance = 1e-16;
-  solver_options.initial_trust_region_radius = kInitialTrustRegionRadius;
-  solver_options.logging_type = ceres::SILENT;
-  solver_options.minimizer_progress_to_stdout = false;
+  ShootingSummary summary;
+  summary.initial_residual = EvaluateWorst(*setup.problem);
+  ceres::Solver::Options solver = SolverOptions(options);
   ProgressCallback callback(options.target_residual, options);
-  solver_options.callbacks.push_back(&callback);
-  solver_options.update_state_every_iteration = false;
-
-  double initial_cost = 0.0;
-  ceres_problem.Evaluate(ceres::Problem::EvaluateOptions(), &initial_cost, nullptr, nullptr,
-                         nullptr);
+  solver.callbacks.push_back(&callback);
   ceres::Solver::Summary ceres_summary;
-  ceres::Solve(solver_options, &ceres_problem, &ceres_summary);
-  summary.iterations += static_cast<int>(ceres_summary.iterations.size()) - 1;
-  summary.message = ceres_summary.message;
-  if (std::sqrt(2.0 * ceres_summary.final_cost) <= options.target_residual) {
+  ceres::Solve(solver, setup.problem.get(), &ceres_summary);
+  summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
+  double worst = EvaluateWorst(*setup.problem);
+  if (worst <= options.target_residual) {
     // Polish on one consistent numerical map: residual-only evaluations otherwise integrate
     // without Φ on other steps, a ~1e-10 noise that LM cannot get below.
-    consistent = true;
+    system.set_consistent_map(true);
     ProgressCallback polish_callback(options.polish_residual, options);
-    solver_options.callbacks = {&polish_callback};
-    solver_options.max_num_iterations = kPolishIterations;
+    solver.callbacks = {&polish_callback};
+    solver.max_num_iterations = kPolishIterations;
     ceres::Solver::Summary polish;
-    ceres::Solve(solver_options, &ceres_problem, &polish);
+    ceres::Solve(solver, setup.problem.get(), &polish);
     summary.iterations += static_cast<int>(polish.iterations.size()) - 1;
+    worst = EvaluateWorst(*setup.problem);
   }
-
-  double final_cost = 0.0;
-  std::vector<double> residuals;
-  const bool evaluated = ceres_problem.Evaluate(ceres::Problem::EvaluateOptions(), &final_cost,
-                                                &residuals, nullptr, nullptr);
-  double worst = 0.0;
-  for (double r : residuals) worst = std::max(worst, std::abs(r));
-  summary.initial_residual = std::sqrt(2.0 * initial_cost);
-  summary.final_residual = evaluated ? worst : std::numeric_limits<double>::infinity();
-  summary.integrations = integrations.load();
-  summary.solved = evaluated && worst <= options.target_residual;
+  summary.final_residual = worst;
+  summary.integrations = system.integrations();
+  SetTermination(callback, options, worst, ceres_summary.message, summary);
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return summary;

@@ -1,17 +1,19 @@
-// Multiple shooting for normal extremals (MODEL.md §3, §6) solved by Levenberg–Marquardt on
-// Ceres: unknowns are the node values z(t_k), k = 0..K; residuals are the continuity
-// conditions z(t_{k+1}) − Φ_{t_k→t_{k+1}}(z(t_k)), the boundary and transversality equations
-// on (z(0), z(T)), and the phase condition when the BC admits time shifts. Jacobians are
-// analytic (the state-transition matrices of the flow). Symmetry gauges hold components of
-// z(0) constant (shooting_problem.h); the system is then overdetermined but consistent, so
-// every equation (also the one a symmetry makes redundant) stays enforced and is checked at
-// the solution by the verification. Ceres is used only in the implementation.
+// Multiple shooting for normal extremals (docs/methods.md §M1–M3) solved by
+// Levenberg–Marquardt on Ceres: the unknowns and rows of shooting_system.h (node values,
+// junction times of a multi-arc structure), analytic Jacobians from the state-transition
+// matrices. Symmetry gauges hold components of z(0) constant; the system is then
+// overdetermined but consistent, so every equation (also the one a symmetry makes redundant)
+// stays enforced and is checked at the solution by the verification. Ceres is used only in
+// the implementation, single-threaded: segments are integrated on the process's thread pool
+// (core/thread_pool.h) before Ceres reads them.
 #pragma once
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/shooting/problem/arc_structure.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 
 namespace nauplius::shooting {
@@ -21,6 +23,7 @@ namespace nauplius::shooting {
 // costates of size ~100, at ~20 % more steps than 1e-10.
 inline constexpr double kShootingRtol = 1e-11;
 inline constexpr double kShootingAtol = 1e-13;
+inline constexpr int kMaxLmIterations = 10000;  // a bound on --max-iterations
 
 struct ShootingOptions {
   hamiltonian::FlowOptions flow = [] {
@@ -28,7 +31,7 @@ struct ShootingOptions {
     f.integrator.rtol = kShootingRtol;
     f.integrator.atol = kShootingAtol;
     return f;
-  }();
+  }();  // flow.integrator.stop: the run's deadline and cancellation
   int max_iterations = 100;
   // Stop as soon as every scaled residual is below this. The integration noise of the solve
   // itself (rtol 1e-11, and the map without Φ integrated on other steps than with Φ) is
@@ -44,21 +47,39 @@ struct ShootingOptions {
   double abandon_above = 1e-3;
   // Called after each LM iteration with (iteration, max scaled residual); may be empty.
   std::function<void(int, double)> progress;
+
+  // Throws core::InputError for limits out of range (iterations 1..kMaxLmIterations, threads
+  // 1..core::kMaxThreads, residual targets positive).
+  void Validate() const;
 };
 
+// Why a solve ended (like Ceres' termination_type).
+enum class ShootingTermination {
+  kConverged,           // the target residual was reached
+  kNoConvergence,       // the iteration limit, or Ceres found no further decrease
+  kAbandoned,           // the abandon rule of ShootingOptions
+  kIntegrationFailure,  // a segment could not be integrated at the final iterate
+  kStopped,             // the run's deadline passed or it was cancelled
+};
+const char* TerminationName(ShootingTermination termination);  // "converged", ...
+
 struct ShootingSummary {
-  bool solved = false;  // the target residual was reached
+  ShootingTermination termination = ShootingTermination::kNoConvergence;
+  std::string message;  // what happened, readable (Ceres' message or the failure)
   int iterations = 0;
   long integrations = 0;          // segment integrations (with or without Φ)
   double initial_residual = 0.0;  // max scaled residual before / after
   double final_residual = 0.0;
   double seconds = 0.0;
-  std::string message;  // Ceres' termination message or the failure
+  bool solved() const { return termination == ShootingTermination::kConverged; }
 };
 
-// Solves in place. nodes: 10 × (K+1), the guess on entry (K = problem.segments), the
-// solution on exit (also when not solved: the last iterate). Throws std::invalid_argument on
-// a size mismatch or invalid problem.
+// Solves in place: nodes (10 × (K+1), K = structure.total_segments()) and the structure's
+// junction times hold the guess on entry and the last iterate on exit. Throws core::InputError
+// for a size mismatch, an invalid problem or structure, or invalid options.
+ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& structure,
+                              Nodes& nodes, const ShootingOptions& options = {});
+// The unconstrained case: one interior arc of problem.segments segments.
 ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
                               const ShootingOptions& options = {});
 

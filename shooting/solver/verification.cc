@@ -2,11 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
+#include "nauplius/core/errors.h"
 #include "nauplius/core/leg_box.h"
 #include "nauplius/hamiltonian/normal_flow.h"
 #include "nauplius/shooting/solver/multiple_shooting.h"
+#include "nauplius/shooting/solver/shooting_system.h"
 
 namespace nauplius::shooting {
 
@@ -14,29 +18,229 @@ namespace {
 
 using Vector10 = Eigen::Matrix<double, 10, 1>;
 
-hamiltonian::OutputRequest Samples(const ShootingProblem& problem, int k, int count) {
+hamiltonian::OutputRequest Samples(double t0, double t1, int count) {
   hamiltonian::OutputRequest output;
-  const double t0 = problem.node_time(k), t1 = problem.node_time(k + 1);
-  for (int j = 0; j <= count; ++j)
-    output.times.push_back(j == count ? t1 : t0 + (t1 - t0) * j / count);
+  for (int j = 0; j <= count; ++j) output.times.push_back(j == count ? t1 : t0 + (t1 - t0) * j / count);
   return output;
+}
+
+// On a boundary arc the integrated p_θ of the resting leg is a slave variable (docs/box.md
+// eq. B5); its true value makes P_i = 0.
+Vector10 WithTrueCostate(const Vector10& z, const Arc& arc) {
+  if (arc.kind != ArcKind::kBoundary) return z;
+  Vector10 corrected = z;
+  corrected[5 + 3 + arc.face.leg] -= LegMomentum(z, arc.face.leg);
+  return corrected;
+}
+
+// η = s·⟨∇P_i, f_b⟩ at a state with P_i = 0 (eq. B3).
+double BoundaryMultiplier(const hamiltonian::NormalHamiltonian& boundary_h, const Vector10& z,
+                          const Face& face) {
+  double gradient[10];
+  LegMomentum(z, face.leg, gradient);
+  Vector10 f;
+  boundary_h.VectorField(z.data(), f.data());
+  return face.inward() * Eigen::Map<const Vector10>(gradient).dot(f);
+}
+
+// Everything the dense re-integration of the segments measures.
+struct TraceTotals {
+  std::vector<Vector10> ends;
+  double h0 = 0.0;
+};
+
+bool TraceSegments(const ShootingProblem& problem, const ArcStructure& structure,
+                   const Nodes& nodes, const VerificationOptions& options, Verification& v,
+                   TraceTotals& totals) {
+  hamiltonian::FlowOptions flow_options;
+  flow_options.integrator.rtol = options.rtol;
+  flow_options.integrator.atol = options.atol;
+  flow_options.integrator.stop = options.stop;
+  const std::vector<double> node_times = structure.NodeTimes(problem.horizon);
+  const hamiltonian::NormalHamiltonian full(core::SwimmerModel{2});
+  totals.h0 = full.Value(WithTrueCostate(nodes.col(0), structure.arcs[0]).data());
+  const double h_scale = std::max(std::abs(totals.h0), 1e-12);
+  for (int k = 0; k < structure.total_segments(); ++k) {
+    const int a = structure.arc_of_segment(k);
+    const Arc& arc = structure.arcs[a];
+    flow_options.active_legs = structure.active_legs(a);
+    hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
+    ArcMultiplier* eta = nullptr;
+    if (arc.kind == ArcKind::kBoundary) {
+      if (v.arc_multipliers.empty() || v.arc_multipliers.back().arc != a) {
+        v.arc_multipliers.push_back({a, arc.face, structure.arc_start(a, problem.horizon),
+                                     structure.arc_end(a, problem.horizon),
+                                     std::numeric_limits<double>::infinity(),
+                                     -std::numeric_limits<double>::infinity()});
+      }
+      eta = &v.arc_multipliers.back();
+    }
+    Vector10 z = nodes.col(k);
+    double energy = 0.0;
+    hamiltonian::OutputRequest output =
+        Samples(node_times[k], node_times[k + 1], options.samples_per_segment);
+    output.every_step = true;
+    output.observer = [&](double t, const double* y) {
+      const Vector10 state = WithTrueCostate(Eigen::Map<const Vector10>(y), arc);
+      v.hamiltonian_drift =
+          std::max(v.hamiltonian_drift, std::abs(full.Value(state.data()) - totals.h0) / h_scale);
+      v.box_violation =
+          std::max(v.box_violation, core::LegBoxDistance(Eigen::Vector2d(state[3], state[4])));
+      if (eta) {
+        const double value = BoundaryMultiplier(flow.hamiltonian(), state, arc.face);
+        eta->eta_min = std::min(eta->eta_min, value);
+        eta->eta_max = std::max(eta->eta_max, value);
+      }
+      v.times.push_back(t);
+      v.states.push_back(state);
+      v.arcs.push_back(a);
+    };
+    const hamiltonian::IntegrationStatus status =
+        flow.Trace(node_times[k], node_times[k + 1], z.data(), output, &energy);
+    if (!status.ok()) {
+      v.message = fmt::format("segment {} failed at t = {:.6g}: {}", k, status.t_reached,
+                              status.message);
+      return false;
+    }
+    v.energy_quadrature += energy;
+    totals.ends.push_back(z);
+  }
+  return true;
+}
+
+// Every row of the shooting system from the tighter integrations.
+void CheckEquations(const ShootingProblem& problem, const ArcStructure& structure,
+                    const Nodes& nodes, const TraceTotals& totals, Verification& v) {
+  const ShootingSystem system(problem, structure, nodes, hamiltonian::FlowOptions{}, 1);
+  const SystemEvaluation rows = system.ResidualsFromEnds(nodes, totals.ends);
+  for (int row = 0; row < system.rows(); ++row) {
+    const double value = std::abs(rows.residual[row]);
+    switch (system.row_kind(row)) {
+      case ShootingSystem::RowKind::kContinuity:
+        v.continuity_residual = std::max(v.continuity_residual, value);
+        break;
+      case ShootingSystem::RowKind::kTransversality:
+        v.transversality_residual = std::max(v.transversality_residual, value);
+        break;
+      default:
+        v.boundary_residual = std::max(v.boundary_residual, value);
+    }
+    if (value >= v.residual) {
+      v.residual = value;
+      v.worst_equation = system.RowLabel(row);
+    }
+  }
+}
+
+// The endpoint multipliers of eq. B7 for a leg pinned at one end (boundary arc there or end
+// face), signed so that ≥ 0 is right; none where the BC fixes the value (an equality).
+void EndpointMultipliers(const ShootingProblem& problem, const ArcStructure& structure,
+                         const Nodes& nodes, Verification& v) {
+  const BoundarySystem bc = problem.bc.System();
+  std::vector<EndFace> pinned = structure.end_faces;
+  if (structure.arcs.front().kind == ArcKind::kBoundary) {
+    pinned.push_back({false, structure.arcs.front().face});
+  }
+  if (structure.arcs.back().kind == ArcKind::kBoundary) {
+    pinned.push_back({true, structure.arcs.back().face});
+  }
+  bool coupled_done[2] = {false, false};
+  for (const EndFace& e : pinned) {
+    const int c = 3 + e.face.leg, pc = 5 + c;
+    bool free_here = false, coupled = false;
+    for (int r = 0; r < 10; ++r) {
+      if (!bc.transversality[r]) continue;
+      const bool at_start = bc.start(r, pc) != 0.0, at_end = bc.end(r, pc) != 0.0;
+      coupled |= at_start && at_end;
+      free_here |= (e.at_end ? at_end : at_start) && !(at_start && at_end);
+    }
+    const double s = e.face.inward();
+    const double p0 = nodes(pc, 0), pT = nodes(pc, nodes.cols() - 1);
+    if (coupled && !coupled_done[e.face.leg]) {
+      coupled_done[e.face.leg] = true;
+      v.endpoint_multipliers.push_back({e.at_end, e.face, s * (pT - p0)});
+    } else if (free_here) {
+      v.endpoint_multipliers.push_back({e.at_end, e.face, e.at_end ? s * pT : -s * p0});
+    }
+  }
+}
+
+void CollectUnmet(const ShootingProblem& problem, const VerificationOptions& options,
+                  const Nodes& nodes, Verification& v) {
+  auto unmet = [&](UnmetKind kind, std::string message) {
+    v.unmet.push_back({kind, std::move(message)});
+  };
+  if (!v.integrated) unmet(UnmetKind::kIntegration, "re-integration failed: " + v.message);
+  if (!(v.residual <= kVerifiedResidual)) {
+    unmet(UnmetKind::kResidual, fmt::format("residual {:.2e} > {:.0e} ({})", v.residual,
+                                            kVerifiedResidual, v.worst_equation));
+  }
+  if (!(v.hamiltonian_drift <= kVerifiedHamiltonianDrift)) {
+    unmet(UnmetKind::kHamiltonianDrift,
+          fmt::format("H drift {:.2e} > {:.0e}", v.hamiltonian_drift, kVerifiedHamiltonianDrift));
+  }
+  const double energy_gap =
+      std::abs(v.energy_quadrature - v.energy) / std::max(std::abs(v.energy), 1e-12);
+  if (!(energy_gap <= kVerifiedEnergyAgreement)) {
+    unmet(UnmetKind::kEnergy, fmt::format("energy by quadrature differs from 2HT by {:.2e}",
+                                          energy_gap));
+  }
+  if (options.require_box && !(v.box_violation <= kBoxTolerance)) {
+    unmet(UnmetKind::kBox, fmt::format("leaves the leg box by {:.3g}", v.box_violation));
+  }
+  const double p_scale = std::max(1.0, nodes.bottomRows(5).cwiseAbs().maxCoeff());
+  for (const ArcMultiplier& m : v.arc_multipliers) {
+    if (!(m.eta_min >= -kMultiplierSignTolerance * p_scale * p_scale)) {
+      unmet(UnmetKind::kMultiplierSign,
+            fmt::format("multiplier of the boundary arc on {} (t in [{:.4g}, {:.4g}]) is negative "
+                        "({:.3g})",
+                        m.face.name(), m.t0, m.t1, m.eta_min));
+    }
+  }
+  for (const EndpointMultiplier& m : v.endpoint_multipliers) {
+    if (!(m.value >= -kMultiplierSignTolerance * p_scale)) {
+      unmet(UnmetKind::kMultiplierSign,
+            fmt::format("endpoint multiplier of {} at t = {} has the wrong sign ({:.3g})",
+                        m.face.name(), m.at_end ? "T" : "0", m.value));
+    }
+  }
+  (void)problem;
 }
 
 }  // namespace
 
+VerificationOptions VerificationOptions::TighterThan(double rtol, double atol, bool require_box) {
+  VerificationOptions options;
+  options.rtol = std::max(rtol / 100.0, 1e-15);
+  options.atol = std::max(atol / 100.0, 1e-300);
+  options.require_box = require_box;
+  return options;
+}
+
+std::vector<std::string> Verification::unmet_messages() const {
+  std::vector<std::string> messages;
+  for (const Unmet& u : unmet) messages.push_back(u.message);
+  return messages;
+}
+
 std::vector<Eigen::Vector2d> SampleLegAngles(const ShootingProblem& problem, const Nodes& nodes,
-                                             int samples_per_segment) {
+                                             int samples_per_segment, bool* ok) {
   hamiltonian::FlowOptions flow_options;
   flow_options.integrator.rtol = kShootingRtol;
   flow_options.integrator.atol = kShootingAtol;
   hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
   std::vector<Eigen::Vector2d> samples;
+  if (ok) *ok = true;
   for (int k = 0; k < problem.segments; ++k) {
     Vector10 z = nodes.col(k);
-    hamiltonian::OutputRequest output = Samples(problem, k, samples_per_segment);
+    hamiltonian::OutputRequest output =
+        Samples(problem.node_time(k), problem.node_time(k + 1), samples_per_segment);
     output.every_step = true;
     output.observer = [&](double, const double* y) { samples.emplace_back(y[3], y[4]); };
-    flow.Trace(problem.node_time(k), problem.node_time(k + 1), z.data(), output);
+    if (!flow.Trace(problem.node_time(k), problem.node_time(k + 1), z.data(), output).ok()) {
+      if (ok) *ok = false;
+      break;
+    }
   }
   return samples;
 }
@@ -44,86 +248,36 @@ std::vector<Eigen::Vector2d> SampleLegAngles(const ShootingProblem& problem, con
 Verification VerifyExtremal(const ShootingProblem& problem, const Nodes& nodes,
                             const VerificationOptions& options) {
   problem.Validate();
+  return VerifyExtremal(problem, ArcStructure::SingleInterior(problem.segments), nodes, options);
+}
+
+Verification VerifyExtremal(const ShootingProblem& problem, const ArcStructure& structure,
+                            const Nodes& nodes, const VerificationOptions& options) {
+  problem.Validate();
   Verification v;
-  const int segments = problem.segments;
-  hamiltonian::FlowOptions flow_options;
-  flow_options.integrator.rtol = options.rtol;
-  flow_options.integrator.atol = options.atol;
-  hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
-  const auto& h = flow.hamiltonian();
-  const Vector10 scales = ResidualScales(nodes);
-  v.hamiltonian = h.Value(nodes.col(0).data());
-  const double h_scale = std::max(std::abs(v.hamiltonian), 1e-12);
-
-  auto note = [&](double value, double& slot, const std::string& label) {
-    slot = std::max(slot, value);
-    if (value >= v.residual) {
-      v.residual = value;
-      v.worst_equation = label;
-    }
-  };
-
-  v.integrated = true;
-  Vector10 end = nodes.col(segments);
-  for (int k = 0; k < segments; ++k) {
-    Vector10 z = nodes.col(k);
-    double energy = 0.0;
-    hamiltonian::OutputRequest output = Samples(problem, k, options.samples_per_segment);
-    output.every_step = true;
-    output.observer = [&](double t, const double* y) {
-      v.hamiltonian_drift =
-          std::max(v.hamiltonian_drift, std::abs(h.Value(y) - v.hamiltonian) / h_scale);
-      v.box_violation =
-          std::max(v.box_violation, core::LegBoxDistance(Eigen::Vector2d(y[3], y[4])));
-      v.times.push_back(t);
-      v.states.emplace_back(Eigen::Map<const Vector10>(y));
-    };
-    const hamiltonian::IntegrationStatus status =
-        flow.Trace(problem.node_time(k), problem.node_time(k + 1), z.data(), output, &energy);
-    if (!status.ok()) {
-      v.integrated = false;
-      v.message =
-          fmt::format("segment {} failed at t = {:.6g}: {}", k, status.t_reached, status.message);
-      break;
-    }
-    v.energy_quadrature += energy;
-    // Continuity (the last segment's end is the solution's z(T)).
-    for (int i = 0; i < 10; ++i) {
-      note(std::abs(nodes(i, k + 1) - z[i]) / scales[i], v.continuity_residual,
-           fmt::format("continuity of z{} at t{}", i + 1, k + 1));
-    }
+  v.rtol = options.rtol;
+  v.atol = options.atol;
+  try {
+    structure.Validate(problem.horizon);
+  } catch (const core::InputError& e) {
+    v.message = e.what();
+    v.residual = std::numeric_limits<double>::infinity();
+    v.unmet.push_back({UnmetKind::kArcOrder, v.message});
+    return v;
   }
+  NAUPLIUS_DEMAND(nodes.cols() == structure.total_segments() + 1,
+                  "verified nodes match the structure");
+  TraceTotals totals;
+  v.integrated = TraceSegments(problem, structure, nodes, options, v, totals);
+  v.hamiltonian = totals.h0;
+  v.energy = 2.0 * v.hamiltonian * problem.horizon;
   if (v.integrated) {
-    const BoundarySystem system = problem.bc.System();
-    const Vector10 r = system.start * Vector10(nodes.col(0)) + system.end * end - system.rhs;
-    const Vector10 row_scales = BoundaryRowScales(system, scales);
-    for (int row = 0; row < 10; ++row) {
-      note(std::abs(r[row]) / row_scales[row],
-           system.transversality[row] ? v.transversality_residual : v.boundary_residual,
-           system.labels[row]);
-    }
+    CheckEquations(problem, structure, nodes, totals, v);
+    EndpointMultipliers(problem, structure, nodes, v);
   } else {
     v.residual = std::numeric_limits<double>::infinity();
   }
-  v.energy = 2.0 * v.hamiltonian * problem.horizon;
-  const double energy_gap =
-      std::abs(v.energy_quadrature - v.energy) / std::max(std::abs(v.energy), 1e-12);
-
-  if (!v.integrated) v.unmet.push_back("re-integration failed: " + v.message);
-  if (!(v.residual <= kVerifiedResidual)) {
-    v.unmet.push_back(fmt::format("residual {:.2e} > {:.0e} ({})", v.residual, kVerifiedResidual,
-                                  v.worst_equation));
-  }
-  if (!(v.hamiltonian_drift <= kVerifiedHamiltonianDrift)) {
-    v.unmet.push_back(
-        fmt::format("H drift {:.2e} > {:.0e}", v.hamiltonian_drift, kVerifiedHamiltonianDrift));
-  }
-  if (!(energy_gap <= kVerifiedEnergyAgreement)) {
-    v.unmet.push_back(fmt::format("energy by quadrature differs from 2HT by {:.2e}", energy_gap));
-  }
-  if (options.require_box && !(v.box_violation <= kBoxTolerance)) {
-    v.unmet.push_back(fmt::format("leaves the leg box by {:.3g}", v.box_violation));
-  }
+  CollectUnmet(problem, options, nodes, v);
   v.converged = v.unmet.empty();
   return v;
 }

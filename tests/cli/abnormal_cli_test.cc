@@ -46,7 +46,7 @@ TEST(AbnormalCliTest, FlowKeepsConstraintsAndRejectsBadInput) {
   EXPECT_LE(nlohmann::json::parse(r.out)["constraint_drift"].get<double>(), 1e-9);
   for (const auto& [arguments, message] :
        {std::pair{"abnormal flow --q0 0,0,0.3,1,4 --p0 1,2,3,4", "--p0 expects 5"},
-        std::pair{"abnormal flow --q0 0,0,0.3,1,4 --p0 1,2,3,4,5 --T 0", "--T must be positive"},
+        std::pair{"abnormal flow --q0 0,0,0.3,1,4 --p0 1,2,3,4,5 --T 0", "--T must be a number in"},
         std::pair{"abnormal", "subcommand"}}) {
     const CommandResult bad = RunNauplius(arguments);
     EXPECT_EQ(bad.status, 2) << arguments;

@@ -62,7 +62,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInput{"brackets --at 0,nan,2", "'nan' is not a number"},
                       BadInput{"brackets --at 0,1/0,2", "division by zero"},
                       BadInput{"brackets --at 0,1,2 --json /nonexistent/dir/x.json",
-                               "cannot write JSON file"},
+                               "folder '/nonexistent/dir' does not exist"},
                       BadInput{"brackets", "--at is required"},
                       BadInput{"brackets --bogus 1", "unknown argument '--bogus'"},
                       BadInput{"frobnicate", "unknown subcommand 'frobnicate'"}),

@@ -85,7 +85,7 @@ TEST(ShootCliTest, WritesTrajectoryCsvAndPlot) {
   std::ifstream in(csv);
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(header, "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2,u1,u2");
+  EXPECT_EQ(header, "t,x,y,phi,theta1,theta2,px,py,pphi,ptheta1,ptheta2,u1,u2,arc");
   std::ifstream image(png, std::ios::binary);
   char magic[4] = {};
   image.read(magic, 4);
@@ -128,8 +128,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"shoot --bc 'phi(T)=1, phi(T)=2' --guess x", "contradictory equations for phi"},
         BadInput{"shoot --bc 'phi(0)=0, phi(T)=1, phi(T)=phi(0)+1' --guess x",
                  "too many equations"},
-        BadInput{"shoot --case a --T 0 --guess x", "--T must be positive"},
-        BadInput{"shoot --case a --T -2 --guess x", "--T must be positive"},
+        BadInput{"shoot --case a --T 0 --guess x", "--T must be a number in"},
+        BadInput{"shoot --case a --T -2 --guess x", "--T must be a number in"},
         BadInput{"shoot --case a --guess /nonexistent/guess.json", "cannot read guess file"},
         BadInput{"shoot --case a --guess " + Written("broken.json", "{\"nodes\": [1, 2"),
                  "is not valid JSON"},
@@ -138,7 +138,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"shoot --case a --guess " +
                      Written("short.json", "{\"q0\": [0,0,0], \"p0\": [1,2,3,4,5]}"),
                  "q0 must be an array of 5 numbers"},
-        BadInput{"shoot --case a --guess " + Written("header.csv", "t,x\n0,1\n"), "header must be"},
+        BadInput{"shoot --case a --guess " + Written("header.csv", "t,x\n0,1\n"), "header must have the columns"},
         BadInput{
             "shoot --case a --guess " +
                 Written(
@@ -149,7 +149,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"shoot --case a --bc 'x(T)=1' --guess x",
                  "exactly one of --case NAME and --bc TEXT"},
         BadInput{"shoot --guess x", "exactly one of --case NAME and --bc TEXT"},
-        BadInput{"shoot --case a --nodes 0 --guess x", "--nodes must be at least 1"},
+        BadInput{"shoot --case a --nodes 0 --guess x", "--nodes must be between 1 and"},
         BadInput{"shoot --case j --guess " + GuessFile("j", false) + " --plot out.pdf",
                  "must end in .png or .svg"}),
     [](const ::testing::TestParamInfo<BadInput>& info) {
@@ -180,11 +180,11 @@ TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
 
 TEST(ShootCliTest, SearchOptionsAreValidated) {
   for (const auto& [arguments, message] :
-       {std::pair{"shoot --case a --starts 0", "--starts must be at least 1"},
-        std::pair{"shoot --case a --max-seconds -1", "--max-seconds must not be negative"},
-        std::pair{"shoot --case a --energy-window -0.5", "--energy-window must be >= 0"},
-        std::pair{"shoot --case a --threads 0", "--threads must be at least 1"},
-        std::pair{"shoot --case a --shoot-best 0", "--shoot-best must be at least 1"}}) {
+       {std::pair{"shoot --case a --starts 0", "--starts must be between 1 and"},
+        std::pair{"shoot --case a --max-seconds -1", "--max-seconds must be a number >= 0"},
+        std::pair{"shoot --case a --energy-window -0.5", "--energy-window must be a number >= 0"},
+        std::pair{"shoot --case a --threads 0", "--threads must be between 1 and"},
+        std::pair{"shoot --case a --shoot-best 0", "--shoot-best must be between 1 and"}}) {
     const CommandResult r = RunNauplius(arguments);
     EXPECT_EQ(r.status, 2) << arguments;
     EXPECT_NE(r.err.find(message), std::string::npos) << r.err;

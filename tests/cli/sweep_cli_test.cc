@@ -44,7 +44,7 @@ TEST(SweepCliTest, BadInputExitsTwo) {
         std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 1 --to 1",
                   "--from and --to must differ"},
         std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --steps 0",
-                  "--steps must be at least 1"},
+                  "--steps must be between 1 and"},
         std::pair{"sweep --bc 'x(T)=1' --vary 'x(T)' --from 0 --to 1 --continuation spline",
                   "--continuation must be"},
         std::pair{"sweep --bc 'x(T)=1' --from 0 --to 1", "--vary LHS is required"},

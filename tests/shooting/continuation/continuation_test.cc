@@ -36,7 +36,7 @@ TEST(ContinuationTest, RotationEnergyIsQuadraticAlongTheWholeSweep) {
     options.to = kPi;
     options.steps = 12;
     const ContinuationResult r = Continue(problem, equation, ColdStart(problem).nodes, options);
-    ASSERT_TRUE(r.completed) << r.status;
+    ASSERT_TRUE(r.completed()) << r.message;
     EXPECT_GE(r.points.size(), 13u);
     EXPECT_NEAR(r.points.back().value, kPi, 1e-12);
     for (const auto& p : r.points) {
@@ -64,7 +64,7 @@ TEST(ContinuationTest, StrokeWithRotationAgreesWithIndependentColdStarts) {
     return found.extremals.front();
   };
   const ContinuationResult r = Continue(problem, equation, ColdStart(problem).nodes, options);
-  ASSERT_TRUE(r.completed) << r.status;
+  ASSERT_TRUE(r.completed()) << r.message;
   int compared = 0;
   for (std::size_t i = 2; i < r.points.size(); i += 9) {
     // A point superseded by a jump at the same value is not on the reported curve.
@@ -93,7 +93,7 @@ TEST(ContinuationTest, RowAPositionSweepIsSmoothAndConverged) {
   options.to = 0.3;
   options.steps = 14;
   const ContinuationResult r = Continue(problem, equation, ColdStart(problem).nodes, options);
-  ASSERT_TRUE(r.completed) << r.status;
+  ASSERT_TRUE(r.completed()) << r.message;
   for (std::size_t i = 0; i < r.points.size(); ++i) {
     EXPECT_TRUE(r.points[i].extremal.converged()) << i;
     if (i == 0) continue;
@@ -127,23 +127,23 @@ TEST(ContinuationTest, FollowsTheElasticaSecondBranchThroughAFold) {
   options.steps = 10;
   options.max_points = 60;
   const ContinuationResult r = Continue(problem, equation, second->nodes, options);
-  ASSERT_EQ(r.folds.size(), 1u) << r.status;
+  ASSERT_EQ(r.folds.size(), 1u) << r.message;
   const double fold = r.folds.front().value;
   EXPECT_GT(fold, 0.15);
   EXPECT_LT(fold, 0.25);
   // After the fold the branch comes back: y(T) increases again.
   EXPECT_GT(r.points.back().value, fold + 0.05);
-  EXPECT_FALSE(r.completed);
+  EXPECT_FALSE(r.completed());
   // Natural stepping on the same branch: fine above the fold, impossible below it.
   ContinuationOptions natural = options;
   natural.method = ContinuationMethod::kNatural;
   natural.to = fold + 0.02;
   natural.steps = 12;
   natural.max_points = 0;
-  EXPECT_TRUE(Continue(problem, equation, second->nodes, natural).completed);
+  EXPECT_TRUE(Continue(problem, equation, second->nodes, natural).completed());
   natural.to = fold - 0.03;
   natural.steps = 12;
-  EXPECT_FALSE(Continue(problem, equation, second->nodes, natural).completed);
+  EXPECT_FALSE(Continue(problem, equation, second->nodes, natural).completed());
 }
 
 TEST(ContinuationTest, RejectsBadArguments) {

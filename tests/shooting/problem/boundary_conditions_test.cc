@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "nauplius/shooting/problem/shooting_problem.h"
+#include "nauplius/shooting/problem/symmetries.h"
 
 namespace nauplius::shooting {
 namespace {

@@ -2,6 +2,7 @@
 // RK4 pose against an independent integration (CVODES, hamiltonian/prescribed_stroke.h), the
 // rotation problem's closed form E = 9Δφ²/(4π) (MODEL.md §8), and the costate fit against an
 // independently computed extremal (tests/data/reference).
+#include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,7 @@
 // The shooting engine against independent solutions: the reference extremals of MODEL.md §8
 // (scipy prototype), and, for boundary-condition families not in the table, solutions
 // converged at one resolution (K = 10) and re-found at another (K = 20) from 1e-3 guesses.
+#include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/solver/multiple_shooting.h"
 
 #include <gtest/gtest.h>
@@ -26,7 +27,7 @@ TEST(MultipleShootingTest, ConvergesBackToEveryReferenceExtremal) {
     Perturb(guess, 1e-3, 7);
     const Extremal extremal = SolveExtremal(problem, guess);
     EXPECT_TRUE(extremal.converged())
-        << reference.name << ": " << extremal.verification.unmet.front();
+        << reference.name << ": " << extremal.verification.unmet.front().message;
     EXPECT_NEAR(extremal.energy(), reference.energy, 1e-8 * reference.energy) << reference.name;
     EXPECT_LE(extremal.verification.residual, kVerifiedResidual);
   }
@@ -100,7 +101,7 @@ TEST_P(FamilyTest, ConvergesAtTwoResolutionsToTheSameExtremal) {
   options.shooting.max_iterations = 200;
   const Extremal first = SolveExtremal(
       coarse, NodesFromTrajectory(coarse, reference.times, reference.states, true), options);
-  ASSERT_TRUE(first.converged()) << GetParam().bc << ": " << first.verification.unmet.front();
+  ASSERT_TRUE(first.converged()) << GetParam().bc << ": " << first.verification.unmet.front().message;
   // Re-find it with K = 20 from a 1e-3 perturbation of the K = 10 solution.
   ShootingProblem fine = coarse;
   fine.segments = 20;
@@ -143,7 +144,7 @@ TEST(MultipleShootingTest, RowDFitsTheBoxAfterBodyLabelShift) {
   options.verification.require_box = true;
   const Extremal extremal = SolveExtremal(
       problem, NodesFromTrajectory(problem, reference.times, reference.states, true), options);
-  ASSERT_TRUE(extremal.converged()) << extremal.verification.unmet.front();
+  ASSERT_TRUE(extremal.converged()) << extremal.verification.unmet.front().message;
   EXPECT_LE(extremal.verification.box_violation, kBoxTolerance);
   EXPECT_TRUE(extremal.box_shift.any());
 }

@@ -1,0 +1,123 @@
+#include "nauplius/cli/gnuplot.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/io/files.h"
+
+extern char** environ;
+
+namespace nauplius::cli {
+
+namespace {
+
+struct ProgramResult {
+  bool started = false;
+  int status = -1;
+  std::string output;  // standard output and error, at most kMaxOutput bytes
+};
+
+// argv[0] is looked up in PATH; nothing is interpreted by a shell.
+ProgramResult RunProgram(const std::vector<std::string>& argv) {
+  constexpr std::size_t kMaxOutput = 4096;
+  ProgramResult result;
+  int pipe_fds[2];
+  if (::pipe2(pipe_fds, O_CLOEXEC) != 0) return result;
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDERR_FILENO);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int spawned = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(pipe_fds[1]);
+  if (spawned != 0) {
+    ::close(pipe_fds[0]);
+    return result;
+  }
+  result.started = true;
+  char buffer[1024];
+  for (;;) {
+    const ssize_t n = ::read(pipe_fds[0], buffer, sizeof buffer);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    if (result.output.size() < kMaxOutput) result.output.append(buffer, std::size_t(n));
+  }
+  ::close(pipe_fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  result.status = status;
+  return result;
+}
+
+void ReplaceAll(std::string& text, const std::string& token, const std::string& value) {
+  for (std::size_t at = text.find(token); at != std::string::npos;
+       at = text.find(token, at + value.size())) {
+    text.replace(at, token.size(), value);
+  }
+}
+
+std::string FirstLine(std::string text) {
+  for (char& c : text) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  return text.substr(0, 200);
+}
+
+}  // namespace
+
+std::string GnuplotQuoted(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text) {
+    // A line break would end the script line; paths never contain one (files.h refuses them).
+    if (static_cast<unsigned char>(c) < 0x20) c = ' ';
+    quoted += c == '\'' ? std::string("''") : std::string(1, c);
+  }
+  return quoted + "'";
+}
+
+std::string GnuplotTerminal(const std::string& path, int width, int height) {
+  const std::string extension = std::filesystem::path(path).extension().string();
+  const std::string size = std::to_string(width) + "," + std::to_string(height);
+  if (extension == ".png") return "pngcairo size " + size + " font ',10'";
+  if (extension == ".svg") return "svg size " + size + " font ',10'";
+  throw core::InputError("--plot FILE must end in .png or .svg, got '" + path + "'");
+}
+
+void RenderGnuplot(const std::string& output_path, const std::string& script,
+                   const std::vector<std::string>& data) {
+  std::vector<std::unique_ptr<shooting::TemporaryOutput>> data_files;
+  std::string text = script;
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    data_files.push_back(std::make_unique<shooting::TemporaryOutput>(output_path, ".data"));
+    shooting::WriteFileAtomically(data_files.back()->path(), data[i]);
+    ReplaceAll(text, "@DATA" + std::to_string(i) + "@", GnuplotQuoted(data_files.back()->path()));
+  }
+  shooting::TemporaryOutput image(output_path);
+  ReplaceAll(text, "@OUTPUT@", GnuplotQuoted(image.path()));
+  shooting::TemporaryOutput script_file(output_path, ".gp");
+  shooting::WriteFileAtomically(script_file.path(), text);
+  const ProgramResult run = RunProgram({"gnuplot", script_file.path()});
+  if (!run.started) {
+    throw core::IoError("cannot run gnuplot for --plot (is gnuplot-nox installed?)");
+  }
+  if (!WIFEXITED(run.status) || WEXITSTATUS(run.status) != 0) {
+    throw core::IoError("gnuplot failed for --plot '" + output_path + "': " + FirstLine(run.output));
+  }
+  image.Commit();
+}
+
+}  // namespace nauplius::cli

@@ -1,0 +1,25 @@
+// One pool of worker threads for the whole process, and ParallelFor on top of it: independent
+// tasks whose results go to caller-owned slots, so outcomes never depend on scheduling
+// (docs/methods.md, "Threads"). The caller's thread always works on its own loop, so nested
+// loops (segments inside a search's starts) cannot deadlock: a loop whose helpers are all
+// busy elsewhere simply runs on its caller.
+#pragma once
+
+#include <functional>
+
+namespace nauplius::core {
+
+// Largest thread count accepted anywhere (options are validated against it).
+inline constexpr int kMaxThreads = 64;
+
+// Runs task(i) for i = 0..count−1 on up to `threads` threads (the caller's included).
+// No task starts once stop() returns true or a task has thrown; the first exception thrown
+// by a task is rethrown in the caller after every started task has finished.
+// Requires 1 ≤ threads ≤ kMaxThreads (aborts otherwise: callers validate user input).
+void ParallelFor(int count, int threads, const std::function<void(int)>& task,
+                 const std::function<bool()>& stop = {});
+
+// Worker threads the pool has started so far (it grows on demand up to kMaxThreads − 1).
+int PoolWorkers();
+
+}  // namespace nauplius::core

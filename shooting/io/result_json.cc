@@ -1,0 +1,221 @@
+#include "nauplius/shooting/io/result_json.h"
+
+#include "nauplius/hamiltonian/normal_hamiltonian.h"
+
+namespace nauplius::shooting {
+
+namespace {
+
+nlohmann::json Array(const Eigen::VectorXd& v) {
+  nlohmann::json a = nlohmann::json::array();
+  for (double x : v) a.push_back(x);
+  return a;
+}
+
+nlohmann::json NodesJson(const Extremal& extremal, double horizon) {
+  const std::vector<double> times = extremal.structure.NodeTimes(horizon);
+  nlohmann::json list = nlohmann::json::array();
+  for (Eigen::Index k = 0; k < extremal.nodes.cols(); ++k) {
+    nlohmann::json node = {times[std::size_t(k)]};
+    for (int i = 0; i < 10; ++i) node.push_back(extremal.nodes(i, k));
+    list.push_back(node);
+  }
+  return list;
+}
+
+nlohmann::json MultipliersJson(const Verification& v) {
+  nlohmann::json arcs = nlohmann::json::array();
+  for (const ArcMultiplier& m : v.arc_multipliers) {
+    arcs.push_back({{"face", m.face.name()},
+                    {"t0", m.t0},
+                    {"t1", m.t1},
+                    {"eta_min", m.eta_min},
+                    {"eta_max", m.eta_max}});
+  }
+  nlohmann::json ends = nlohmann::json::array();
+  for (const EndpointMultiplier& m : v.endpoint_multipliers) {
+    ends.push_back({{"face", m.face.name()}, {"at", m.at_end ? "T" : "0"}, {"value", m.value}});
+  }
+  return {{"boundary_arcs", arcs}, {"endpoints", ends}};
+}
+
+nlohmann::json VerificationJson(const ProblemSpec& spec, const Verification& v) {
+  return {{"rtol", v.rtol},
+          {"atol", v.atol},
+          {"residual_tolerance", kVerifiedResidual},
+          {"H_drift_tolerance", kVerifiedHamiltonianDrift},
+          {"energy_tolerance", kVerifiedEnergyAgreement},
+          {"box_tolerance", spec.box ? nlohmann::json(kBoxTolerance) : nlohmann::json()},
+          {"continuity_residual", v.continuity_residual},
+          {"boundary_residual", v.boundary_residual},
+          {"transversality_residual", v.transversality_residual},
+          {"worst_equation", v.worst_equation},
+          {"H", v.hamiltonian},
+          {"energy_quadrature", v.energy_quadrature},
+          {"unmet", v.unmet_messages()}};
+}
+
+nlohmann::json SolveJson(const Extremal& extremal) {
+  return {{"segments", extremal.structure.total_segments()},
+          {"termination", TerminationName(extremal.solve.termination)},
+          {"iterations", extremal.solve.iterations},
+          {"integrations", extremal.solve.integrations},
+          {"seconds", extremal.solve.seconds},
+          {"final_residual", extremal.solve.final_residual},
+          {"message", extremal.solve.message},
+          {"gauges", extremal.gauges.why},
+          {"phase_condition", extremal.gauges.time_shift_phase}};
+}
+
+nlohmann::json TurningJson(const std::vector<TurningPoint>& list) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& t : list) {
+    a.push_back({{"value", t.value}, {"energy", t.energy}, {"after_point", t.after_point}});
+  }
+  return a;
+}
+
+}  // namespace
+
+nlohmann::json ArcsJson(const Extremal& extremal, double horizon) {
+  nlohmann::json arcs = nlohmann::json::array();
+  const ArcStructure& s = extremal.structure;
+  for (int a = 0; a < s.arc_count(); ++a) {
+    nlohmann::json arc = {{"kind", s.arcs[a].kind == ArcKind::kInterior ? "interior" : "boundary"},
+                          {"t0", s.arc_start(a, horizon)},
+                          {"t1", s.arc_end(a, horizon)},
+                          {"segments", s.arcs[a].segments}};
+    if (s.arcs[a].kind == ArcKind::kBoundary) arc["face"] = s.arcs[a].face.name();
+    arcs.push_back(arc);
+  }
+  return arcs;
+}
+
+nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, bool with_nodes) {
+  const auto& v = extremal.verification;
+  const auto& nodes = extremal.nodes;
+  nlohmann::json doc;
+  doc["converged"] = v.converged;
+  doc["energy"] = v.energy;
+  doc["residual"] = v.residual;
+  doc["H_drift"] = v.hamiltonian_drift;
+  doc["box_violation"] = v.box_violation;
+  doc["q0"] = Array(nodes.col(0).head(5));
+  doc["qT"] = Array(nodes.col(nodes.cols() - 1).head(5));
+  doc["p0"] = Array(nodes.col(0).tail(5));
+  doc["T"] = spec.problem.horizon;
+  doc["bc"] = spec.bc_text;
+  doc["arcs"] = ArcsJson(extremal, spec.problem.horizon);
+  doc["multipliers"] = MultipliersJson(v);
+  if (with_nodes) doc["nodes"] = NodesJson(extremal, spec.problem.horizon);
+  doc["verification"] = VerificationJson(spec, v);
+  doc["solve"] = SolveJson(extremal);
+  return doc;
+}
+
+nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extremal) {
+  const auto& v = extremal.verification;
+  return {{"converged", v.converged},
+          {"energy", v.energy},
+          {"residual", v.residual},
+          {"box_violation", v.box_violation},
+          {"q0", Array(extremal.nodes.col(0).head(5))},
+          {"p0", Array(extremal.nodes.col(0).tail(5))},
+          {"arcs", ArcsJson(extremal, spec.problem.horizon)}};
+}
+
+nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
+  nlohmann::json doc;
+  if (report.best) {
+    doc = ExtremalJson(spec, *report.best, true);
+  } else {
+    doc["converged"] = false;
+    doc["energy"] = nullptr;
+    doc["T"] = spec.problem.horizon;
+    doc["bc"] = spec.bc_text;
+  }
+  doc["status"] = report.status;
+  doc["reason"] = report.reason;
+  doc["extremals"] = nlohmann::json::array();
+  for (const Extremal* e : report.extremals) doc["extremals"].push_back(ExtremalSummaryJson(spec, *e));
+  if (!spec.name.empty()) doc["case"] = spec.name;
+  if (spec.paper_energy) doc["paper_energy"] = *spec.paper_energy;
+  if (spec.peer_energy) doc["peer_energy"] = *spec.peer_energy;
+  doc["box"] = spec.box;
+  if (report.search) {
+    const GlobalSearchResult& found = *report.search;
+    nlohmann::json stats = {{"starts", found.candidates},
+                            {"seed", report.seed},
+                            {"direct_solutions", found.direct_converged},
+                            {"shooting_runs", found.shooting_runs},
+                            {"converged_runs", found.converged_runs},
+                            {"distinct", found.extremals.size()},
+                            {"seconds", found.seconds},
+                            {"direct_seconds", found.direct_seconds},
+                            {"time_limited", found.time_limited}};
+    if (!found.outside_box.empty()) {
+      stats["outside_box"] = nlohmann::json::array();
+      for (const auto& e : found.outside_box) stats["outside_box"].push_back(ExtremalSummaryJson(spec, e));
+    }
+    doc["search"] = stats;
+  }
+  return doc;
+}
+
+nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
+                         const std::string& method, const ContinuationResult& result,
+                         int probe_every) {
+  nlohmann::json doc;
+  doc["vary"] = vary;
+  doc["bc"] = spec.bc_text;
+  doc["method"] = method;
+  doc["points"] = nlohmann::json::array();
+  for (const auto& p : result.points) {
+    nlohmann::json point = ExtremalJson(spec, p.extremal, false);
+    for (const char* key : {"verification", "solve", "bc", "T", "qT"}) point.erase(key);
+    point["value"] = p.value;
+    point["tangent_parameter"] = p.tangent_parameter;
+    point["corrector_iterations"] = p.corrector_iterations;
+    doc["points"].push_back(point);
+  }
+  doc["folds"] = TurningJson(result.folds);
+  doc["branch_points"] = TurningJson(result.branch_points);
+  doc["jumps"] = nlohmann::json::array();
+  for (const auto& j : result.jumps) {
+    doc["jumps"].push_back({{"value", j.value},
+                            {"from_energy", j.from_energy},
+                            {"to_energy", j.to_energy},
+                            {"after_point", j.after_point}});
+  }
+  doc["completed"] = result.completed();
+  doc["status"] = ContinuationStatusName(result.status);
+  doc["reason"] = result.message;
+  doc["probe_every"] = probe_every;
+  doc["box"] = spec.box;
+  doc["seconds"] = result.seconds;
+  doc["integrations"] = result.integrations;
+  return doc;
+}
+
+TrajectoryTable Trajectory(const Extremal& extremal) {
+  const hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
+  TrajectoryTable table;
+  table.header = {"t",  "x",   "y",    "phi",     "theta1",  "theta2", "px",
+                  "py", "pphi", "ptheta1", "ptheta2", "u1",      "u2",     "arc"};
+  const auto& v = extremal.verification;
+  for (std::size_t i = 0; i < v.times.size(); ++i) {
+    if (!table.rows.empty() && v.times[i] <= table.rows.back()[0]) continue;
+    std::vector<double> row = {v.times[i]};
+    row.insert(row.end(), v.states[i].data(), v.states[i].data() + 10);
+    // On a boundary arc the resting leg's control is 0: its P_i vanishes (verification.h).
+    double u[2];
+    h.Controls(v.states[i].data(), u);
+    row.push_back(u[0]);
+    row.push_back(u[1]);
+    row.push_back(i < v.arcs.size() ? double(v.arcs[i]) : 0.0);
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
+}  // namespace nauplius::shooting

@@ -1,0 +1,51 @@
+// The results of `shoot` and `sweep` as the JSON documents of docs/json.md, and the dense
+// trajectory table (t, z, u) behind --csv, the plots and the Python arrays. Every front end
+// builds its output from these, so the command line and the Python module agree to the digit.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "nauplius/shooting/continuation/continuation.h"
+#include "nauplius/shooting/io/problem_spec.h"
+#include "nauplius/shooting/search/global_search.h"
+#include "nauplius/shooting/solver/extremal.h"
+
+namespace nauplius::shooting {
+
+// One extremal: {"converged", "energy", "residual", "H_drift", "box_violation", "q0", "qT",
+// "p0", "T", "bc", "arcs", "multipliers", "nodes"?, "verification", "solve"}.
+nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, bool with_nodes);
+// The short form listed in "extremals": {"energy", "residual", "box_violation", "q0", "p0",
+// "converged", "arcs"}.
+nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extremal);
+
+// The arcs of an extremal: [{"kind", "face"?, "t0", "t1"}, ...].
+nlohmann::json ArcsJson(const Extremal& extremal, double horizon);
+
+// What a `shoot` run found. `best` may be null (nothing usable: status "no_start").
+struct ShootReport {
+  const Extremal* best = nullptr;
+  std::vector<const Extremal*> extremals;  // distinct converged ones, lowest first
+  const GlobalSearchResult* search = nullptr;  // null for a local solve from a guess
+  unsigned seed = 1;
+  std::string status;  // "converged", "not_converged", "outside_box", "no_start", "stopped"
+  std::string reason;  // one line
+};
+nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report);
+
+// A sweep: {"vary", "bc", "method", "points", "folds", "branch_points", "jumps", "completed",
+// "status", "reason", ...}.
+nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
+                         const std::string& method, const ContinuationResult& result,
+                         int probe_every);
+
+// The verification's samples, one row per distinct time: t, z (10 values), u1, u2, arc.
+struct TrajectoryTable {
+  std::vector<std::string> header;  // t,x,y,phi,theta1,theta2,px,...,ptheta2,u1,u2,arc
+  std::vector<std::vector<double>> rows;
+};
+TrajectoryTable Trajectory(const Extremal& extremal);
+
+}  // namespace nauplius::shooting
