@@ -23,10 +23,25 @@ std::string Trim(std::string_view s) {
   return std::string(s.substr(a, b - a));
 }
 
-std::string RemoveSpaces(std::string_view s) {
+bool WordCharacter(char c) {
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_';
+}
+
+// The text without spaces. Spaces separate tokens only: inside a number or a name ("1 0",
+// "the ta1") they would silently change the meaning, so they are an error.
+std::string RemoveSpaces(std::string_view s, std::string_view item) {
   std::string out;
+  bool space_after_word = false;
   for (char c : s) {
-    if (!std::isspace(static_cast<unsigned char>(c))) out += c;
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      space_after_word = space_after_word || (!out.empty() && WordCharacter(out.back()));
+      continue;
+    }
+    if (space_after_word && WordCharacter(c) && !out.empty() && WordCharacter(out.back())) {
+      throw core::InputError("a space inside a number or name in '" + std::string(item) + "'");
+    }
+    space_after_word = false;
+    out += c;
   }
   return out;
 }
@@ -73,7 +88,7 @@ double Value(const std::string& text, const std::string& item) {
 }
 
 BoundaryEquation ParseEquation(const std::string& item) {
-  const std::string s = RemoveSpaces(item);
+  const std::string s = RemoveSpaces(item, item);
   const std::size_t eq = s.find('=');
   if (eq == std::string::npos || s.find('=', eq + 1) != std::string::npos) {
     throw core::InputError("'" + item +
@@ -162,14 +177,24 @@ std::string BoundaryEquation::lhs() const {
 }
 
 BoundaryConditions BoundaryConditions::Parse(std::string_view text) {
+  // Real conditions are a few dozen characters; the bounds keep messages one readable line.
+  constexpr std::size_t kMaxText = 4000, kMaxItem = 200;
+  if (text.size() > kMaxText) {
+    throw core::InputError("--bc is too long (" + std::to_string(text.size()) + " characters)");
+  }
+  if (Trim(text).empty()) {
+    throw core::InputError("--bc: empty boundary conditions (give at least one equation)");
+  }
   BoundaryConditions bc;
   std::string item;
   auto flush = [&](const std::string& raw) {
     const std::string trimmed = Trim(raw);
     if (trimmed.empty()) {
-      if (!Trim(text).empty())
-        throw core::InputError("empty item in --bc '" + std::string(text) + "'");
-      return;
+      throw core::InputError("empty item in --bc '" + std::string(text.substr(0, 80)) + "'");
+    }
+    if (trimmed.size() > kMaxItem) {
+      throw core::InputError("--bc item too long (" + std::to_string(trimmed.size()) +
+                             " characters): '" + trimmed.substr(0, 40) + "...'");
     }
     if (trimmed == "stroke") {
       for (int c = 3; c < 5; ++c) {
@@ -354,7 +379,7 @@ bool BoundaryConditions::fixed_at_end(int component) const {
 }
 
 int BoundaryConditions::FindEquation(std::string_view lhs) const {
-  const std::string wanted = RemoveSpaces(lhs);
+  const std::string wanted = RemoveSpaces(lhs, lhs);
   for (std::size_t i = 0; i < equations_.size(); ++i) {
     if (equations_[i].lhs() == wanted) return static_cast<int>(i);
   }

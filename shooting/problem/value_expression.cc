@@ -13,6 +13,9 @@ namespace nauplius::shooting {
 
 namespace {
 
+// Parentheses and signs nested deeper than this are refused (real values need a handful).
+constexpr int kMaxNesting = 100;
+
 class ExpressionParser {
  public:
   explicit ExpressionParser(std::string_view text) : text_(text) {}
@@ -28,7 +31,10 @@ class ExpressionParser {
 
  private:
   [[noreturn]] void Fail(const std::string& why) const {
-    throw core::InputError("bad value '" + std::string(text_) + "': " + why);
+    // Long input is cut in the message (one readable line).
+    const std::string shown = text_.size() > 60 ? std::string(text_.substr(0, 57)) + "..."
+                                                : std::string(text_);
+    throw core::InputError("bad value '" + shown + "': " + why);
   }
   void SkipSpace() {
     while (pos_ < text_.size() && std::isspace(static_cast<unsigned char>(text_[pos_]))) ++pos_;
@@ -71,6 +77,15 @@ class ExpressionParser {
     }
   }
   double Unary() {
+    // Recursion depth is bounded: a hostile "((((…" must not overflow the stack.
+    if (++depth_ > kMaxNesting) {
+      Fail("nested too deeply (more than " + std::to_string(kMaxNesting) + " levels)");
+    }
+    const double value = UnaryBody();
+    --depth_;
+    return value;
+  }
+  double UnaryBody() {
     if (Accept('-')) return -Unary();
     if (Accept('+')) return Unary();
     if (Accept('(')) {
@@ -124,6 +139,7 @@ class ExpressionParser {
 
   std::string_view text_;
   std::size_t pos_ = 0;
+  int depth_ = 0;
 };
 
 }  // namespace
