@@ -28,8 +28,16 @@ void AddProblemOptions(CLI::App& command, ProblemOptions& options) {
       "--box,!--no-box", [&options](std::int64_t count) { options.box = count > 0; },
       "Impose the leg box 0 <= theta1 <= pi <= theta2 <= 2*pi (default: the case's setting, "
       "else off)");
-  command.add_option("--nodes", options.segments, "Number of shooting segments K")
-      ->default_val(shooting::kDefaultSegments);
+  command
+      .add_option_function<int>(
+          "--nodes",
+          [&options](int segments) {
+            options.segments = segments;
+            options.segments_given = true;
+          },
+          "Number of shooting segments K (default: chosen from the problem, at least 20, "
+          "refined when a solve ends close to convergence)")
+      ->type_name("K");
   command.add_option("--examples", options.examples, "Folder of the case files")->type_name("DIR");
 }
 

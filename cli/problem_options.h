@@ -15,7 +15,7 @@ struct ProblemOptions {
   std::string case_name, bc;
   std::optional<std::string> horizon;
   std::optional<bool> box;
-  bool bc_given = false, case_given = false;
+  bool bc_given = false, case_given = false, segments_given = false;
   int segments = shooting::kDefaultSegments;
   std::string examples;  // --examples DIR
 };

@@ -46,6 +46,8 @@ shooting::ExtremalOptions MakeExtremalOptions(const ShootOptions& options, bool 
   extremal.set_stop(stop);
   extremal.shooting.max_iterations = options.max_iterations;
   extremal.shooting.threads = options.search.threads;
+  // --nodes K given: exactly K segments, as asked.
+  extremal.refine = !options.problem.segments_given;
   if (isatty(STDERR_FILENO)) {
     extremal.shooting.progress = [](int iteration, double residual) {
       std::cerr << fmt::format("\r  LM iteration {:3d}  residual {:.3e}", iteration, residual)
@@ -129,6 +131,7 @@ int RunGlobalSearch(const ShootOptions& options, const shooting::ProblemSpec& sp
   search.extremal.shooting.progress = nullptr;
   search.stop = stop;
   search.max_seconds = 0.0;  // the deadline is in the stop token, for the whole run
+  search.auto_segments = !options.problem.segments_given;
   search.progress = SearchProgressPrinter();
   const shooting::GlobalSearchResult found = shooting::FindExtremals(spec.problem, search);
   if (search.progress) std::cerr << '\n';

@@ -12,7 +12,7 @@
 #include "nauplius/cli/gnuplot.h"
 #include "nauplius/cli/problem_options.h"
 #include "nauplius/core/errors.h"
-#include "nauplius/shooting/continuation/sweep.h"
+#include "nauplius/shooting/search/sweep.h"
 #include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/io/guess_file.h"

@@ -1,7 +1,7 @@
 # One library per concept, dependencies one way:
-# problem <- solver <- search <- continuation <- io.
+# problem <- solver <- continuation <- search <- io.
 add_subdirectory(problem)
 add_subdirectory(solver)
-add_subdirectory(search)
 add_subdirectory(continuation)
+add_subdirectory(search)
 add_subdirectory(io)

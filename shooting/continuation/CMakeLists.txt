@@ -1,4 +1,4 @@
 nauplius_library(shooting_continuation
-  SOURCES continuation.cc sweep.cc
-  PUBLIC nauplius::shooting_search
+  SOURCES continuation.cc
+  PUBLIC nauplius::shooting_solver
   PRIVATE fmt::fmt)

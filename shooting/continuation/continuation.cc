@@ -11,6 +11,7 @@
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
+#include "nauplius/hamiltonian/normal_hamiltonian.h"
 #include "nauplius/shooting/solver/shooting_system.h"
 
 namespace nauplius::shooting {
@@ -36,10 +37,10 @@ struct Linearization {
 class BranchFollower {
  public:
   BranchFollower(const ShootingProblem& generic, const ArcStructure& structure,
-                 int parameter_equation, const Nodes& start, double lambda,
+                 const std::vector<SweptEquation>& swept, const Nodes& start, double lambda,
                  const ContinuationOptions& options)
       : system_(generic, structure, start, options.flow, options.threads),
-        parameter_equation_(parameter_equation),
+        swept_(swept),
         held_values_(start.col(0)) {
     const std::vector<int>& held = system_.gauges().symmetry_held;
     for (int i = 0; i < 10 * (system_.segments() + 1); ++i) {
@@ -62,7 +63,7 @@ class BranchFollower {
   long integrations() const { return system_.integrations(); }
   ShootingProblem ProblemAt(double lambda) const {
     ShootingProblem p = system_.problem();
-    p.bc.SetValue(parameter_equation_, lambda);
+    for (const SweptEquation& s : swept_) p.bc.SetValue(s.equation, s.coefficient * lambda);
     return p;
   }
   // The nodes and the structure (with junction times) of a point.
@@ -208,7 +209,7 @@ class BranchFollower {
   }
 
   bool Linearize(const Eigen::VectorXd& x) {
-    system_.SetEquationValue(parameter_equation_, x[n_]);
+    for (const SweptEquation& s : swept_) system_.SetEquationValue(s.equation, s.coefficient * x[n_]);
     const ArcStructure structure = StructureOf(x);
     const SystemEvaluation e = system_.Evaluate(NodesOf(x), structure.junctions, true);
     if (!e.ok()) return false;
@@ -224,9 +225,11 @@ class BranchFollower {
           full.col(junction_column + a) * scale_[free_.size() + a];
     }
     lin_.jacobian.col(n_).setZero();
-    // The equation is a·c(0) + b·c(T) − λ = 0 (weighted).
-    lin_.jacobian(system_.EquationRow(parameter_equation_), n_) =
-        -system_.EquationRowWeight(parameter_equation_);
+    // Each equation is a·c(0) + b·c(T) − coefficient·λ = 0 (weighted).
+    for (const SweptEquation& s : swept_) {
+      lin_.jacobian(system_.EquationRow(s.equation), n_) =
+          -s.coefficient * system_.EquationRowWeight(s.equation);
+    }
     return true;
   }
   // Unit tangent of {R = 0} at the last linearization: [J; previousᵀ] t = (0, 1).
@@ -247,7 +250,7 @@ class BranchFollower {
   }
 
   ShootingSystem system_;
-  int parameter_equation_;
+  std::vector<SweptEquation> swept_;
   Vector10 held_values_;
   std::vector<int> free_;  // indices into the 10(K+1) node values
   int n_ = 0;
@@ -261,15 +264,17 @@ class BranchFollower {
 // and jumps to lower extremals the probe finds.
 class Sweep {
  public:
-  Sweep(const ShootingProblem& problem, int parameter_equation, const ContinuationOptions& options)
+  Sweep(const ShootingProblem& problem, const std::vector<SweptEquation>& swept,
+        const ContinuationOptions& options)
       : problem_(problem),
-        parameter_equation_(parameter_equation),
+        swept_(swept),
         options_(options),
         direction_(options.to > options.from ? 1.0 : -1.0),
         span_(std::abs(options.to - options.from)),
         grid_(span_ / options.steps),
         generic_(problem) {
-    generic_.bc.SetValue(parameter_equation, options.from + kGenericFraction * (options.to - options.from));
+    const double generic = options.from + kGenericFraction * (options.to - options.from);
+    for (const SweptEquation& s : swept) generic_.bc.SetValue(s.equation, s.coefficient * generic);
   }
 
   ContinuationResult Run(const Extremal& start) {
@@ -278,7 +283,7 @@ class Sweep {
     double from_value = options_.from;
     bool first_segment = true;
     for (;;) {
-      BranchFollower f(generic_, from.structure, parameter_equation_, from.nodes, from_value,
+      BranchFollower f(generic_, from.structure, swept_, from.nodes, from_value,
                        options_);
       std::optional<Extremal> next = FollowBranch(f, first_segment, from_value);
       integrations_ += f.integrations();
@@ -287,6 +292,13 @@ class Sweep {
       first_segment = true;
     }
     if (result_.message.empty()) result_.message = ContinuationStatusName(result_.status);
+    if (!options_.verify_every_point && !result_.points.empty()) {
+      ContinuationPoint& last = result_.points.back();
+      ShootingProblem here = problem_;
+      for (const SweptEquation& s : swept_) here.bc.SetValue(s.equation, s.coefficient * last.value);
+      last.extremal.verification =
+          VerifyExtremal(here, last.extremal.structure, last.extremal.nodes, options_.verification);
+    }
     result_.integrations = integrations_;
     result_.seconds = std::chrono::duration<double>(Clock::now() - started).count();
     return std::move(result_);
@@ -463,7 +475,14 @@ class Sweep {
       if (sampled) e.box_shift = FitToBox(here.bc, samples);
       if (e.box_shift.any()) ApplyBoxShift(e.box_shift, e.nodes);
     }
-    e.verification = VerifyExtremal(here, e.structure, e.nodes, options_.verification);
+    if (options_.verify_every_point) {
+      e.verification = VerifyExtremal(here, e.structure, e.nodes, options_.verification);
+    } else {
+      // Unverified: the energy from H(z(0)) only, for the turning-point bookkeeping.
+      const hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
+      e.verification.hamiltonian = h.Value(e.nodes.col(0).data());
+      e.verification.energy = 2.0 * e.verification.hamiltonian * here.horizon;
+    }
     if (options_.progress) {
       options_.progress(static_cast<int>(result_.points.size()), point.value, e.energy());
     }
@@ -505,7 +524,7 @@ class Sweep {
   }
 
   const ShootingProblem& problem_;
-  int parameter_equation_;
+  std::vector<SweptEquation> swept_;
   const ContinuationOptions& options_;
   double direction_, span_, grid_;
   ShootingProblem generic_;
@@ -569,16 +588,24 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
 
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
                             const Extremal& start, const ContinuationOptions& options) {
+  return Continue(problem, std::vector<SweptEquation>{{parameter_equation, 1.0}}, start, options);
+}
+
+ContinuationResult Continue(const ShootingProblem& problem,
+                            const std::vector<SweptEquation>& swept, const Extremal& start,
+                            const ContinuationOptions& options) {
   options.Validate();
   problem.Validate();
-  if (parameter_equation < 0 ||
-      parameter_equation >= static_cast<int>(problem.bc.equations().size())) {
-    throw core::InputError("the swept equation does not exist");
+  if (swept.empty()) throw core::InputError("a sweep needs an equation to vary");
+  for (const SweptEquation& s : swept) {
+    if (s.equation < 0 || s.equation >= static_cast<int>(problem.bc.equations().size())) {
+      throw core::InputError("the swept equation does not exist");
+    }
   }
   if (start.nodes.cols() != start.structure.total_segments() + 1) {
     throw core::InputError("continuation start has the wrong number of nodes");
   }
-  Sweep sweep(problem, parameter_equation, options);
+  Sweep sweep(problem, swept, options);
   return sweep.Run(start);
 }
 

@@ -30,6 +30,14 @@ inline constexpr int kCorrectorIterations = 8;
 inline constexpr int kMaxContinuationSteps = 100000;
 inline constexpr int kMaxContinuationPoints = 1000000;
 
+// The BC values a sweep moves: equation j takes the value coefficient_j·λ (one equation with
+// coefficient 1 for an ordinary sweep; x(T) and y(T) with the target's components to scale a
+// target).
+struct SweptEquation {
+  int equation = 0;
+  double coefficient = 1.0;
+};
+
 struct ContinuationOptions {
   ContinuationMethod method = ContinuationMethod::kPseudoArclength;
   double from = 0.0, to = 1.0;
@@ -45,6 +53,9 @@ struct ContinuationOptions {
   // and right after each fold or branch point.
   std::function<std::optional<Extremal>(const ShootingProblem&)> probe;
   int probe_every = 0;
+  // Verify every point (as `sweep` reports them); false: only the last one (internal
+  // homotopies, which only need where they arrive).
+  bool verify_every_point = true;
 
   // Throws core::InputError for steps outside 1..kMaxContinuationSteps, equal or non-finite
   // ends, max_points or threads out of range.
@@ -97,6 +108,10 @@ struct ContinuationResult {
 // Throws core::InputError for bad arguments.
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
                             const Extremal& start, const ContinuationOptions& options);
+// The same moving several equations at once (values coefficient·λ, λ from options.from).
+ContinuationResult Continue(const ShootingProblem& problem,
+                            const std::vector<SweptEquation>& swept, const Extremal& start,
+                            const ContinuationOptions& options);
 // The same from the nodes of an unconstrained extremal.
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
                             const Nodes& start, const ContinuationOptions& options);

@@ -152,7 +152,13 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
                             {"distinct", found.extremals.size()},
                             {"seconds", found.seconds},
                             {"direct_seconds", found.direct_seconds},
-                            {"time_limited", found.time_limited}};
+                            {"time_limited", found.time_limited},
+                            {"stop_reason", found.stop_reason},
+                            {"best_origin",
+                             {{"stage", found.best_origin.stage},
+                              {"candidate", found.best_origin.candidate},
+                              {"tier", found.best_origin.tier},
+                              {"label", found.best_origin.label}}}};
     if (!found.outside_box.empty()) {
       stats["outside_box"] = nlohmann::json::array();
       for (const auto& e : found.outside_box) stats["outside_box"].push_back(ExtremalSummaryJson(spec, e));

@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -348,20 +349,63 @@ bool BoundaryConditions::plane_rotation_invariant() const {
   return fixed_at_end(0) == fixed_at_end(1);
 }
 
-bool BoundaryConditions::has_time_shift_symmetry() const {
+double BoundaryConditions::time_shift_defect() const {
+  constexpr double kNever = std::numeric_limits<double>::infinity();
   const bool xy_free_at_end = !fixed_at_end(0) && !fixed_at_end(1);
+  auto to_turn = [](double v) {
+    const double k = std::round(v / (2.0 * std::numbers::pi));
+    return std::abs(v - 2.0 * std::numbers::pi * k);
+  };
+  double defect = 0.0;
   for (int c = 2; c < kComponents; ++c) {
-    int couplings = 0;
+    std::vector<const BoundaryEquation*> mine;
     for (const auto& e : equations_) {
-      if (e.component != c) continue;
-      const bool coupling = e.at_start == -e.at_end && e.at_start != 0.0;
-      const bool periodic = IsMultipleOfTwoPi(e.value) || (c == 2 && xy_free_at_end);
-      if (!coupling || !periodic) return false;
-      ++couplings;
+      if (e.component == c) mine.push_back(&e);
     }
-    if (couplings != 1) return false;
+    const bool coupled = mine.size() == 1 && mine[0]->at_start == -mine[0]->at_end &&
+                         mine[0]->at_start != 0.0;
+    if (c >= 3) {
+      // Legs: periodic strokes only.
+      if (!coupled || !IsMultipleOfTwoPi(mine[0]->value)) return kNever;
+      continue;
+    }
+    // φ: coupled (any offset when (x, y)(T) are free: the rotation per stroke depends on ψ
+    // only), or fixed at both ends (a body-label shift restores φ(0) after the time shift).
+    if (coupled) {
+      if (!xy_free_at_end) defect = std::max(defect, to_turn(mine[0]->value));
+      continue;
+    }
+    if (mine.size() == 2 && fixed_at_start(2) && fixed_at_end(2)) {
+      double start = 0.0, end = 0.0;
+      for (const auto* e : mine) (e->at_end != 0.0 ? end : start) = e->value / (e->at_end != 0.0 ? e->at_end : e->at_start);
+      if (!xy_free_at_end) defect = std::max(defect, to_turn(end - start));
+      continue;
+    }
+    return kNever;
   }
-  return true;
+  return defect;
+}
+
+bool BoundaryConditions::has_time_shift_symmetry() const { return time_shift_defect() < 1e-12; }
+
+std::optional<BoundaryConditions> BoundaryConditions::NearestTimeShiftSymmetric() const {
+  if (!std::isfinite(time_shift_defect())) return std::nullopt;
+  BoundaryConditions symmetric = *this;
+  double start = 0.0;
+  for (const auto& e : equations_) {
+    if (e.component == 2 && e.at_start != 0.0 && e.at_end == 0.0) start = e.value / e.at_start;
+  }
+  const double turn = 2.0 * std::numbers::pi;
+  for (auto& e : symmetric.equations_) {
+    if (e.component != 2) continue;
+    if (e.at_start != 0.0 && e.at_end != 0.0) {
+      e.value = turn * std::round(e.value / turn);  // coupled: the offset
+    } else if (e.at_end != 0.0) {
+      e.value = start + turn * std::round((e.value / e.at_end - start) / turn);
+      e.at_end = 1.0;
+    }
+  }
+  return symmetric;
 }
 
 bool BoundaryConditions::fixed_at_start(int component) const {

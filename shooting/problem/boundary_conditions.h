@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -69,9 +70,17 @@ class BoundaryConditions {
   bool phi_shift_invariant() const;       // every φ equation has a + b = 0
   bool theta_shift_invariant() const;     // every θ1, θ2 equation has a + b = 0
   bool plane_rotation_invariant() const;  // (x,y)(0) = 0 and (x,y)(T) both free or both 0
-  // The time shift along periodic solutions: θ1, θ2 periodic (c(T) = c(0) + 2πk) and φ
-  // coupled, periodic (2πk), or with any offset when (x, y)(T) are both free.
+  // The time shift along periodic solutions (composed with a body-label shift where φ(0) is
+  // fixed): θ1, θ2 periodic (c(T) = c(0) + 2πk) and φ coupled, periodic (2πk), or fixed at both
+  // ends 2πk apart, or with any offset when (x, y)(T) are both free.
   bool has_time_shift_symmetry() const;
+  // How far the BC is from that symmetry: 0 when it has it, the distance of the φ offset to
+  // the nearest 2πk when only that breaks it (a near-symmetric problem, nearly singular),
+  // infinity when the legs are not periodic or φ is otherwise constrained.
+  double time_shift_defect() const;
+  // The nearest BC with that symmetry (the φ offset moved to the nearest 2πk), when the defect
+  // is finite.
+  std::optional<BoundaryConditions> NearestTimeShiftSymmetric() const;
 
   // True when c(0) (resp. c(T)) has a fixed value, i.e. an equation with b = 0 (resp. a = 0).
   bool fixed_at_start(int component) const;

@@ -1,4 +1,4 @@
 nauplius_library(shooting_search
-  SOURCES candidates.cc direct_transcription.cc global_search.cc
-  PUBLIC nauplius::shooting_solver
+  SOURCES candidates.cc direct_transcription.cc global_search.cc sweep.cc
+  PUBLIC nauplius::shooting_continuation
   PRIVATE fmt::fmt)

@@ -1,9 +1,14 @@
-// Seeded candidate leg motions for the global search (the cold start of MODEL.md §8
-// problems): closed loops in the θ-plane (ellipses of various sizes, orientations, phases,
-// one to three laps, both directions) for periodic legs, and straight or looping motions
-// between start and end angles — including diagonal sweeps θ2 = θ1 + π with both legs
-// together, the rotation motion of §7 — otherwise. Every candidate satisfies the BC's
-// equations on θ exactly; the direct method then handles the rest.
+// Candidate leg motions for the global search (docs/methods.md §M6, "Candidates"): paths in
+// the θ-plane that satisfy the BC's θ equations exactly and cover the topologies an optimal
+// stroke can have, in priority order:
+//   tier 0: a seed-independent cover — loops around centres spread over ψ = θ1 − θ2 (legs on
+//           opposite sides, crossing, together), one and two laps, both senses, two sizes, for
+//           periodic legs; diagonal sweeps and straight motions in several directions from
+//           centres spread over ψ for open legs;
+//   tier 1: seed-independent variations — ellipses along and across the diagonal, three laps,
+//           figure-eights, intermediate centres, larger sizes; lines with loops;
+//   tier 2: seeded random draws (centre anywhere on the torus, 1–4 laps, any size, phase).
+// With the leg box imposed, every candidate starts inside the box and loops are sized to it.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,14 +20,18 @@
 namespace nauplius::shooting {
 
 struct LegMotion {
-  std::string label;      // readable description ("2-lap loop, +, 45°")
+  std::string label;      // readable description ("2-lap loop +, psi -180 deg, r 1.2")
+  int tier = 0;
   Eigen::MatrixXd theta;  // 2 × (intervals + 1) on an equal grid over [0, T]
   double phi0 = 0.0;      // φ(0) guess
 };
 
-// `count` candidates for `problem`, the same for the same seed. The first few cycle through
-// the structured types (so small counts still cover them); the rest are random draws.
+// Sizes of the tiers (the first `count` motions are taken from tier 0, 1, 2 in order).
+int CandidateTierSize(const ShootingProblem& problem, int tier, bool box);
+
+// `count` candidates for `problem`, the same for the same seed (tiers 0 and 1 do not depend
+// on it). intervals: grid of the direct stage.
 std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count, unsigned seed,
-                                           int intervals);
+                                           int intervals, bool box = false);
 
 }  // namespace nauplius::shooting

@@ -22,10 +22,55 @@ namespace {
 
 const core::SwimmerModel kModel{2};
 
-// SQP globalization: the largest change of any unknown (radians) in one iteration, and the
-// initial weight of the ℓ1 merit function's constraint term (raised to 1.1·|μ| as needed).
-constexpr double kMaxDirectStep = 0.5;
+// SQP globalization: the initial weight of the ℓ1 merit function's constraint term (raised to
+// 1.1·|μ| as needed).
 constexpr double kInitialMeritPenalty = 10.0;
+
+using Jet5 = core::Dual<core::Dual<double, 5>, 5>;  // value, gradient, Hessian in 5 variables
+
+// The body velocities w(φ, θ1, θ2) in any scalar; for the second-order jets of the SQP
+// (5 variables: φ_k, θ_k, θ_{k+1}) they are evaluated as 3-variable jets and composed by the
+// chain rule, ∇²(w∘y) = Σ ∂²w/∂y_m∂y_n ∇y_m ∇y_nᵀ + Σ ∂w/∂y_m ∇²y_m: the resistance solve, the
+// costly part, then runs on 16 numbers per value instead of 36 (measured: the direct stage
+// 1.6× faster).
+template <typename S>
+void VelocitiesAt(const S& phi, const S* theta, S* w) {
+  core::BodyVelocities(kModel, phi, theta, w);
+}
+
+template <>
+void VelocitiesAt<Jet5>(const Jet5& phi, const Jet5* theta, Jet5* w) {
+  using D1 = core::Dual<double, 3>;
+  using D2 = core::Dual<D1, 3>;
+  auto variable = [](double value, int k) {
+    D2 x(D1::Variable(value, k));
+    x.d[k] = D1(1.0);
+    return x;
+  };
+  const D2 ph = variable(phi.v.v, 0);
+  const D2 th[2] = {variable(theta[0].v.v, 1), variable(theta[1].v.v, 2)};
+  D2 f[6];
+  core::BodyVelocities(kModel, ph, th, f);
+  const Jet5* y[3] = {&phi, &theta[0], &theta[1]};
+  for (int r = 0; r < 6; ++r) {
+    Jet5& out = w[r];
+    out = Jet5(f[r].v.v);
+    for (int i = 0; i < 5; ++i) {
+      double g = 0.0;
+      for (int m = 0; m < 3; ++m) g += f[r].v.d[m] * y[m]->v.d[i];
+      out.v.d[i] = g;
+      out.d[i].v = g;
+      for (int j = 0; j < 5; ++j) {
+        double h = 0.0;
+        for (int m = 0; m < 3; ++m) {
+          h += f[r].v.d[m] * y[m]->d[i].d[j];
+          for (int n = 0; n < 3; ++n) h += f[r].d[m].d[n] * y[m]->v.d[i] * y[n]->v.d[j];
+        }
+        out.d[i].d[j] = h;
+      }
+    }
+  }
+}
 
 // Pose increment over one interval of length h with θ linear from ta to tb (u constant): one
 // RK4 step of d(x, y, φ)/dt = Σ u_i w_i(φ, θ(t)). Only φ enters the right-hand side.
@@ -35,7 +80,7 @@ void StepIncrement(double h, const S& phi, const S* ta, const S* tb, S* delta) {
   auto rate = [&](double tau, const S& ph, S* out) {
     const S theta[2] = {ta[0] + tau * u[0], ta[1] + tau * u[1]};
     S w[6];
-    core::BodyVelocities(kModel, ph, theta, w);
+    VelocitiesAt(ph, theta, w);
     for (int r = 0; r < 3; ++r) out[r] = u[0] * w[r] + u[1] * w[3 + r];
   };
   S k1[3], k2[3], k3[3], k4[3];
@@ -246,6 +291,11 @@ class DirectSqp {
         result.termination = DirectTermination::kStopped;
         break;
       }
+      if (options_.abandon_after > 0 && iteration >= options_.abandon_after &&
+          result.constraint_violation > options_.abandon_violation) {
+        result.termination = DirectTermination::kAbandoned;
+        break;
+      }
       Eigen::VectorXd mu_new;
       const Eigen::VectorXd step = QpStep(mu_new);
       double alpha = 1.0;
@@ -292,7 +342,8 @@ class DirectSqp {
       rows.push_back(g);
     }
     const int n = layout_.intervals;
-    if (gauges.time_shift_phase) {
+    const bool near_symmetric = !options_.box && problem_.bc.time_shift_defect() < options_.phase_gauge_below;
+    if (gauges.time_shift_phase || near_symmetric) {
       Eigen::VectorXd g = Eigen::VectorXd::Zero(size_);
       for (int k = 0; k <= n; ++k) {
         const int previous = k == 0 ? 0 : k - 1, next = k == n ? n : k + 1;
@@ -380,6 +431,7 @@ class DirectSqp {
 
   bool CheckConvergence(DirectSolution& result) const {
     result.constraint_violation = c_.cwiseAbs().maxCoeff();
+    result.violation_history.push_back(result.constraint_violation);
     result.optimality = ReducedStationarity().cwiseAbs().maxCoeff() /
                         std::max(1.0, gradient_.cwiseAbs().maxCoeff());
     if (result.constraint_violation <= options_.constraint_tolerance &&
@@ -477,8 +529,8 @@ class DirectSqp {
     // full step typically shrinks a loop to zero motion, where the displacement (second order
     // in the loop size) has a degenerate Jacobian and the solver cannot recover.
     const double longest = d.cwiseAbs().maxCoeff();
-    if (longest > kMaxDirectStep) {
-      d *= kMaxDirectStep / longest;
+    if (longest > options_.max_step) {
+      d *= options_.max_step / longest;
       if (!options_.box) {
         mu_new = (jacobian_ * jacobian_.transpose()).completeOrthogonalDecomposition().solve(
             -jacobian_ * (gradient_ + hessian_ * d));
@@ -563,6 +615,8 @@ const char* DirectTerminationName(DirectTermination termination) {
       return "line search failure";
     case DirectTermination::kStalled:
       return "stalled";
+    case DirectTermination::kAbandoned:
+      return "abandoned";
     case DirectTermination::kStopped:
       return "stopped";
   }

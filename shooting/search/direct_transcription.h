@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "nauplius/core/stop_token.h"
 
@@ -41,6 +42,19 @@ struct DirectOptions {
   double constraint_tolerance = 1e-8;  // max |boundary equation| to call it feasible
   double optimality_tolerance = 1e-6;  // max |∇L| relative to max(1, |∇E|)
   core::StopToken stop;                // checked every SQP iteration
+  // Give up on a start that is still far from feasible after `abandon_after` iterations
+  // (0: never); the global search tries many and most such starts end at the iteration limit.
+  int abandon_after = 0;
+  double abandon_violation = 1e-2;
+  // The largest change of any unknown (radians) in one SQP step: far from a solution the
+  // linearized boundary equations are poor, and a full step typically shrinks a loop to zero
+  // motion, where the displacement (second order in the loop size) has a degenerate Jacobian.
+  double max_step = 0.5;
+  // Regularize near-symmetric problems: a phase condition also when the BC is only this far
+  // from the time-shift symmetry (BoundaryConditions::time_shift_defect). The direct path is
+  // then a guess at a nearby phase; the shooting, which has no such condition, finds the
+  // extremal. 0: only for exactly symmetric problems.
+  double phase_gauge_below = 0.0;
 };
 
 // Why the SQP ended.
@@ -49,6 +63,7 @@ enum class DirectTermination {
   kMaxIterations,      // the iteration limit
   kLineSearchFailure,  // no step decreased the merit function
   kStalled,            // steps below the rounding level
+  kAbandoned,          // still infeasible after abandon_after iterations
   kStopped,            // deadline or cancellation
 };
 const char* DirectTerminationName(DirectTermination termination);
@@ -64,6 +79,7 @@ struct DirectSolution {
   bool converged = false;   // feasible and stationary
   DirectTermination termination = DirectTermination::kMaxIterations;
   int iterations = 0;       // SQP iterations
+  std::vector<double> violation_history;  // constraint violation at each iteration
   // With the box: which angles rest on a face at the solution (2 × (N+1), 0/1) and their
   // bound multipliers ∂L/∂θ (≥ 0 at lower, ≤ 0 at upper bounds).
   Eigen::MatrixXi on_face;

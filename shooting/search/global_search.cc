@@ -3,16 +3,16 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <mutex>
 #include <numbers>
+#include <optional>
 #include <random>
-#include <stdexcept>
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
+#include "nauplius/shooting/continuation/continuation.h"
 #include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/candidates.h"
 #include "nauplius/shooting/search/direct_transcription.h"
@@ -26,36 +26,81 @@ using Clock = std::chrono::steady_clock;
 // Direct-stage grid: 40 intervals were 2× cheaper than 60 per candidate (0.85 vs 1.63 ms per
 // SQP iteration) and their costate fits (~1e-2) still led shooting to the same extremals.
 constexpr int kSearchDirectIntervals = 40;
+// Candidates solved per batch before the promising ones are shot (4 per thread on 2 cores).
+constexpr int kBatch = 8;
+// A poor costate fit means the path is not near an extremal (measured: shooting from fits
+// above ~0.1 failed); such candidates are not shot.
+constexpr double kUsableFit = 0.2;
+// Direct energies closer than this (relative) are taken as the same basin: one is shot.
+constexpr double kSameDirectEnergy = 5e-3;
+// Random costate starts for open legs (when automatic), tried after the first batch.
+constexpr int kRandomCostateStarts = 6;
+// A problem this close to the time-shift symmetry (in its φ offset) is started from the
+// symmetric problem's extremals.
+constexpr double kNearSymmetry = 0.3;
+constexpr int kHomotopySteps = 4;
+// Far targets: a displacement beyond kFarTarget is reached from kEasyTargetSize by growth
+// steps of kTargetGrowth.
+constexpr double kFarTarget = 1.0;
+constexpr double kEasyTargetSize = 0.7;
+constexpr double kTargetGrowth = 1.4;
+constexpr double kHomotopySeconds = 6.0;
+
+// The displacement (x, y)(T) − (x, y)(0) the BC fixes, if it fixes both ends of x and y.
+std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc) {
+  Eigen::Vector2d start = Eigen::Vector2d::Zero(), end = Eigen::Vector2d::Zero();
+  int fixed = 0;
+  for (const auto& e : bc.equations()) {
+    if (e.component > 1) continue;
+    if (e.at_start != 0.0 && e.at_end == 0.0) {
+      start[e.component] = e.value / e.at_start;
+      ++fixed;
+    } else if (e.at_end != 0.0 && e.at_start == 0.0) {
+      end[e.component] = e.value / e.at_end;
+      ++fixed;
+    }
+  }
+  if (fixed != 4) return std::nullopt;
+  return Eigen::Vector2d(end - start);
+}
 
 struct DirectCandidate {
-  bool usable = false;
+  bool solved = false, usable = false, shot = false;
   double energy = 0.0, fit = 0.0;
   Nodes nodes;
+  DirectSolution path;
 };
 
-// Features invariant under the symmetries of MODEL.md §2 (body-label and 2π shifts,
-// rotations, time shifts, and the discrete ones — leg exchange and time reversal — which map
-// ψ = θ1 − θ2 to −ψ and the net rotation to its opposite): the range of ψ along the path,
-// canonical modulo 2π and reflection, and the size of the net rotation.
-struct Invariants {
-  double psi_low = 0.0, psi_width = 0.0, rotation = 0.0;
-};
+// The finer direct stage for the starts that are shot: the coarse path resampled at
+// kRefinedIntervals and solved again, its costates fitted anew (a coarse path can sit far
+// along a nearly flat valley of near-degenerate extremals, where shooting crawls).
+constexpr int kRefinedIntervals = 120;
 
-Invariants InvariantsOf(const Extremal& e) {
-  Invariants inv;
-  const auto& states = e.verification.states;
-  if (states.empty()) return inv;
-  double low = states.front()[3] - states.front()[4], high = low;
-  for (const auto& z : states) {
-    low = std::min(low, z[3] - z[4]);
-    high = std::max(high, z[3] - z[4]);
+Eigen::MatrixXd Resample(const Eigen::MatrixXd& theta, int n) {
+  const int coarse = static_cast<int>(theta.cols()) - 1;
+  Eigen::MatrixXd fine(2, n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double s = double(k) * coarse / n;
+    const int i = std::min(static_cast<int>(s), coarse - 1);
+    const double w = s - i;
+    fine.col(k) = (1 - w) * theta.col(i) + w * theta.col(i + 1);
   }
-  const double two_pi = 2 * std::numbers::pi;
-  auto wrap = [&](double a) { return a - two_pi * std::floor(a / two_pi); };
-  inv.psi_width = high - low;
-  inv.psi_low = std::min(wrap(low), wrap(-high));
-  inv.rotation = std::abs(e.nodes(2, e.nodes.cols() - 1) - e.nodes(2, 0));
-  return inv;
+  return fine;
+}
+
+struct Start {
+  Nodes nodes;
+  SearchOrigin origin;
+  double direct_energy = 0.0;
+};
+
+bool LegsPeriodic(const BoundaryConditions& bc) {
+  for (int leg : {3, 4}) {
+    int couplings = 0;
+    for (const auto& e : bc.equations()) couplings += e.component == leg && e.at_start == -e.at_end;
+    if (couplings != 1) return false;
+  }
+  return true;
 }
 
 // A random costate start: q(0) from the BC (free angles random in the box), p(0) random with
@@ -73,7 +118,7 @@ Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng) {
   single.col(0) = z0;
   ApplyFixedStartValues(problem.bc, single);
   z0 = single.col(0);
-  // Free start components have zero costate (MODEL.md §6).
+  // Free start components have zero costate (docs/model.md §6).
   const BoundarySystem system = problem.bc.System();
   for (int r = 0; r < 10; ++r) {
     if (!system.transversality[r]) continue;
@@ -83,6 +128,481 @@ Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng) {
   }
   return NodesFromInitialState(problem, z0);
 }
+
+class GlobalSearch {
+ public:
+  GlobalSearch(const ShootingProblem& problem, const GlobalSearchOptions& options)
+      : problem_(problem),
+        options_(options),
+        stop_(options.max_seconds > 0.0 ? options.stop.WithDeadline(options.max_seconds)
+                                        : options.stop),
+        started_(Clock::now()) {
+    direct_options_.intervals = kSearchDirectIntervals;
+    direct_options_.stop = stop_;
+    // Measured on the random-target benchmark: candidates that converge do so in 9–24
+    // iterations, and those still infeasible (> 1e-2) after 12 rarely converge, and then to
+    // minima other candidates reach quickly.
+    direct_options_.max_iterations = 30;
+    direct_options_.abandon_after = 0;
+    // Near-symmetric problems (a φ offset within 0.3 of a whole turn) are nearly singular;
+    // measured: without the regularization the direct stage found no usable start near
+    // φ(T) − φ(0) = 0 (benchmarks/README.md, "search_quality").
+    direct_options_.phase_gauge_below = 0.3;
+    extremal_options_ = options.extremal;
+    extremal_options_.set_stop(stop_);
+    extremal_options_.shooting.abandon_after = 25;
+
+    extremal_options_.shooting.progress = nullptr;
+    const bool box = options.extremal.verification.require_box;
+    motions_ = CandidateLegMotions(problem, options.starts, options.seed, kSearchDirectIntervals, box);
+    tier0_ = std::min<int>(CandidateTierSize(problem, 0, box), int(motions_.size()));
+    direct_.resize(motions_.size());
+  }
+
+  GlobalSearchResult Run() {
+    result_.candidates = 0;
+    ShootAll(NearSymmetricStarts());
+    FollowTargetHomotopy();
+    for (int first = 0; first < static_cast<int>(motions_.size()); first += kBatch) {
+      const int last = std::min<int>(first + kBatch, int(motions_.size()));
+      SolveDirectBatch(first, last);
+      if (Stopped()) break;
+      ShootAll(PromisingStarts());
+      if (first == 0) ShootAll(RandomCostateStarts());
+      if (Stopped() || NoLongerImproving()) break;
+    }
+    if (result_.stop_reason.empty()) result_.stop_reason = "candidate budget spent";
+    return Finish();
+  }
+
+ private:
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
+
+  bool Stopped() {
+    if (!stop_.stop_requested()) return false;
+    result_.time_limited = true;
+    result_.stop_reason = std::string("stopped: ") + stop_.reason();
+    return true;
+  }
+
+  // The stopping rule: after tier 0, no lower extremal in the last kNoImprovementCandidates
+  // candidates. Without any extremal yet the search goes on through the budget.
+  bool NoLongerImproving() {
+    if (result_.candidates < tier0_ || extremals_.empty()) return false;
+    // Inside the box the topologies are fewer (loops about its centre): half the patience.
+    const int patience = options_.extremal.verification.require_box ? kNoImprovementCandidates / 2
+                                                                    : kNoImprovementCandidates;
+    if (result_.candidates - last_improvement_ < patience) return false;
+    result_.stop_reason =
+        fmt::format("no lower extremal in the last {} candidates", result_.candidates - last_improvement_);
+    return true;
+  }
+
+  void SolveDirectBatch(int first, int last) {
+    const auto batch_started = Clock::now();
+    core::ParallelFor(
+        last - first, options_.threads,
+        [&](int j) {
+          const int i = first + j;
+          const DirectSolution solution = SolveDirect(
+              problem_, motions_[i].theta, Eigen::Vector3d(0.0, 0.0, motions_[i].phi0), direct_options_);
+          DirectCandidate& c = direct_[i];
+          c.solved = true;
+          c.energy = solution.energy;
+          if (solution.feasible) {
+            c.nodes = EstimateShootingNodes(problem_, solution, &c.fit);
+            c.usable = c.fit < kUsableFit && c.nodes.allFinite();
+            c.path = solution;
+          }
+          Report("direct", int(motions_.size()));
+        },
+        [&] { return stop_.stop_requested(); });
+    for (int i = first; i < last; ++i) {
+      result_.candidates += direct_[i].solved;
+      result_.direct_converged += direct_[i].usable;
+      Trace(fmt::format("direct {:3d} {:<50} E {:10.5f} fit {:.3f}{}", i, motions_[i].label,
+                        direct_[i].energy, direct_[i].fit, direct_[i].usable ? "" : " (unusable)"));
+    }
+    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - batch_started).count();
+  }
+
+  // The usable direct solutions not yet shot whose energy is within the window of the best so
+  // far, one per basin (direct energies within kSameDirectEnergy), lowest first.
+  std::vector<Start> PromisingStarts() {
+    std::vector<int> order;
+    for (int i = 0; i < static_cast<int>(direct_.size()); ++i) {
+      if (direct_[i].usable && !direct_[i].shot) order.push_back(i);
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return direct_[a].energy < direct_[b].energy; });
+    double reference = best_energy_;
+    for (const auto& c : direct_) {
+      if (c.usable) reference = std::min(reference, c.energy);
+    }
+    std::vector<Start> starts;
+    for (int i : order) {
+      if (static_cast<int>(starts.size()) >= options_.shoot_best) break;
+      if (direct_[i].energy > (1.0 + options_.energy_window) * reference) break;
+      const double e = direct_[i].energy;
+      direct_[i].shot = true;  // either shot now or the same basin as one that was
+      const bool seen = std::any_of(shot_energies_.begin(), shot_energies_.end(), [&](double s) {
+        return std::abs(s - e) <= kSameDirectEnergy * std::max(s, 1e-12);
+      });
+      if (seen) continue;
+      shot_energies_.push_back(e);
+      starts.push_back({direct_[i].nodes,
+                        {"direct", i, motions_[i].tier, motions_[i].label},
+                        e});
+    }
+    return starts;
+  }
+
+  // Near-symmetric problems (docs/methods.md §M6, "Near-symmetric problems"): solve the
+  // nearest problem with the time-shift symmetry, whose extremals come in families z_δ (time
+  // shifts, with a body-label shift where φ(0) is fixed); to first order in the φ offset v the
+  // energy along the family is E0 + v·p_φ(δ), so the extremals of the actual problem sit near
+  // the phases δ where p_φ is extreme. Those family members are the starts.
+  std::vector<Start> NearSymmetricStarts() {
+    const double defect = problem_.bc.time_shift_defect();
+    if (!(defect > 1e-12 && defect < kNearSymmetry) || options_.extremal.verification.require_box) {
+      return {};
+    }
+    ShootingProblem symmetric = problem_;
+    symmetric.bc = *problem_.bc.NearestTimeShiftSymmetric();
+    const GlobalSearchResult found = FindExtremals(symmetric, options_);
+    std::vector<Start> starts;
+    for (std::size_t e = 0; e < found.extremals.size() && e < 2; ++e) {
+      for (double delta : ExtremePhases(found.extremals[e])) {
+        try {
+          starts.push_back({ShiftedFamilyMember(found.extremals[e], delta),
+                            {"near-symmetric", int(e), -1, fmt::format("phase {:.4g}", delta)},
+                            found.extremals[e].energy()});
+        } catch (const core::NumericalError&) {
+          // The shifted trajectory cannot be integrated: not a usable start.
+        }
+      }
+    }
+    return starts;
+  }
+
+  // The phases δ ∈ [0, T) where p_φ(δ) is smallest and largest along the extremal.
+  std::vector<double> ExtremePhases(const Extremal& e) const {
+    const auto& v = e.verification;
+    std::size_t low = 0, high = 0;
+    for (std::size_t i = 0; i < v.times.size(); ++i) {
+      if (v.times[i] >= problem_.horizon) continue;
+      if (v.states[i][7] < v.states[low][7]) low = i;
+      if (v.states[i][7] > v.states[high][7]) high = i;
+    }
+    return {v.times[low], v.times[high]};
+  }
+
+  // Nodes of the family member shifted by δ: the periodic extension of the extremal from δ,
+  // translated to (x, y)(0) = 0 and, where φ(0) is fixed, body-label shifted back to it.
+  Nodes ShiftedFamilyMember(const Extremal& e, double delta) const {
+    const auto& v = e.verification;
+    const Eigen::Matrix<double, 10, 1> first = v.states.front(), last = v.states.back();
+    std::vector<std::pair<double, Eigen::Matrix<double, 10, 1>>> samples;
+    for (std::size_t i = 0; i < v.times.size(); ++i) {
+      Eigen::Matrix<double, 10, 1> z = v.states[i];
+      double t = v.times[i] - delta;
+      if (t < 0.0) {
+        t += problem_.horizon;
+        z.head<5>() += last.head<5>() - first.head<5>();  // the period map: one stroke on
+      }
+      samples.emplace_back(t, z);
+    }
+    std::stable_sort(samples.begin(), samples.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<double> times;
+    std::vector<Eigen::Matrix<double, 10, 1>> states;
+    Eigen::Matrix<double, 10, 1> origin = samples.front().second;
+    double phi0 = origin[2];
+    for (const auto& eq : problem_.bc.equations()) {
+      if (eq.component == 2 && eq.at_start != 0.0 && eq.at_end == 0.0) phi0 = eq.value / eq.at_start;
+    }
+    const double c = phi0 - origin[2];
+    for (const auto& [t, z] : samples) {
+      if (!times.empty() && t <= times.back()) continue;
+      Eigen::Matrix<double, 10, 1> moved = z;
+      moved[0] -= origin[0];
+      moved[1] -= origin[1];
+      moved[2] += c;
+      moved[3] -= c;
+      moved[4] -= c;
+      times.push_back(t);
+      states.push_back(moved);
+    }
+    times.front() = 0.0;
+    return NodesFromTrajectory(problem_, times, states, true);
+  }
+
+  // Far targets (docs/methods.md §M6, "Far targets"): the direct stage resolves strokes of a
+  // few hundred units of energy poorly, so the search also runs at the target scaled down to
+  // kEasyTargetSize and follows its best extremals by pseudo-arclength continuation as the
+  // target grows back (both x(T) and y(T) scaled by λ from λ0 to 1). Measured: repeated
+  // local solves in steps of 20 % stalled — these extremals are ill-conditioned
+  // (σ_min/σ_max ≈ 1e-6), which the continuation's minimum-norm corrector tolerates.
+  void FollowTargetHomotopy() {
+    const std::optional<Eigen::Vector2d> target = TargetDisplacementOf(problem_.bc);
+    if (!target || target->norm() <= kFarTarget || options_.extremal.verification.require_box) return;
+    std::vector<SweptEquation> swept;
+    for (std::size_t j = 0; j < problem_.bc.equations().size(); ++j) {
+      const auto& e = problem_.bc.equations()[j];
+      if (e.component <= 1 && e.at_end != 0.0 && e.at_start == 0.0) swept.push_back({int(j), e.value / e.at_end});
+    }
+    if (swept.size() != 2) return;
+    const double lambda0 = kEasyTargetSize / target->norm();
+    ShootingProblem easy_problem = problem_;
+    for (const SweptEquation& s : swept) easy_problem.bc.SetValue(s.equation, s.coefficient * lambda0);
+    const GlobalSearchResult easy = FindExtremals(easy_problem, options_);
+    for (std::size_t e = 0; e < easy.extremals.size() && e < 2 && !Stopped(); ++e) {
+      std::optional<Extremal> arrived = FollowScaledTarget(easy_problem, swept, lambda0, easy.extremals[e]);
+      if (arrived) Record(std::move(*arrived), {"target homotopy", int(e), -1, "continuation from a scaled target"});
+    }
+  }
+
+  // An extremal's trajectory at the node times of `problem` (integrated from the nearest of
+  // its own nodes).
+  static Nodes ResampleExtremal(const Extremal& e, const ShootingProblem& problem) {
+    const std::vector<double> times = e.structure.NodeTimes(problem.horizon);
+    std::vector<Eigen::Matrix<double, 10, 1>> states;
+    for (Eigen::Index k = 0; k < e.nodes.cols(); ++k) states.push_back(e.nodes.col(k));
+    return NodesFromTrajectory(problem, times, states, true);
+  }
+
+  // The continuation from λ0 to 1 in pieces of growth kTargetGrowth; at the start of each
+  // piece the extremal is resampled to the segments its coming energy needs (energy grows like
+  // λ², segments like √E: long segments make the corrector fail).
+  std::optional<Extremal> FollowScaledTarget(const ShootingProblem& easy, const std::vector<SweptEquation>& swept,
+                                             double lambda0, const Extremal& start) {
+    ContinuationOptions c;
+    c.steps = 4;
+    c.max_points = 40;
+    c.threads = options_.threads;
+    c.flow = extremal_options_.shooting.flow;
+    // A bounded effort: each branch gets kHomotopySeconds (measured: s = 2 and 3 along the
+    // elastica's ray arrive in 1–5 s; beyond, the branches need many short steps).
+    c.flow.integrator.stop = stop_.WithDeadline(kHomotopySeconds);
+    c.verification = extremal_options_.verification;
+    c.verify_every_point = false;
+    Extremal current = start;
+    double lambda = lambda0;
+    while (lambda < 1.0 && !Stopped()) {
+      const double next = std::min(1.0, lambda * kTargetGrowth);
+      ShootingProblem here = easy;
+      for (const SweptEquation& s : swept) here.bc.SetValue(s.equation, s.coefficient * lambda);
+      here.segments = options_.auto_segments
+                          ? SegmentsForEnergy(current.energy() * (next / lambda) * (next / lambda),
+                                              here.horizon, problem_.segments)
+                          : problem_.segments;
+      try {
+        current.nodes = ResampleExtremal(current, here);
+      } catch (const core::NumericalError&) {
+        return std::nullopt;
+      }
+      current.structure = ArcStructure::SingleInterior(here.segments);
+      c.from = lambda;
+      c.to = next;
+      ContinuationResult piece = Continue(here, swept, current, c);
+      Trace(fmt::format("target homotopy piece {:.3g} -> {:.3g} (K {}): {} after {} points", lambda,
+                        next, here.segments, piece.message, piece.points.size()));
+      if (!piece.completed() || piece.points.empty()) return std::nullopt;
+      current = std::move(piece.points.back().extremal);
+      lambda = next;
+    }
+    if (!current.converged()) return std::nullopt;
+    current.solve.termination = ShootingTermination::kConverged;
+    current.solve.message = "reached by continuation of a scaled target";
+    return current;
+  }
+
+  std::vector<Start> RandomCostateStarts() {
+    int count = options_.random_costate_starts;
+    if (count < 0) count = LegsPeriodic(problem_.bc) ? 0 : kRandomCostateStarts;
+    // Not the user seed: results must not depend on it while tier 2 is not reached.
+    std::mt19937 rng(0x9e3779b9u);
+    std::vector<Start> starts;
+    for (int r = 0; r < count && !Stopped(); ++r) {
+      try {
+        starts.push_back({RandomCostateStart(problem_, rng), {"random costate", r, -1, ""}, 0.0});
+      } catch (const core::NumericalError&) {
+        // The flow from this costate blew up before T: not a usable start.
+      }
+    }
+    return starts;
+  }
+
+  // Shoots the starts in parallel (a lone start gets the threads for its segments instead),
+  // with the segments chosen from each start's energy.
+  void ShootAll(const std::vector<Start>& starts) {
+    if (starts.empty()) return;
+    const int parallel = std::max(1, std::min(options_.threads, static_cast<int>(starts.size())));
+    ExtremalOptions extremal = extremal_options_;
+    extremal.shooting.threads = std::max(1, options_.threads / parallel);
+    std::vector<Extremal> attempts(starts.size());
+    std::vector<char> attempted(starts.size(), 0);  // one byte per flag (no shared words)
+    core::ParallelFor(
+        static_cast<int>(starts.size()), parallel,
+        [&](int i) {
+          attempts[i] = ShootOne(starts[i], extremal);
+          attempted[i] = 1;
+          Report("shooting", static_cast<int>(starts.size()), &attempts[i]);
+        },
+        [&] { return stop_.stop_requested(); });
+    for (std::size_t i = 0; i < starts.size(); ++i) {
+      if (!attempted[i]) continue;
+      Trace(fmt::format("shoot  {} {:3d} (direct E {:.5f}, K {}) -> {} E {:.8f} {}", starts[i].origin.stage,
+                        starts[i].origin.candidate, starts[i].direct_energy,
+                        attempts[i].structure.total_segments(),
+                        attempts[i].converged() ? "converged" : "failed", attempts[i].energy(),
+                        attempts[i].converged() ? "" : attempts[i].solve.message));
+      Record(std::move(attempts[i]), starts[i].origin);
+    }
+  }
+
+  // The start's nodes from the refined direct path (when it solves), else the coarse ones.
+  Nodes RefinedNodes(const Start& start) const {
+    if (start.origin.stage != "direct") return start.nodes;
+    const DirectCandidate& c = direct_[start.origin.candidate];
+    DirectOptions fine = direct_options_;
+    fine.intervals = kRefinedIntervals;
+    fine.abandon_after = 0;
+    const DirectSolution refined = SolveDirect(problem_, Resample(c.path.q.bottomRows(2), kRefinedIntervals),
+                                               c.path.q.col(0).head<3>(), fine);
+    if (!refined.feasible) return start.nodes;
+    double fit = 0.0;
+    Nodes nodes = EstimateShootingNodes(problem_, refined, &fit);
+    return fit < kUsableFit && nodes.allFinite() ? nodes : start.nodes;
+  }
+
+  Extremal ShootOne(const Start& given, const ExtremalOptions& extremal) const {
+    Start start = given;
+    if (options_.refine_direct) start.nodes = RefinedNodes(given);
+    ShootingProblem problem = problem_;
+    if (options_.auto_segments && start.direct_energy > 0.0) {
+      problem.segments = SegmentsForEnergy(start.direct_energy, problem.horizon, problem_.segments);
+    }
+    Nodes guess = start.nodes;
+    if (problem.segments != problem_.segments) {
+      std::vector<double> times(problem_.segments + 1);
+      std::vector<Eigen::Matrix<double, 10, 1>> states(problem_.segments + 1);
+      for (int k = 0; k <= problem_.segments; ++k) {
+        times[k] = problem_.node_time(k);
+        states[k] = start.nodes.col(k);
+      }
+      try {
+        guess = NodesFromTrajectory(problem, times, states, true);
+      } catch (const core::NumericalError&) {
+        problem.segments = problem_.segments;  // keep the fitted nodes as they are
+      }
+    }
+    if (start.origin.stage == "near-symmetric" && options_.near_symmetric_homotopy) {
+      return ShootByHomotopy(problem, std::move(guess), extremal);
+    }
+    return SolveExtremal(problem, std::move(guess), extremal);
+  }
+
+  // From the symmetric problem's family member to the actual φ offset in kHomotopySteps
+  // equal steps, each solved from the last: the offset breaks the symmetry gradually, so each
+  // solve starts at the right phase (measured: direct shooting at φ offsets ≈ 0.2 crawled
+  // along the nearly flat phase valley until abandoned).
+  Extremal ShootByHomotopy(const ShootingProblem& problem, Nodes guess,
+                           const ExtremalOptions& extremal) const {
+    const BoundaryConditions symmetric = *problem_.bc.NearestTimeShiftSymmetric();
+    int equation = -1;
+    for (std::size_t j = 0; j < symmetric.equations().size(); ++j) {
+      if (symmetric.equations()[j].value != problem_.bc.equations()[j].value) equation = int(j);
+    }
+    if (equation < 0) return SolveExtremal(problem, std::move(guess), extremal);
+    const double from = symmetric.equations()[equation].value;
+    const double to = problem_.bc.equations()[equation].value;
+    Extremal step;
+    for (int s = 1; s <= kHomotopySteps; ++s) {
+      ShootingProblem at = problem;
+      at.bc.SetValue(equation, from + (to - from) * s / kHomotopySteps);
+      step = SolveExtremal(at, std::move(guess), extremal);
+      if (!step.converged() || s == kHomotopySteps) break;
+      guess = step.nodes;
+      if (guess.cols() != at.segments + 1) break;  // refined: keep its segments for the next
+    }
+    return step;
+  }
+
+  void Record(Extremal&& attempt, const SearchOrigin& origin) {
+    ++result_.shooting_runs;
+    if (attempt.converged()) {
+      ++result_.converged_runs;
+      const bool duplicate = std::any_of(extremals_.begin(), extremals_.end(),
+                                         [&](const Extremal& e) { return SameExtremal(e, attempt); });
+      if (attempt.energy() < best_energy_ * (1.0 - kSameEnergy)) {
+        best_energy_ = attempt.energy();
+        result_.best_origin = origin;
+        last_improvement_ = result_.candidates;
+      }
+      if (!duplicate) extremals_.push_back(std::move(attempt));
+      return;
+    }
+    if (attempt.verification.only_box_unmet()) {
+      const bool duplicate = std::any_of(result_.outside_box.begin(), result_.outside_box.end(),
+                                         [&](const Extremal& e) { return SameExtremal(e, attempt); });
+      if (!duplicate) result_.outside_box.push_back(std::move(attempt));
+      return;
+    }
+    if (!result_.any_attempt ||
+        attempt.verification.residual < result_.best_failed.verification.residual) {
+      result_.best_failed = std::move(attempt);
+      result_.any_attempt = true;
+    }
+  }
+
+  void Trace(const std::string& line) const {
+    if (options_.trace) options_.trace(fmt::format("{:7.3f} s  {}", Elapsed(), line));
+  }
+
+  void Report(const char* stage, int total, const Extremal* shot = nullptr) {
+    if (!options_.progress) return;
+    std::lock_guard<std::mutex> lock(progress_mutex_);
+    if (progress_.stage != stage) progress_.done = 0;
+    progress_.stage = stage;
+    progress_.total = total;
+    ++progress_.done;
+    if (shot && shot->converged()) {
+      ++progress_.converged;
+      if (progress_.best_energy == 0.0 || shot->energy() < progress_.best_energy) {
+        progress_.best_energy = shot->energy();
+      }
+    }
+    options_.progress(progress_);
+  }
+
+  GlobalSearchResult Finish() {
+    auto by_energy = [](const Extremal& a, const Extremal& b) { return a.energy() < b.energy(); };
+    std::stable_sort(extremals_.begin(), extremals_.end(), by_energy);
+    std::stable_sort(result_.outside_box.begin(), result_.outside_box.end(), by_energy);
+    result_.extremals = std::move(extremals_);
+    result_.any_attempt |= !result_.extremals.empty() || !result_.outside_box.empty();
+    result_.seconds = Elapsed();
+    return std::move(result_);
+  }
+
+  const ShootingProblem& problem_;
+  const GlobalSearchOptions& options_;
+  core::StopToken stop_;
+  Clock::time_point started_;
+  DirectOptions direct_options_;
+  ExtremalOptions extremal_options_;
+  std::vector<LegMotion> motions_;
+  int tier0_ = 0;
+  std::vector<DirectCandidate> direct_;
+  std::vector<double> shot_energies_;
+  std::vector<Extremal> extremals_;
+  double best_energy_ = std::numeric_limits<double>::infinity();
+  int last_improvement_ = 0;
+  GlobalSearchResult result_;
+  std::mutex progress_mutex_;
+  SearchProgress progress_;
+};
 
 }  // namespace
 
@@ -111,162 +631,22 @@ void GlobalSearchOptions::Validate() const {
 
 bool SameExtremal(const Extremal& a, const Extremal& b) {
   const double scale = std::max({std::abs(a.energy()), std::abs(b.energy()), 1e-12});
-  if (std::abs(a.energy() - b.energy()) > 1e-6 * scale) return false;
-  const Invariants x = InvariantsOf(a), y = InvariantsOf(b);
-  const double two_pi = 2 * std::numbers::pi;
-  const double gap = std::abs(x.psi_low - y.psi_low);
-  return std::min(gap, two_pi - gap) < 1e-3 && std::abs(x.psi_width - y.psi_width) < 1e-3 &&
-         std::abs(x.rotation - y.rotation) < 1e-3;
+  return std::abs(a.energy() - b.energy()) <= kSameEnergy * scale;
+}
+
+int SegmentsForEnergy(double energy, double horizon, int minimum) {
+  // The path length in (θ, u) grows like √(E·T); 1.2 segments per unit kept the elastica
+  // (E ≈ 45, 20 segments) and far strokes (E ≈ 145: 36; E ≈ 300: 52) well conditioned.
+  const int wanted = static_cast<int>(std::ceil(1.2 * std::sqrt(std::max(energy, 0.0) * horizon)));
+  return std::clamp(wanted, minimum, std::max(minimum, kMaxAutoSegments));
 }
 
 GlobalSearchResult FindExtremals(const ShootingProblem& problem,
                                  const GlobalSearchOptions& options) {
   problem.Validate();
   options.Validate();
-  const auto started = Clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
-  GlobalSearchResult result;
-  const core::StopToken stop =
-      options.max_seconds > 0.0 ? options.stop.WithDeadline(options.max_seconds) : options.stop;
-  std::function<bool()> out_of_time = [&] {
-    if (stop.stop_requested()) {
-      result.time_limited = true;
-      return true;
-    }
-    return false;
-  };
-  std::mutex mutex;
-  SearchProgress progress;
-  auto report = [&](const std::string& stage, int total) {
-    if (!options.progress) return;
-    std::lock_guard<std::mutex> lock(mutex);
-    if (progress.stage != stage) progress.done = 0;
-    progress.stage = stage;
-    progress.total = total;
-    ++progress.done;
-    options.progress(progress);
-  };
-
-  // Stage 1: direct solutions of the candidates, costates fitted along them.
-  DirectOptions direct_options;
-  direct_options.intervals = kSearchDirectIntervals;
-  direct_options.stop = stop;
-  const std::vector<LegMotion> motions =
-      CandidateLegMotions(problem, options.starts, options.seed, direct_options.intervals);
-  result.candidates = static_cast<int>(motions.size());
-  std::vector<DirectCandidate> direct(motions.size());
-  core::ParallelFor(
-      result.candidates, options.threads,
-      [&](int i) {
-        const DirectSolution solution = SolveDirect(
-            problem, motions[i].theta, Eigen::Vector3d(0.0, 0.0, motions[i].phi0), direct_options);
-        DirectCandidate& c = direct[i];
-        c.energy = solution.energy;
-        if (solution.feasible) {
-          c.nodes = EstimateShootingNodes(problem, solution, &c.fit);
-          // A poor costate fit means the path is not near an extremal (measured: shooting from
-          // fits above ~0.1 failed); such candidates are not shot.
-          c.usable = c.fit < 0.2 && c.nodes.allFinite();
-        }
-        report("direct", result.candidates);
-      },
-      out_of_time);
-  for (const auto& c : direct) result.direct_converged += c.usable;
-  result.direct_seconds = elapsed();
-
-  // Stage 2: shoot the best distinct direct solutions (lowest energy first; direct energies
-  // within 0.5 % are taken as the same basin) and, for open legs, random costate starts.
-  std::vector<int> order;
-  for (int i = 0; i < result.candidates; ++i) {
-    if (direct[i].usable) order.push_back(i);
-  }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return direct[a].energy < direct[b].energy; });
-  std::vector<Nodes> starts;
-  std::vector<double> chosen;
-  for (int i : order) {
-    if (static_cast<int>(starts.size()) >= options.shoot_best) break;
-    if (direct[i].energy > (1.0 + options.energy_window) * direct[order.front()].energy) break;
-    const bool seen = std::any_of(chosen.begin(), chosen.end(), [&](double e) {
-      return std::abs(e - direct[i].energy) <= 5e-3 * std::max(e, 1e-12);
-    });
-    if (seen) continue;
-    chosen.push_back(direct[i].energy);
-    starts.push_back(direct[i].nodes);
-  }
-  int random_starts = options.random_costate_starts;
-  if (random_starts < 0) {
-    bool legs_periodic = true;
-    for (int leg : {3, 4}) {
-      int couplings = 0;
-      for (const auto& e : problem.bc.equations())
-        couplings += e.component == leg && e.at_start == -e.at_end;
-      legs_periodic &= couplings == 1;
-    }
-    random_starts = legs_periodic ? 0 : options.starts / 2;
-  }
-  std::mt19937 rng(options.seed ^ 0x9e3779b9u);
-  for (int r = 0; r < random_starts && !out_of_time(); ++r) {
-    try {
-      starts.push_back(RandomCostateStart(problem, rng));
-    } catch (const core::NumericalError&) {
-      // The flow from this costate blew up before T: not a usable start.
-    }
-  }
-
-  ExtremalOptions extremal_options = options.extremal;
-  extremal_options.set_stop(stop);
-  // Parallel across starts; a lone start gets the threads for its segments instead.
-  const int parallel_runs = std::max(1, std::min(options.threads, static_cast<int>(starts.size())));
-  extremal_options.shooting.threads = std::max(1, options.threads / parallel_runs);
-  extremal_options.shooting.abandon_after = 25;
-  extremal_options.shooting.progress = nullptr;
-  std::vector<Extremal> attempts(starts.size());
-  // One byte per flag: std::vector<bool> packs flags into shared words, which concurrent
-  // workers must not write.
-  std::vector<char> attempted(starts.size(), 0);
-  core::ParallelFor(
-      static_cast<int>(starts.size()), parallel_runs,
-      [&](int i) {
-        attempts[i] = SolveExtremal(problem, starts[i], extremal_options);
-        attempted[i] = 1;
-        {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (attempts[i].converged()) {
-            ++progress.converged;
-            if (progress.best_energy == 0.0 || attempts[i].energy() < progress.best_energy) {
-              progress.best_energy = attempts[i].energy();
-            }
-          }
-        }
-        report("shooting", static_cast<int>(starts.size()));
-      },
-      out_of_time);
-
-  // Stage 3: distinct converged extremals, lowest energy first.
-  for (std::size_t i = 0; i < attempts.size(); ++i) {
-    if (!attempted[i]) continue;
-    ++result.shooting_runs;
-    Extremal& a = attempts[i];
-    const bool only_box = a.verification.only_box_unmet();
-    if (a.converged()) ++result.converged_runs;
-    auto& list = a.converged() ? result.extremals : result.outside_box;
-    if (a.converged() || only_box) {
-      const bool duplicate = std::any_of(list.begin(), list.end(),
-                                         [&](const Extremal& e) { return SameExtremal(e, a); });
-      if (!duplicate) list.push_back(std::move(a));
-    } else if (!result.any_attempt ||
-               a.verification.residual < result.best_failed.verification.residual) {
-      result.best_failed = a;
-      result.any_attempt = true;
-    }
-  }
-  auto by_energy = [](const Extremal& a, const Extremal& b) { return a.energy() < b.energy(); };
-  std::stable_sort(result.extremals.begin(), result.extremals.end(), by_energy);
-  std::stable_sort(result.outside_box.begin(), result.outside_box.end(), by_energy);
-  result.any_attempt |= !result.extremals.empty() || !result.outside_box.empty();
-  result.seconds = elapsed();
-  return result;
+  GlobalSearch search(problem, options);
+  return search.Run();
 }
 
 }  // namespace nauplius::shooting

@@ -1,26 +1,36 @@
-// The global search (cold start) for normal extremals, MODEL.md §6, §8: seeded candidate leg
-// motions (search_candidates.h) → the coarse direct method (direct_transcription.h) → costate
-// fit → multiple shooting and verification (extremal.h) for the most promising distinct
-// direct solutions, plus random costate starts for open (non-periodic) legs; the distinct
-// converged extremals, modulo the symmetries of §2, sorted by energy. Work runs on a fixed
-// number of threads; results do not depend on timing (unless max_seconds cuts the search).
+// The global search (cold start) for normal extremals, docs/methods.md §M6: candidate leg
+// motions in priority order (candidates.h) are solved by the coarse direct method in batches
+// (direct_transcription.h), the costates fitted along them; the promising distinct direct
+// solutions are shot (extremal.h, with the number of nodes chosen from the energy), and for
+// open legs random costate starts as well. The search stops when the last
+// kNoImprovementCandidates candidates (after the seed-independent tier 0) brought no lower
+// verified extremal, when the candidate budget is spent, or at the deadline. It returns the
+// distinct converged extremals (one per energy level), lowest first, and how the best was
+// reached. Work runs on a fixed number of threads; results do not depend on timing (unless the
+// deadline cuts the search).
 #pragma once
 
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "nauplius/core/stop_token.h"
 #include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::shooting {
 
-// Defaults, measured on the §8 rows and other BC families (README, "Global search"):
-// candidate leg motions, how many distinct direct solutions are shot at most, and the energy
-// window (relative to the lowest direct energy) a direct solution must be in to be shot.
-inline constexpr int kDefaultStarts = 12;
+// Defaults, measured on the benchmark of random targets (benchmarks/README.md,
+// "search_quality"): the largest number of candidate leg motions, how many distinct direct
+// solutions of one batch are shot at most, and the energy window (relative to the best
+// energy so far) a direct solution must be in to be shot.
+inline constexpr int kDefaultStarts = 128;
 inline constexpr int kDefaultShootBest = 4;
 inline constexpr double kDefaultEnergyWindow = 0.05;
 inline constexpr int kMaxStarts = 100000;  // bound on --starts, --shoot-best, --random-starts
+// The stopping rule: no new lower extremal in this many candidates after tier 0.
+inline constexpr int kNoImprovementCandidates = 16;
+// Two verified energies closer than this (relative) are the same extremal for the search.
+inline constexpr double kSameEnergy = 1e-7;
 
 struct SearchProgress {
   std::string stage;  // "direct", "shooting"
@@ -30,19 +40,36 @@ struct SearchProgress {
 };
 
 struct GlobalSearchOptions {
-  int starts = kDefaultStarts;         // candidate leg motions
-  int shoot_best = kDefaultShootBest;  // distinct direct solutions passed to shooting
+  int starts = kDefaultStarts;         // most candidate leg motions
+  int shoot_best = kDefaultShootBest;  // distinct direct solutions shot per batch
   double energy_window = kDefaultEnergyWindow;
-  int random_costate_starts = -1;  // −1: automatic (starts/2 when legs are not periodic)
+  int random_costate_starts = -1;  // −1: automatic (some when legs are not periodic)
   unsigned seed = 1;
   double max_seconds = 0.0;  // 0: no limit; a hard deadline for the whole search
   core::StopToken stop;      // the caller's deadline and cancellation (Ctrl-C)
   int threads = 2;
+  // Choose the shooting segments from each start's energy (more for faster extremals, up to
+  // kMaxAutoSegments) instead of problem.segments.
+  bool auto_segments = true;
+  // Solve the direct stage again on a finer grid for the starts that are shot.
+  bool refine_direct = true;
+  // Near-symmetric starts reach the actual φ offset in steps (slower, for hard cases).
+  bool near_symmetric_homotopy = false;
   ExtremalOptions extremal;
   std::function<void(const SearchProgress&)> progress;
+  // A line per direct solution and shooting run, for studying the search (may be empty).
+  std::function<void(const std::string&)> trace;
 
   // Throws core::InputError for limits out of range (docs/guarantees.md, "Limits").
   void Validate() const;
+};
+
+// Where the best extremal came from.
+struct SearchOrigin {
+  std::string stage;  // "direct" (a candidate leg motion) or "random costate"
+  int candidate = -1;  // index in candidate order (direct) or of the random start
+  int tier = -1;
+  std::string label;
 };
 
 struct GlobalSearchResult {
@@ -50,7 +77,9 @@ struct GlobalSearchResult {
   std::vector<Extremal> outside_box;  // converged except for the leg box (with --box)
   Extremal best_failed;               // the lowest-residual attempt when none converged
   bool any_attempt = false;
+  SearchOrigin best_origin;
   int candidates = 0, direct_converged = 0, shooting_runs = 0, converged_runs = 0;
+  std::string stop_reason;  // "no lower extremal in the last N candidates", "budget", ...
   double seconds = 0.0, direct_seconds = 0.0;  // total, and of the direct stage
   bool time_limited = false;
 };
@@ -59,10 +88,15 @@ struct GlobalSearchResult {
 GlobalSearchResult FindExtremals(const ShootingProblem& problem,
                                  const GlobalSearchOptions& options);
 
-// True when two verified extremals of the same problem are the same modulo the continuous and
-// discrete symmetries of MODEL.md §2 (equal energy to 1e-6, and equal symmetry-invariant
-// features of the path to 1e-3: the range of ψ = θ1 − θ2 modulo 2π and ψ ↦ −ψ, and |net
-// rotation|). Mirror images (leg exchange, time reversal) count as the same.
+// True when two verified extremals of the same problem count as one: energies equal to
+// kSameEnergy (relative). Symmetric images (body-label and 2π shifts, rotations, time shifts,
+// mirror images) have the same energy; so do the members of a degenerate family (a leg
+// angle the problem leaves undetermined), which are listed once.
 bool SameExtremal(const Extremal& a, const Extremal& b);
+
+// The number of shooting segments for a start of energy E: more for faster extremals (the
+// flow over one segment must stay well conditioned), at least `minimum`.
+inline constexpr int kMaxAutoSegments = 200;
+int SegmentsForEnergy(double energy, double horizon, int minimum);
 
 }  // namespace nauplius::shooting

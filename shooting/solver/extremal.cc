@@ -1,5 +1,10 @@
 #include "nauplius/shooting/solver/extremal.h"
 
+#include <fmt/format.h>
+
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/problem/node_guesses.h"
+
 namespace nauplius::shooting {
 
 ExtremalOptions ExtremalOptions::ForIntegrator(const hamiltonian::IntegratorOptions& integrator,
@@ -19,9 +24,9 @@ void ExtremalOptions::set_stop(const core::StopToken& stop) {
 
 void ExtremalOptions::Validate() const { shooting.Validate(); }
 
-Extremal SolveExtremal(const ShootingProblem& problem, Nodes guess,
-                       const ExtremalOptions& options) {
-  problem.Validate();
+namespace {
+
+Extremal SolveOnce(const ShootingProblem& problem, Nodes guess, const ExtremalOptions& options) {
   Extremal extremal;
   extremal.structure = ArcStructure::SingleInterior(problem.segments);
   extremal.gauges = ChooseGauges(problem.bc);
@@ -35,6 +40,57 @@ Extremal SolveExtremal(const ShootingProblem& problem, Nodes guess,
     if (extremal.box_shift.any()) ApplyBoxShift(extremal.box_shift, extremal.nodes);
   }
   extremal.verification = VerifyExtremal(problem, extremal.nodes, options.verification);
+  return extremal;
+}
+
+// Worth solving again with more segments: the solve reached its target but the tighter
+// verification missed (H drift, residual: the segments are too long for the flow's
+// amplification), or the re-integration failed. (Measured: a solve that stalls along a
+// nearly flat valley does not converge faster with more segments, only slower.)
+bool WorthRefining(const Extremal& e) {
+  if (e.converged() || e.verification.only_box_unmet() || !e.nodes.allFinite()) return false;
+  return e.solve.termination == ShootingTermination::kConverged;
+}
+
+// The trajectory of `e` at twice the segments, each new node integrated from the nearest old
+// one (not interpolated: the flow amplifies interpolation errors).
+Nodes Resampled(const ShootingProblem& coarse, const Nodes& nodes, const ShootingProblem& fine) {
+  std::vector<double> times(coarse.segments + 1);
+  std::vector<Eigen::Matrix<double, 10, 1>> states(coarse.segments + 1);
+  for (int k = 0; k <= coarse.segments; ++k) {
+    times[k] = coarse.node_time(k);
+    states[k] = nodes.col(k);
+  }
+  return NodesFromTrajectory(fine, times, states, true);
+}
+
+}  // namespace
+
+Extremal SolveExtremal(const ShootingProblem& problem, Nodes guess,
+                       const ExtremalOptions& options) {
+  problem.Validate();
+  ShootingProblem current = problem;
+  Extremal extremal = SolveOnce(current, std::move(guess), options);
+  while (options.refine && WorthRefining(extremal) && 2 * current.segments <= options.max_segments) {
+    ShootingProblem finer = current;
+    finer.segments = 2 * current.segments;
+    Nodes resampled;
+    try {
+      resampled = Resampled(current, extremal.nodes, finer);
+    } catch (const core::NumericalError&) {
+      break;
+    }
+    Extremal refined = SolveOnce(finer, std::move(resampled), options);
+    refined.solve.iterations += extremal.solve.iterations;
+    refined.solve.integrations += extremal.solve.integrations;
+    refined.solve.seconds += extremal.solve.seconds;
+    refined.solve.message += fmt::format(" (refined from {} segments, where: {})", current.segments,
+                                         extremal.verification.unmet.empty()
+                                             ? extremal.solve.message
+                                             : extremal.verification.unmet.front().message);
+    extremal = std::move(refined);
+    current = finer;
+  }
   return extremal;
 }
 

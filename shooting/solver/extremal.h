@@ -13,9 +13,17 @@
 
 namespace nauplius::shooting {
 
+// Adaptive refinement (docs/methods.md §M5): an unconstrained solve that reached its residual
+// target but whose re-verification missed (H drift, residual: segments too long for the
+// flow's amplification) is solved again from its own trajectory with twice the segments, up
+// to max_segments. The tolerances themselves never change.
+inline constexpr int kDefaultMaxSegments = 160;
+
 struct ExtremalOptions {
   ShootingOptions shooting;
   VerificationOptions verification;  // verification.require_box: impose the leg box
+  bool refine = true;
+  int max_segments = kDefaultMaxSegments;
 
   // Solve at `integrator`'s tolerances, verify 100× tighter (VerificationOptions::TighterThan),
   // with or without the box. The one place where that rule lives.

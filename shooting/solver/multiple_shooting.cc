@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -21,8 +23,16 @@ namespace {
 // extremal at K = 10: radius 1e4 → 1e8 took row (a) from 11 to 4 iterations; 1e9 and above
 // made the elastica solves erratic (up to 85 iterations).
 constexpr double kInitialTrustRegionRadius = 1e8;
-// Gauss–Newton steps allowed for polishing (it needs 1–2 from the 1e-9 level).
-constexpr int kPolishIterations = 5;
+// Gauss–Newton steps allowed for polishing (it needs 1–2 from the 1e-9 level on well-
+// conditioned extremals; near-symmetric ones need more, and stop when they stall).
+constexpr int kPolishIterations = 20;
+// The main phase's result is polished when it is within this factor of the target.
+constexpr double kPolishFrom = 100.0;
+// Levenberg–Marquardt ending below this residual, unconverged, hands over to dense
+// Gauss–Newton (up to kMaxDenseSegments segments: dense factorizations of 10K unknowns).
+constexpr double kGaussNewtonBelow = 1e-2;
+constexpr int kMaxDenseSegments = 120;
+
 
 // Evaluates the whole system once per point Ceres asks for (every segment integrated on the
 // thread pool) and hands each residual block its rows.
@@ -80,6 +90,10 @@ class GroupResidual final : public ceres::CostFunction {
   RowGroup spec_;
 };
 
+// Every early stop returns SOLVER_TERMINATE_SUCCESSFULLY, never SOLVER_ABORT: with an
+// evaluation callback Ceres writes trial points into the parameter blocks, and only a
+// successful termination restores the last accepted iterate (an abort left the last rejected
+// trial there). Why it stopped is recorded here.
 class ProgressCallback final : public ceres::IterationCallback {
  public:
   ProgressCallback(double target, const ShootingOptions& options)
@@ -91,22 +105,35 @@ class ProgressCallback final : public ceres::IterationCallback {
     if (bound <= target_) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     if (options_.flow.integrator.stop.stop_requested()) {
       stopped_ = true;
-      return ceres::SOLVER_ABORT;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
     if (options_.abandon_after > 0 && summary.iteration >= options_.abandon_after &&
         bound > options_.abandon_above) {
       abandoned_ = true;
-      return ceres::SOLVER_ABORT;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    // Stalled near a solution: less than 10 % decrease over the last kStallWindow iterations.
+    // Ill-conditioned extremals (near the singular set S2) converge slowly but steadily and
+    // go on; far from a solution the abandon rule and the iteration limit decide.
+    history_.push_back(bound);
+    const std::size_t n = history_.size();
+    if (bound < kStallBelow && n > kStallWindow && bound > 0.9 * history_[n - 1 - kStallWindow]) {
+      stalled_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
     return ceres::SOLVER_CONTINUE;
   }
   bool stopped() const { return stopped_; }
   bool abandoned() const { return abandoned_; }
+  bool stalled() const { return stalled_; }
 
  private:
+  static constexpr std::size_t kStallWindow = 15;
+  static constexpr double kStallBelow = 1e-3;
   double target_;
   const ShootingOptions& options_;
-  bool stopped_ = false, abandoned_ = false;
+  bool stopped_ = false, abandoned_ = false, stalled_ = false;
+  std::vector<double> history_;
 };
 
 ceres::Solver::Options SolverOptions(const ShootingOptions& options) {
@@ -116,6 +143,9 @@ ceres::Solver::Options SolverOptions(const ShootingOptions& options) {
   // at K = 12–20 and converged in every measured case (docs/methods.md §M3); the
   // verification re-checks every solution independently of how it was found.
   solver.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  // Non-monotonic steps let LM cross the curved, nearly flat valleys of near-symmetric
+  // problems (measured: φ offsets ≈ 0.2 from a symmetric problem converged only with them).
+  solver.use_nonmonotonic_steps = true;
   solver.max_num_iterations = options.max_iterations;
   solver.num_threads = 1;  // the segments run on the process's pool, in SharedEvaluation
   solver.function_tolerance = 1e-20;
@@ -189,8 +219,73 @@ void SetTermination(const ProgressCallback& callback, const ShootingOptions& opt
   } else {
     summary.termination = ShootingTermination::kNoConvergence;
     summary.message = fmt::format("residual {:.2e} > {:.0e}: {}", worst, options.target_residual,
-                                  ceres_message);
+                                  callback.stalled() ? "stalled (less than 10 % decrease in 15 iterations)"
+                                                     : ceres_message);
   }
+}
+
+// The free unknowns of the dense Gauss–Newton fallback: every node value except the held
+// components of z(0), then the junction times.
+std::vector<int> FreeColumns(const ShootingSystem& system) {
+  std::vector<int> held = system.gauges().held;
+  std::vector<int> free;
+  const int columns = 10 * (system.segments() + 1) + system.junction_count();
+  for (int c = 0; c < columns; ++c) {
+    if (c < 10 && std::find(held.begin(), held.end(), c) != held.end()) continue;
+    free.push_back(c);
+  }
+  return free;
+}
+
+double MaxAbs(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+// Dense Gauss–Newton with minimum-norm steps and backtracking, on the consistent map: the
+// fallback when Levenberg–Marquardt stalls close to a solution of an ill-conditioned system
+// (σ_min/σ_max ≈ 1e-6 measured on strokes of energy ≳ 70, and near-symmetric problems),
+// where the trust region keeps the steps along the nearly null directions far too long or
+// far too short. The continuation's corrector does the same. Returns the iterations used.
+int DenseGaussNewton(ShootingSystem& system, Nodes& nodes, std::vector<double>& junctions,
+                     const ShootingOptions& options) {
+  constexpr int kIterations = 30;
+  system.set_consistent_map(true);
+  const std::vector<int> free = FreeColumns(system);
+  const int node_values = 10 * (system.segments() + 1);
+  auto apply = [&](const Eigen::VectorXd& step, double alpha, Nodes& n, std::vector<double>& j) {
+    for (std::size_t c = 0; c < free.size(); ++c) {
+      if (free[c] < node_values) {
+        n.data()[free[c]] += alpha * step[Eigen::Index(c)];
+      } else {
+        j[free[c] - node_values] += alpha * step[Eigen::Index(c)];
+      }
+    }
+  };
+  int iteration = 0;
+  for (; iteration < kIterations; ++iteration) {
+    if (options.flow.integrator.stop.stop_requested()) break;
+    const SystemEvaluation e = system.Evaluate(nodes, junctions, true);
+    if (!e.ok() || MaxAbs(e.residual) <= options.polish_residual) break;
+    const Eigen::MatrixXd full = system.DenseJacobian(e);
+    Eigen::MatrixXd jacobian(full.rows(), Eigen::Index(free.size()));
+    for (std::size_t c = 0; c < free.size(); ++c) jacobian.col(Eigen::Index(c)) = full.col(free[c]);
+    const Eigen::VectorXd step = jacobian.completeOrthogonalDecomposition().solve(-e.residual);
+    const double norm = e.residual.norm();
+    bool accepted = false;
+    for (double alpha = 1.0; alpha >= 1.0 / 64; alpha *= 0.5) {
+      Nodes trial_nodes = nodes;
+      std::vector<double> trial_junctions = junctions;
+      apply(step, alpha, trial_nodes, trial_junctions);
+      const SystemEvaluation t = system.Evaluate(trial_nodes, trial_junctions, false);
+      if (t.ok() && t.residual.norm() < norm) {
+        // Copied into the existing storage (not moved): Ceres holds pointers into it.
+        nodes = trial_nodes;
+        std::copy(trial_junctions.begin(), trial_junctions.end(), junctions.begin());
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) break;
+  }
+  return iteration;
 }
 
 }  // namespace
@@ -258,9 +353,17 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
   ceres::Solve(solver, setup.problem.get(), &ceres_summary);
   summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
   double worst = EvaluateWorst(*setup.problem);
-  if (worst <= options.target_residual) {
+  if (worst > options.target_residual && worst < kGaussNewtonBelow && !callback.abandoned() &&
+      system.segments() <= kMaxDenseSegments) {
+    summary.iterations += DenseGaussNewton(system, nodes, structure.junctions, options);
+    system.set_consistent_map(false);
+    worst = EvaluateWorst(*setup.problem);
+  }
+  if (worst <= kPolishFrom * options.target_residual) {
     // Polish on one consistent numerical map: residual-only evaluations otherwise integrate
-    // without Φ on other steps, a ~1e-10 noise that LM cannot get below.
+    // without Φ on other steps, a ~1e-10 noise that LM cannot get below (and the main phase
+    // may stop just above its target for that reason: its last cost came from a Jacobian
+    // evaluation, this check from the plain map).
     system.set_consistent_map(true);
     ProgressCallback polish_callback(options.polish_residual, options);
     solver.callbacks = {&polish_callback};

@@ -174,7 +174,12 @@ TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
     EXPECT_LE(doc["extremals"][i - 1]["energy"].get<double>(),
               doc["extremals"][i]["energy"].get<double>());
   }
-  EXPECT_EQ(doc["search"]["starts"].get<int>(), 12);
+  // The search reports what it did: candidates tried (within the default budget of 128), why
+  // it stopped, and where the best extremal came from.
+  EXPECT_GE(doc["search"]["starts"].get<int>(), 8);
+  EXPECT_LE(doc["search"]["starts"].get<int>(), 128);
+  EXPECT_FALSE(doc["search"]["stop_reason"].get<std::string>().empty());
+  EXPECT_FALSE(doc["search"]["best_origin"]["stage"].get<std::string>().empty());
   EXPECT_TRUE(std::ifstream(png).good());
 }
 

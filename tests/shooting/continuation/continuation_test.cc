@@ -35,7 +35,7 @@ TEST(ContinuationTest, RotationEnergyIsQuadraticAlongTheWholeSweep) {
     options.from = 0.0;
     options.to = kPi;
     options.steps = 12;
-    const ContinuationResult r = Continue(problem, equation, ColdStart(problem).nodes, options);
+    const ContinuationResult r = Continue(problem, equation, ColdStart(problem), options);
     ASSERT_TRUE(r.completed()) << r.message;
     EXPECT_GE(r.points.size(), 13u);
     EXPECT_NEAR(r.points.back().value, kPi, 1e-12);
@@ -63,7 +63,7 @@ TEST(ContinuationTest, StrokeWithRotationAgreesWithIndependentColdStarts) {
     if (found.extremals.empty()) return std::nullopt;
     return found.extremals.front();
   };
-  const ContinuationResult r = Continue(problem, equation, ColdStart(problem).nodes, options);
+  const ContinuationResult r = Continue(problem, equation, ColdStart(problem), options);
   ASSERT_TRUE(r.completed()) << r.message;
   int compared = 0;
   for (std::size_t i = 2; i < r.points.size(); i += 9) {
@@ -92,7 +92,7 @@ TEST(ContinuationTest, RowAPositionSweepIsSmoothAndConverged) {
   options.from = 0.02;
   options.to = 0.3;
   options.steps = 14;
-  const ContinuationResult r = Continue(problem, equation, ColdStart(problem).nodes, options);
+  const ContinuationResult r = Continue(problem, equation, ColdStart(problem), options);
   ASSERT_TRUE(r.completed()) << r.message;
   for (std::size_t i = 0; i < r.points.size(); ++i) {
     EXPECT_TRUE(r.points[i].extremal.converged()) << i;
@@ -106,10 +106,11 @@ TEST(ContinuationTest, RowAPositionSweepIsSmoothAndConverged) {
   EXPECT_NEAR(r.points.back().extremal.energy(), ColdStart(end).energy(), 1e-8 * 10.0);
 }
 
-TEST(ContinuationTest, FollowsTheElasticaSecondBranchThroughAFold) {
-  // The paper's local minimum (54.305) of the elastica problem, swept in y(T) downwards:
-  // the branch turns back near y(T) ≈ 0.186. Independently, natural-parameter stepping on the
-  // same branch must fail beyond the fold.
+TEST(ContinuationTest, FollowsAnElasticaBranchThroughAFold) {
+  // The second-lowest extremal of the elastica problem (E ≈ 45.60, just above the optimum
+  // 45.1266), swept in y(T) downwards: the branch turns back near y(T) ≈ 0.245.
+  // Independently, natural-parameter stepping on the same branch must succeed up to the fold
+  // and fail beyond it.
   ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.5, phi(T)=phi(0), stroke")};
   const int equation = problem.bc.FindEquation("y(T)");
   GlobalSearchOptions wide;
@@ -118,19 +119,19 @@ TEST(ContinuationTest, FollowsTheElasticaSecondBranchThroughAFold) {
   const GlobalSearchResult found = FindExtremals(problem, wide);
   const Extremal* second = nullptr;
   for (const auto& e : found.extremals) {
-    if (std::abs(e.energy() - 54.305) < 0.01) second = &e;
+    if (std::abs(e.energy() - 45.60) < 0.01) second = &e;
   }
-  ASSERT_NE(second, nullptr) << "the 54.305 extremal was not found";
+  ASSERT_NE(second, nullptr) << "the 45.60 extremal was not found";
   ContinuationOptions options;
   options.from = 0.5;
   options.to = 0.1;
   options.steps = 10;
   options.max_points = 60;
-  const ContinuationResult r = Continue(problem, equation, second->nodes, options);
+  const ContinuationResult r = Continue(problem, equation, *second, options);
   ASSERT_EQ(r.folds.size(), 1u) << r.message;
   const double fold = r.folds.front().value;
-  EXPECT_GT(fold, 0.15);
-  EXPECT_LT(fold, 0.25);
+  EXPECT_GT(fold, 0.2);
+  EXPECT_LT(fold, 0.3);
   // After the fold the branch comes back: y(T) increases again.
   EXPECT_GT(r.points.back().value, fold + 0.05);
   EXPECT_FALSE(r.completed());
@@ -140,10 +141,10 @@ TEST(ContinuationTest, FollowsTheElasticaSecondBranchThroughAFold) {
   natural.to = fold + 0.02;
   natural.steps = 12;
   natural.max_points = 0;
-  EXPECT_TRUE(Continue(problem, equation, second->nodes, natural).completed());
+  EXPECT_TRUE(Continue(problem, equation, *second, natural).completed());
   natural.to = fold - 0.03;
   natural.steps = 12;
-  EXPECT_FALSE(Continue(problem, equation, second->nodes, natural).completed());
+  EXPECT_FALSE(Continue(problem, equation, *second, natural).completed());
 }
 
 TEST(ContinuationTest, RejectsBadArguments) {

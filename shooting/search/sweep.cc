@@ -1,4 +1,4 @@
-#include "nauplius/shooting/continuation/sweep.h"
+#include "nauplius/shooting/search/sweep.h"
 
 #include <fmt/format.h>
 
