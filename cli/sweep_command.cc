@@ -28,7 +28,7 @@ struct SweepOptions {
   IntegrationOptions integration;
   std::string vary, from, to, method = "arclength";
   std::optional<std::string> from_solution, csv, plot;
-  int steps = 20, max_points = 0, probe_every = 5, threads = 2;
+  int steps = 20, max_points = 0, probe_every = 1, threads = 2;
   unsigned seed = 1;
   double max_seconds = 0.0;
 };
@@ -77,9 +77,10 @@ void PlotSweep(const std::string& path, const std::string& vary,
   RenderGnuplot(path, s, {curve.empty() ? "0 0\n" : curve, marks, paths.empty() ? "0 0\n" : paths});
 }
 
-void WritePointsCsv(const std::string& path, const shooting::ContinuationResult& r) {
+// One row per requested grid value reached (the lowest converged point found there).
+void WriteGridCsv(const std::string& path, const shooting::ContinuationResult& r) {
   std::vector<std::vector<double>> rows;
-  for (const auto& p : r.points) {
+  for (const auto& p : r.grid) {
     std::vector<double> row = {p.value, p.extremal.energy(), p.extremal.verification.residual,
                                p.extremal.verification.box_violation,
                                p.extremal.converged() ? 1.0 : 0.0};
@@ -92,15 +93,19 @@ void WritePointsCsv(const std::string& path, const shooting::ContinuationResult&
                      rows);
 }
 
-void PrintSweep(const std::string& vary, const shooting::ContinuationResult& r) {
+void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
+                const shooting::ContinuationResult& r) {
   std::cout << fmt::format("{:>14} {:>16} {:>10} {:>8}  {}\n", vary, "energy", "residual", "box",
                            "converged");
-  for (const auto& p : r.points) {
+  for (const auto& p : r.grid) {
     std::cout << fmt::format("{:14.8g} {:16.10g} {:10.2e} {:8.3g}  {}\n", p.value,
                              p.extremal.energy(), p.extremal.verification.residual,
                              p.extremal.verification.box_violation,
                              p.extremal.converged() ? "yes" : "NO");
   }
+  std::cout << fmt::format("{} of {} grid values reached; the branch path has {} points "
+                           "(JSON \"points\")\n",
+                           r.grid.size(), c.steps + 1, r.points.size());
   for (const auto& f : r.folds) {
     std::cout << fmt::format("fold near {} = {:.8g} (energy {:.8g})\n", vary, f.value, f.energy);
   }
@@ -108,12 +113,17 @@ void PrintSweep(const std::string& vary, const shooting::ContinuationResult& r) 
     std::cout << fmt::format("branch point near {} = {:.8g}\n", vary, b.value);
   }
   for (const auto& j : r.jumps) {
+    if (std::isnan(j.from_energy)) {
+      std::cout << fmt::format("the branch gave no converged point at {} = {:.8g}; the global "
+                               "search gave {:.10g}\n", vary, j.value, j.to_energy);
+      continue;
+    }
     std::cout << fmt::format(
         "jumped at {} = {:.8g} to a lower extremal found by the global search: {:.10g} -> "
         "{:.10g}\n",
         vary, j.value, j.from_energy, j.to_energy);
   }
-  std::cout << fmt::format("{} ({} points, {:.2f} s)\n", r.message, r.points.size(), r.seconds);
+  std::cout << fmt::format("{} ({:.2f} s)\n", r.message, r.seconds);
 }
 
 shooting::ContinuationOptions MakeContinuationOptions(const SweepOptions& options,
@@ -177,7 +187,7 @@ int RunSweep(const SweepOptions& options) {
   if (request.continuation.progress) std::cerr << '\n';
   if (Interrupted()) return kExitInterrupted;
   const shooting::ContinuationResult& r = outcome.result;
-  if (outcome.started && options.csv) WritePointsCsv(*options.csv, r);
+  if (outcome.started && options.csv) WriteGridCsv(*options.csv, r);
   if (outcome.started && options.plot) PlotSweep(*options.plot, options.vary, r);
   if (!options.output.text()) {
     nlohmann::json doc = shooting::SweepJson(spec, options.vary, options.method, r, options.probe_every);
@@ -188,7 +198,7 @@ int RunSweep(const SweepOptions& options) {
     }
     EmitJson(options.output, doc);
   } else if (outcome.started) {
-    PrintSweep(options.vary, r);
+    PrintSweep(options.vary, request.continuation, r);
   }
   if (!outcome.started) {
     std::cerr << "nauplius: " << outcome.reason << '\n';
@@ -225,16 +235,16 @@ void RegisterSweepCommand(CLI::App& app, int& exit_status) {
   command
       ->add_option(
           "--probe-every", options->probe_every,
-          "Run the global search every N points (and at folds and branch points) and jump to a "
-          "lower extremal when it finds one; 0 follows the branch only")
-      ->default_val(5);
+          "Run the global search at every N-th grid value (and at folds and branch points) and "
+          "jump to a lower extremal when it finds one; 0 follows the branch only")
+      ->default_val(1);
   command->add_option("--max-points", options->max_points,
                       "Stop after this many points (0: 20 x steps)");
   command->add_option("--seed", options->seed, "Seed of the global searches")->default_val(1);
   command->add_option("--threads", options->threads, "Worker threads")->default_val(2);
   command->add_option("--max-seconds", options->max_seconds,
                       "Hard time budget for the whole sweep (0: none)");
-  command->add_option("--csv", options->csv, "Write the points to FILE")->type_name("FILE");
+  command->add_option("--csv", options->csv, "Write one row per grid value reached to FILE")->type_name("FILE");
   command
       ->add_option("--plot", options->plot,
                    "Plot energy vs the parameter and leg paths (FILE.png|.svg)")

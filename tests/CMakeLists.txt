@@ -34,7 +34,7 @@ nauplius_add_test(allocation_tests
 
 nauplius_add_test(shooting_tests
   SOURCES shooting/problem/boundary_conditions_test.cc shooting/solver/multiple_shooting_test.cc
-          shooting/search/direct_transcription_test.cc shooting/search/global_search_test.cc
+          shooting/search/direct_transcription_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
           shooting/continuation/continuation_test.cc
   LIBS nauplius::shooting_io)
 

@@ -5,9 +5,11 @@
 #include <Eigen/LU>
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
@@ -26,6 +28,10 @@ using Clock = std::chrono::steady_clock;
 constexpr double kGenericFraction = 0.3819660112501051;
 // Relative size of the smallest singular value of ∂R/∂y below which a start is singular.
 constexpr double kSingularStart = 1e-10;
+// A branch with this many folds within one grid step chatters; at most kMaxRecoveries jumps
+// ahead past branches that ended.
+constexpr int kChatterFolds = 6;
+constexpr int kMaxRecoveries = 50;
 
 struct Linearization {
   Eigen::VectorXd residual;
@@ -172,6 +178,22 @@ class BranchFollower {
   }
   double previous_lambda() const { return previous_[n_]; }
 
+  // The point at λ = target on the secant previous → current, corrected, without moving the
+  // follower (grid points between arclength steps). Empty when the corrector fails.
+  // The secant start fails when the step went around a fold; then the nearer end of the step.
+  std::optional<Eigen::VectorXd> CorrectedAt(double target, int& iterations) {
+    const double w = (target - previous_[n_]) / (x_[n_] - previous_[n_]);
+    Eigen::VectorXd nearer = w < 0.5 ? previous_ : x_;
+    nearer[n_] = target;
+    Eigen::VectorXd point = previous_ + w * (x_ - previous_);
+    point[n_] = target;
+    for (Eigen::VectorXd* start : {&point, &nearer}) {
+      iterations = Correct(*start, nullptr, *start);
+      if (iterations >= 0) return *start;
+    }
+    return std::nullopt;
+  }
+
   // Replaces the current point by the point at λ = target on the secant previous → current.
   int LandOn(double target) {
     const double w = (target - previous_[n_]) / (x_[n_] - previous_[n_]);
@@ -272,7 +294,8 @@ class Sweep {
         direction_(options.to > options.from ? 1.0 : -1.0),
         span_(std::abs(options.to - options.from)),
         grid_(span_ / options.steps),
-        generic_(problem) {
+        generic_(problem),
+        furthest_(options.from) {
     const double generic = options.from + kGenericFraction * (options.to - options.from);
     for (const SweptEquation& s : swept) generic_.bc.SetValue(s.equation, s.coefficient * generic);
   }
@@ -291,6 +314,8 @@ class Sweep {
       from = std::move(*next);
       first_segment = true;
     }
+    for (auto& [index, point] : grid_points_) result_.grid.push_back(std::move(point));
+    if (options_.verify_every_point) CheckGridCovered();
     if (result_.message.empty()) result_.message = ContinuationStatusName(result_.status);
     if (!options_.verify_every_point && !result_.points.empty()) {
       ContinuationPoint& last = result_.points.back();
@@ -406,14 +431,26 @@ class Sweep {
                  fmt::format("corrector failed near the parameter value {:.6g} after halving the "
                              "step to {:.2e}",
                              f.lambda(), ds));
-          return std::nullopt;
+          return RecoverAhead(from_value);
         }
         continue;
+      }
+      for (long j : LandOnCrossedGridValues(f)) {
+        if (std::optional<Extremal> jump = ProbeGridValue(j)) {
+          from_value = GridValue(j);
+          return jump;
+        }
       }
       if (LandedOnEnd(f, report)) return std::nullopt;
       Record(f, report.iterations);
       NoteTurningPoints(f, report);
-      if ((report.fold || report.branch) ? bool(options_.probe) : ProbeDue(1)) {
+      if (report.fold && Chattering()) {
+        Finish(ContinuationStatus::kCorrectorFailed,
+               fmt::format("chattering: {} folds within one grid step near {:.6g}", kChatterFolds,
+                           f.lambda()));
+        return RecoverAhead(from_value);
+      }
+      if (report.fold || report.branch) {
         if (std::optional<Extremal> jump = ProbeForLower(f)) {
           from_value = f.lambda();
           return jump;
@@ -421,7 +458,7 @@ class Sweep {
       }
       if (report.iterations <= 2) ds = std::min(1.5 * step, ds_cap);
       if (report.iterations >= 5) ds = step * 0.6;
-      if (LeftInterval(f)) return std::nullopt;
+      if (LeftInterval(f)) return RecoverAhead(from_value);
     }
   }
 
@@ -432,6 +469,7 @@ class Sweep {
                                                                             : f.LandOn(options_.to);
     if (landed < 0) return false;
     Record(f, landed);
+    ProbeGridValue(options_.steps);  // a lower extremal at `to` only replaces the grid point
     Finish(ContinuationStatus::kCompleted, "completed");
     return true;
   }
@@ -450,6 +488,35 @@ class Sweep {
     }
   }
 
+  // The sweep's verdict is the grid's: every grid value reached with a converged point means
+  // the interval is covered, whatever branch ends came in between; a missing one means not.
+  void CheckGridCovered() {
+    if (result_.status == ContinuationStatus::kStopped) return;
+    std::string missing;
+    for (long j = 0; j <= options_.steps; ++j) {
+      const bool covered = std::any_of(result_.grid.begin(), result_.grid.end(),
+                                       [&](const ContinuationPoint& p) {
+                                         return std::abs(p.value - GridValue(j)) <= 1e-9 * span_ &&
+                                                p.extremal.converged();
+                                       });
+      if (!covered) missing += fmt::format("{}{:.6g}", missing.empty() ? "" : ", ", GridValue(j));
+    }
+    if (missing.empty()) {
+      result_.status = ContinuationStatus::kCompleted;
+      result_.message = result_.jumps.empty() ? "completed" : "completed (with jumps)";
+    } else if (result_.status == ContinuationStatus::kCompleted) {
+      result_.status = ContinuationStatus::kGridIncomplete;
+      result_.message = "reached the end, but no converged extremal at " + missing;
+    }
+  }
+
+  // Many folds within one grid step: the branch zigzags (chattering) instead of advancing.
+  bool Chattering() const {
+    const std::size_t n = result_.folds.size();
+    if (n < static_cast<std::size_t>(kChatterFolds)) return false;
+    return std::abs(result_.folds[n - 1].value - result_.folds[n - kChatterFolds].value) < grid_;
+  }
+
   bool LeftInterval(const BranchFollower& f) {
     const double low = std::min(options_.from, options_.to) - span_;
     const double high = std::max(options_.from, options_.to) + span_;
@@ -459,15 +526,17 @@ class Sweep {
     return true;
   }
 
-  void Record(const BranchFollower& f, int iterations) {
+  void Record(const BranchFollower& f, int iterations) { Record(f, f.x(), iterations, false); }
+
+  void Record(const BranchFollower& f, const Eigen::VectorXd& x, int iterations, bool grid_only) {
     ContinuationPoint point;
-    point.value = f.lambda();
+    point.value = x[x.size() - 1];
     point.tangent_parameter = f.tangent_lambda();
     point.corrector_iterations = iterations;
     const ShootingProblem here = f.ProblemAt(point.value);
     Extremal& e = point.extremal;
-    e.structure = f.StructureOf(f.x());
-    e.nodes = f.NodesOf(f.x());
+    e.structure = f.StructureOf(x);
+    e.nodes = f.NodesOf(x);
     e.gauges = ChooseGauges(here.bc, !e.structure.unconstrained(), e.structure.pins_ends());
     if (e.structure.unconstrained()) {
       bool sampled = false;
@@ -483,10 +552,98 @@ class Sweep {
       e.verification.hamiltonian = h.Value(e.nodes.col(0).data());
       e.verification.energy = 2.0 * e.verification.hamiltonian * here.horizon;
     }
+    furthest_ = direction_ * (point.value - furthest_) > 0.0 ? point.value : furthest_;
+    if (grid_only) {
+      AddGridPoint(std::move(point));
+      return;
+    }
+    AddGridPoint(point);
     if (options_.progress) {
       options_.progress(static_cast<int>(result_.points.size()), point.value, e.energy());
     }
     result_.points.push_back(std::move(point));
+  }
+
+  // Keeps, for each requested grid value, the lowest verified point found exactly there.
+  void AddGridPoint(const ContinuationPoint& point) {
+    const double position = (point.value - options_.from) / (direction_ * grid_);
+    const long index = std::lround(position);
+    if (index < 0 || index > options_.steps || std::abs(position - index) > 1e-9) return;
+    ContinuationPoint& slot = grid_points_[index];
+    if (slot.extremal.nodes.size() == 0 ||
+        (point.extremal.converged() &&
+         (!slot.extremal.converged() || point.extremal.energy() < slot.extremal.energy()))) {
+      slot = point;
+    }
+  }
+
+  double GridValue(long j) const { return options_.from + direction_ * grid_ * j; }
+
+  // Grid values crossed by the last arclength step get their own corrected points; returns
+  // their indices in the order crossed.
+  std::vector<long> LandOnCrossedGridValues(BranchFollower& f) {
+    const double a = f.previous_lambda(), b = f.lambda();
+    std::vector<long> crossed;
+    for (long j = 0; j <= options_.steps; ++j) {
+      const double g = GridValue(j);
+      if (!(g > std::min(a, b) && g < std::max(a, b))) continue;
+      int iterations = 0;
+      if (std::optional<Eigen::VectorXd> x = f.CorrectedAt(g, iterations)) {
+        Record(f, *x, iterations, true);
+      }
+      crossed.push_back(j);
+    }
+    if ((b - a) * direction_ < 0.0) std::reverse(crossed.begin(), crossed.end());
+    return crossed;
+  }
+
+  // The probe at grid value j (every probe_every-th): a converged extremal lower than the
+  // grid's point there (or where the branch gave none) replaces it, is recorded as a jump
+  // and returned.
+  std::optional<Extremal> ProbeGridValue(long j) {
+    auto slot = grid_points_.find(j);
+    const bool have = slot != grid_points_.end() && slot->second.extremal.converged();
+    // A grid value without a converged point is always probed: the grid must be covered.
+    const bool scheduled = options_.probe_every > 0 && j % options_.probe_every == 0;
+    if (!options_.probe || (have && !scheduled)) return std::nullopt;
+    ShootingProblem at = problem_;
+    for (const SweptEquation& s : swept_) at.bc.SetValue(s.equation, s.coefficient * GridValue(j));
+    std::optional<Extremal> found = options_.probe(at);
+    const double current = have ? slot->second.extremal.energy()
+                                : std::numeric_limits<double>::infinity();
+    if (!found || !found->converged() || !Lower(found->energy(), current)) return std::nullopt;
+    result_.jumps.push_back({GridValue(j), have ? current : std::nan(""), found->energy(),
+                             static_cast<int>(result_.points.size()) - 1});
+    ContinuationPoint point;
+    point.value = GridValue(j);
+    point.extremal = *found;
+    AddGridPoint(point);
+    return found;
+  }
+
+  static bool Lower(double candidate, double current) {
+    if (std::isinf(current)) return current > 0.0;
+    return candidate < current - 1e-6 * std::abs(current) - 1e-12;
+  }
+
+  // Past a branch that ended or turned back: the lowest extremal the probe finds one grid
+  // value beyond the furthest value reached, from which the sweep goes on.
+  std::optional<Extremal> RecoverAhead(double& from_value) {
+    if (!options_.probe || recoveries_ >= kMaxRecoveries) return std::nullopt;
+    const double reached = (furthest_ - options_.from) / (direction_ * grid_);
+    const int next = static_cast<int>(std::floor(reached + 1e-9)) + 1;
+    if (next > options_.steps) return std::nullopt;
+    const double value = GridValue(next);
+    ShootingProblem at = problem_;
+    for (const SweptEquation& s : swept_) at.bc.SetValue(s.equation, s.coefficient * value);
+    std::optional<Extremal> found = options_.probe(at);
+    if (!found || !found->converged()) return std::nullopt;
+    ++recoveries_;
+    result_.jumps.push_back({value, result_.points.empty() ? 0.0 : result_.points.back().extremal.energy(),
+                             found->energy(), static_cast<int>(result_.points.size()) - 1});
+    finished_ = false;
+    from_value = value;
+    return found;
   }
 
   // A probe every probe_every points; `offset` 1 counts the start point out.
@@ -501,8 +658,7 @@ class Sweep {
     if (!options_.probe) return std::nullopt;
     std::optional<Extremal> found = options_.probe(f.ProblemAt(f.lambda()));
     const double current = result_.points.back().extremal.energy();
-    if (!found || !found->converged() ||
-        !(found->energy() < current - 1e-6 * std::abs(current) - 1e-12)) {
+    if (!found || !found->converged() || !Lower(found->energy(), current)) {
       return std::nullopt;
     }
     result_.jumps.push_back({f.lambda(), current, found->energy(),
@@ -531,6 +687,9 @@ class Sweep {
   ContinuationResult result_;
   bool finished_ = false;
   long integrations_ = 0;
+  double furthest_ = 0.0;  // the furthest value reached in the sweep's direction
+  int recoveries_ = 0;
+  std::map<long, ContinuationPoint> grid_points_;
 };
 
 }  // namespace
@@ -574,6 +733,8 @@ const char* ContinuationStatusName(ContinuationStatus status) {
       return "point limit";
     case ContinuationStatus::kStopped:
       return "stopped";
+    case ContinuationStatus::kGridIncomplete:
+      return "grid incomplete";
   }
   return "unknown";
 }

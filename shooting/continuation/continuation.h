@@ -49,8 +49,8 @@ struct ContinuationOptions {
   std::function<void(int point, double lambda, double energy)> progress;
   // Optional probe, e.g. a global search at the current value: if it returns a converged
   // extremal of lower energy, the sweep jumps to it and goes on from there (reported in
-  // ContinuationResult::jumps). Called every probe_every points (0: never on a schedule)
-  // and right after each fold or branch point.
+  // ContinuationResult::jumps). Called at every probe_every-th grid value from + k·(to −
+  // from)/steps (0: never on a schedule) and right after each fold or branch point.
   std::function<std::optional<Extremal>(const ShootingProblem&)> probe;
   int probe_every = 0;
   // Verify every point (as `sweep` reports them); false: only the last one (internal
@@ -77,7 +77,7 @@ struct TurningPoint {
 
 struct Jump {
   double value = 0.0;  // where the probe found a lower extremal
-  double from_energy = 0.0, to_energy = 0.0;
+  double from_energy = 0.0, to_energy = 0.0;  // from_energy NaN: the branch had no point there
   int after_point = 0;  // the point before the jump; the next is its target
 };
 
@@ -89,11 +89,15 @@ enum class ContinuationStatus {
   kLeftInterval,     // the branch left [from − span, to + span]
   kMaxPoints,        // the point limit
   kStopped,          // deadline or cancellation
+  kGridIncomplete,   // reached `to`, but some grid values have no converged point
 };
 const char* ContinuationStatusName(ContinuationStatus status);  // "completed", ...
 
 struct ContinuationResult {
   std::vector<ContinuationPoint> points;  // in the order followed
+  // One point per requested grid value from + k·(to − from)/steps that was reached: the
+  // lowest converged one found there (on any branch followed).
+  std::vector<ContinuationPoint> grid;
   std::vector<TurningPoint> folds;
   std::vector<TurningPoint> branch_points;
   std::vector<Jump> jumps;

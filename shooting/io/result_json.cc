@@ -75,6 +75,16 @@ nlohmann::json TurningJson(const std::vector<TurningPoint>& list) {
   return a;
 }
 
+nlohmann::json ContinuationPointJson(const ProblemSpec& spec, const ContinuationPoint& p) {
+  nlohmann::json point = ExtremalJson(spec, p.extremal, false);
+  for (const char* key : {"verification", "solve", "bc", "T", "qT"}) point.erase(key);
+  point["value"] = p.value;
+  point["converged"] = p.extremal.converged();
+  point["tangent_parameter"] = p.tangent_parameter;
+  point["corrector_iterations"] = p.corrector_iterations;
+  return point;
+}
+
 }  // namespace
 
 nlohmann::json ArcsJson(const Extremal& extremal, double horizon) {
@@ -176,14 +186,10 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
   doc["bc"] = spec.bc_text;
   doc["method"] = method;
   doc["points"] = nlohmann::json::array();
-  for (const auto& p : result.points) {
-    nlohmann::json point = ExtremalJson(spec, p.extremal, false);
-    for (const char* key : {"verification", "solve", "bc", "T", "qT"}) point.erase(key);
-    point["value"] = p.value;
-    point["tangent_parameter"] = p.tangent_parameter;
-    point["corrector_iterations"] = p.corrector_iterations;
-    doc["points"].push_back(point);
-  }
+  for (const auto& p : result.points) doc["points"].push_back(ContinuationPointJson(spec, p));
+  // The requested grid: one (lowest converged) point per value reached, on whichever branch.
+  doc["grid"] = nlohmann::json::array();
+  for (const auto& p : result.grid) doc["grid"].push_back(ContinuationPointJson(spec, p));
   doc["folds"] = TurningJson(result.folds);
   doc["branch_points"] = TurningJson(result.branch_points);
   doc["jumps"] = nlohmann::json::array();

@@ -11,6 +11,9 @@ bool SweepOutcome::all_converged() const {
   for (const auto& p : result.points) {
     if (!p.extremal.converged()) return false;
   }
+  for (const auto& p : result.grid) {
+    if (!p.extremal.converged()) return false;
+  }
   return true;
 }
 

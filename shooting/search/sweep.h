@@ -1,6 +1,6 @@
 // A sweep as users ask for it (docs/methods.md §M7): the start extremal at `from` (a given
 // guess solved again, or the global search), then the continuation with probes — global
-// searches every few points and at folds and branch points, jumping to lower extremals — so
+// searches at grid values and at folds and branch points, jumping to lower extremals — so
 // that the sweep follows the lowest branch it can find. `nauplius sweep` and
 // `nauplius.sweep()` are this function.
 #pragma once
