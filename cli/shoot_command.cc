@@ -30,6 +30,7 @@ struct ShootOptions {
   shooting::GlobalSearchOptions search;
   int max_iterations = 100;
   double max_seconds = 0.0;
+  bool trace = false;
 };
 
 // Every output path is checked before any computation.
@@ -133,6 +134,9 @@ int RunGlobalSearch(const ShootOptions& options, const shooting::ProblemSpec& sp
   search.max_seconds = 0.0;  // the deadline is in the stop token, for the whole run
   search.auto_segments = !options.problem.segments_given;
   search.progress = SearchProgressPrinter();
+  if (options.trace) {
+    search.trace = [](const std::string& line) { std::cerr << "  trace: " << line << '\n'; };
+  }
   const shooting::GlobalSearchResult found = shooting::FindExtremals(spec.problem, search);
   if (search.progress) std::cerr << '\n';
   shooting::ShootReport report;
@@ -212,6 +216,8 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
   command->add_option("--seed", search.seed, "Global search: random seed")->default_val(1);
   command->add_option("--threads", search.threads, "Worker threads (both cores by default)")
       ->default_val(2);
+  command->add_flag("--trace", options->trace,
+                    "Global search: print each stage (candidates, solves, homotopies) to stderr");
   command->add_option("--max-seconds", options->max_seconds,
                       "Hard time budget for the whole run (0: none); the best so far is returned");
   command

@@ -45,6 +45,7 @@ constexpr double kFarTarget = 1.0;
 constexpr double kEasyTargetSize = 0.7;
 constexpr double kTargetGrowth = 1.4;
 constexpr double kHomotopySeconds = 6.0;
+constexpr double kHomotopyMaxSeconds = 60.0;
 
 // The displacement (x, y)(T) − (x, y)(0) the BC fixes, if it fixes both ends of x and y.
 std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc) {
@@ -381,9 +382,11 @@ class GlobalSearch {
     c.max_points = 40;
     c.threads = options_.threads;
     c.flow = extremal_options_.shooting.flow;
-    // A bounded effort: each branch gets kHomotopySeconds (measured: s = 2 and 3 along the
-    // elastica's ray arrive in 1–5 s; beyond, the branches need many short steps).
-    c.flow.integrator.stop = stop_.WithDeadline(kHomotopySeconds);
+    // A bounded effort per branch, growing like the energy (∝ |d|²): kHomotopySeconds at
+    // |d| = kFarTarget. Measured along the elastica's ray: s = 2 and 3 arrive in 1–5 s,
+    // s = 4 (E ≈ 770) needs about 15 s.
+    const double far = TargetDisplacementOf(problem_.bc)->norm() / kFarTarget;
+    c.flow.integrator.stop = stop_.WithDeadline(std::min(kHomotopySeconds * far * far, kHomotopyMaxSeconds));
     c.verification = extremal_options_.verification;
     c.verify_every_point = false;
     Extremal current = start;
@@ -411,10 +414,12 @@ class GlobalSearch {
       current = std::move(piece.points.back().extremal);
       lambda = next;
     }
-    if (!current.converged()) return std::nullopt;
-    current.solve.termination = ShootingTermination::kConverged;
-    current.solve.message = "reached by continuation of a scaled target";
-    return current;
+    Extremal arrived = SolveExtremal(problem_, current.structure, current.nodes, extremal_options_);
+    Trace(fmt::format("target homotopy arrived: {} (E {:.10g})", arrived.converged() ? "converged" : "not converged",
+                      arrived.energy()));
+    if (!arrived.converged()) return std::nullopt;
+    arrived.solve.message = "reached by continuation of a scaled target";
+    return arrived;
   }
 
   std::vector<Start> RandomCostateStarts() {
