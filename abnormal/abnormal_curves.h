@@ -1,4 +1,4 @@
-// The explicit abnormal curves of MODEL.md §5 and §5.1: integral curves of F1 + F2
+// The explicit abnormal curves of docs/model.md §5 and §5.1: integral curves of F1 + F2
 // (u1 = u2 = 1) inside the singular sets, q²(t) on S2 and q¹(t) on S1 (both signs of
 // ±2 arctan 2), with the paper's printed costates p², p¹ and the costates this program
 // derived where the printed ones fail or are not general:

@@ -1,4 +1,4 @@
-// Everything `nauplius abnormal verify` reports (MODEL.md §4, §5, §9): every printed abnormal
+// Everything `nauplius abnormal verify` reports (docs/model.md §4, §5, §9): every printed abnormal
 // curve checked over several parameter sets, corrected/general formulas where printed ones
 // fail or are special cases, the dimension of the abnormal covector space along each curve,
 // runs of the reduced abnormal flow on and slightly off the annihilator of F1, F2, F3, and the

@@ -1,4 +1,4 @@
-// Numerical verification of the abnormal curves of MODEL.md §5 (abnormal_curves.h), each
+// Numerical verification of the abnormal curves of docs/model.md §5 (abnormal_curves.h), each
 // check a number with a stated tolerance:
 //   horizontality  max_t |dq/dt − (F1+F2)(q)|           (d/dt of the closed form by AD)
 //   costate        max_t |dp/dt + ∂_q⟨p, F1+F2⟩|
@@ -54,7 +54,7 @@ struct CovectorSpace {
 CovectorSpace AbnormalCovectorSpace(const CurveFunction& curve,
                                     const std::vector<CurveFunction>& family_members);
 
-// The corollary of MODEL.md §5: a stroke inside S (forth and back along a singular line, in
+// The corollary of docs/model.md §5: a stroke inside S (forth and back along a singular line, in
 // several legs of different lengths) gives no net rotation or displacement. Returns the
 // largest |net rotation| or |net displacement| over both sets (S1 both signs, S2).
 double SingularStrokeNetMotion();

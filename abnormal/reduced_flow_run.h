@@ -1,4 +1,4 @@
-// One run of the reduced abnormal flow H̃_a = ⟨p,F1⟩⟨p,F5⟩ − ⟨p,F2⟩⟨p,F4⟩ (MODEL.md §5) with
+// One run of the reduced abnormal flow H̃_a = ⟨p,F1⟩⟨p,F5⟩ − ⟨p,F2⟩⟨p,F4⟩ (docs/model.md §5) with
 // the quantities both `nauplius abnormal verify` and `nauplius abnormal flow` report: the drift
 // of the abnormal constraints ⟨p,F1⟩ = ⟨p,F2⟩ = ⟨p,F3⟩ = 0 and of H̃_a, and the range of the
 // implied controls u = (⟨p,F5⟩, −⟨p,F4⟩). Also the annihilator of F1, F2, F3 at a state, where

@@ -1,4 +1,4 @@
-// `nauplius abnormal verify` (checks of MODEL.md §5, JSON as in CLI.md plus a table) and
+// `nauplius abnormal verify` (checks of docs/model.md §5, JSON as in docs/cli.md plus a table) and
 // `nauplius abnormal flow` (the reduced abnormal Hamiltonian flow from a given (q0, p0)).
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 #include <iostream>
 #include <memory>
 
-#include "nauplius/abnormal/abnormal_report.h"
+#include "nauplius/abnormal/abnormal_json.h"
 #include "nauplius/abnormal/reduced_flow_run.h"
 #include "nauplius/cli/command_support.h"
 #include "nauplius/hamiltonian/abnormal_flow.h"
@@ -18,56 +18,6 @@ namespace nauplius::cli {
 
 namespace {
 
-using abnormal::CurveFamily;
-
-nlohmann::json ParamsJson(CurveFamily family, const abnormal::CurveParameters& p) {
-  nlohmann::json j = {{"k", p.k}, {"phi0", p.phi0}, {"x0", p.x0}, {"y0", p.y0}};
-  j["c1"] = p.c1;
-  j["c2"] = p.c2;
-  if (family == CurveFamily::kQ2) j["C"] = p.c;
-  return j;
-}
-
-// One-line findings derived from the verdicts (not hard-coded: each names what was measured).
-std::vector<std::string> Findings(const abnormal::AbnormalReport& report) {
-  std::vector<std::string> findings;
-  for (CurveFamily family : {CurveFamily::kQ2, CurveFamily::kQ1Plus, CurveFamily::kQ1Minus}) {
-    int printed = 0, printed_ok = 0, corrected = 0, corrected_ok = 0;
-    bool curve_ok = true;
-    for (const auto& v : report.curves) {
-      if (v.family != family) continue;
-      curve_ok &= v.checks.horizontality <= abnormal::kExactTolerance &&
-                  v.checks.radius <= abnormal::kIntegrationTolerance &&
-                  v.checks.rate <= abnormal::kIntegrationTolerance;
-      if (v.formula == abnormal::CostateFormula::kPrinted) {
-        ++printed;
-        printed_ok += v.checks.holds();
-      } else {
-        ++corrected;
-        corrected_ok += v.checks.holds();
-      }
-    }
-    std::string line = fmt::format(
-        "{}: the curve {} (horizontal, printed radius and rate); printed costate holds for {}/{} "
-        "parameter sets",
-        abnormal::CurveName(family), curve_ok ? "holds" : "FAILS", printed_ok, printed);
-    if (corrected > 0) {
-      line += fmt::format("; {} costate holds for {}/{}",
-                          family == CurveFamily::kQ2 ? "general" : "corrected", corrected_ok,
-                          corrected);
-    }
-    findings.push_back(line);
-  }
-  for (const auto& s : report.spaces) {
-    findings.push_back(
-        fmt::format("{}: abnormal covectors along the curve form a {}-dimensional space; the "
-                    "printed formula spans {}, the {} one {}",
-                    abnormal::CurveName(s.family), s.dimension, s.printed_span,
-                    s.family == CurveFamily::kQ2 ? "general" : "corrected", s.corrected_span));
-  }
-  return findings;
-}
-
 struct VerifyOptions {
   OutputOptions output;
 };
@@ -75,59 +25,10 @@ struct VerifyOptions {
 int RunVerify(const VerifyOptions& options) {
   options.output.Validate();
   const abnormal::AbnormalReport report = abnormal::VerifyAbnormalClaims();
-  bool all_corrected_hold = true;
-  for (const auto& v : report.curves) {
-    if (v.formula == abnormal::CostateFormula::kCorrected) all_corrected_hold &= v.checks.holds();
-  }
-  const auto findings = Findings(report);
+  const bool all_corrected_hold = abnormal::CorrectedFormulasHold(report);
+  const auto findings = abnormal::Findings(report);
   if (!options.output.text()) {
-    nlohmann::json doc;
-    // CLI.md allows "printed"|"corrected" in `curves`; the general q² covector (the printed p²
-    // holds but is a special case) is an extension and goes to its own list.
-    doc["curves"] = nlohmann::json::array();
-    doc["general_curves"] = nlohmann::json::array();
-    for (const auto& v : report.curves) {
-      doc[v.formula_name == "general" ? "general_curves" : "curves"].push_back(
-          {{"name", abnormal::CurveName(v.family)},
-           {"formula", v.formula_name},
-           {"params", ParamsJson(v.family, v.params)},
-           {"checks",
-            {{"horizontality", v.checks.horizontality},
-             {"costate", v.checks.costate},
-             {"constraints", v.checks.constraints},
-             {"integration", v.checks.integration},
-             {"radius", v.checks.radius},
-             {"rate", v.checks.rate}}},
-           {"fitted", {{"radius", v.checks.fitted_radius}, {"rate", v.checks.fitted_rate}}},
-           {"holds", v.checks.holds()}});
-    }
-    const auto& f = report.reduced_flow;
-    doc["reduced_flow"] = {{"constraint_drift", f.constraint_drift},
-                           {"hamiltonian_drift", f.hamiltonian_drift},
-                           {"annihilator_dimension", f.annihilator_dimension},
-                           {"control_norm_range", {f.control_min, f.control_max}},
-                           {"a_control_vanishes_identically", f.a_control_vanishes_identically},
-                           {"off_annihilator_epsilon", f.off_annihilator_epsilon},
-                           {"off_annihilator_growth", f.off_annihilator_growth},
-                           {"horizon", 20.0},
-                           {"runs", f.runs}};
-    doc["covector_spaces"] = nlohmann::json::array();
-    for (const auto& s : report.spaces) {
-      doc["covector_spaces"].push_back({{"name", abnormal::CurveName(s.family)},
-                                        {"dimension", s.dimension},
-                                        {"printed_span", s.printed_span},
-                                        {"corrected_span", s.corrected_span}});
-    }
-    doc["singular_stroke_net_motion"] = report.singular_stroke_net_motion;
-    doc["tolerances"] = {{"horizontality", abnormal::kExactTolerance},
-                         {"costate", abnormal::kExactTolerance},
-                         {"constraints", abnormal::kExactTolerance},
-                         {"integration", abnormal::kIntegrationTolerance},
-                         {"radius", abnormal::kIntegrationTolerance},
-                         {"rate", abnormal::kIntegrationTolerance},
-                         {"horizon", abnormal::kCheckHorizon}};
-    doc["findings"] = findings;
-    EmitJson(options.output, doc);
+    EmitJson(options.output, abnormal::AbnormalReportJson(report));
   } else {
     std::cout << fmt::format(
         "{:5} {:9} {:>3} {:>6} {:>6} {:>6} {:>5} {:>5} | {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} | "
@@ -252,7 +153,7 @@ int RunAbnormalFlow(const FlowOptions& options) {
 }  // namespace
 
 void RegisterAbnormalCommand(CLI::App& app, int& exit_status) {
-  CLI::App* command = app.add_subcommand("abnormal", "Abnormal extremals (MODEL.md section 5)");
+  CLI::App* command = app.add_subcommand("abnormal", "Abnormal extremals (docs/model.md §5)");
   command->require_subcommand(1);
   auto verify = std::make_shared<VerifyOptions>();
   CLI::App* v = command->add_subcommand("verify", "Check the paper's abnormal curves and costates");

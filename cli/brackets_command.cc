@@ -1,5 +1,5 @@
 // `nauplius brackets --at PHI,THETA1,THETA2`: F1..F10, det[F1..F5], the small growth vector
-// and the singular set at a state with x = y = 0 (CLI.md; MODEL.md §4).
+// and the singular set at a state with x = y = 0 (docs/cli.md; docs/model.md §4).
 #include <fmt/format.h>
 
 #include <cmath>

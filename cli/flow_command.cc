@@ -1,5 +1,5 @@
-// `nauplius flow`: the normal extremal flow (exponential map) of MODEL.md §3 from (q0, p0)
-// over [0, T], with the state-transition matrix on request (CLI.md).
+// `nauplius flow`: the normal extremal flow (exponential map) of docs/model.md §3 from (q0, p0)
+// over [0, T], with the state-transition matrix on request (docs/cli.md).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -11,7 +11,7 @@
 
 #include "nauplius/cli/command_support.h"
 #include "nauplius/shooting/io/csv_table.h"
-#include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/hamiltonian/flow_run.h"
 #include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
@@ -56,9 +56,6 @@ int RunFlow(const FlowCommandOptions& options) {
   options.output.Validate();
   if (options.csv) shooting::ValidateOutputPath(*options.csv, "--csv");
   const double horizon = ParseValue(options.horizon, "--T");
-  if (!(horizon > 0.0) || !(horizon <= shooting::kMaxHorizon)) {
-    throw core::InputError(fmt::format("--T must be a number in (0, {:g}]", shooting::kMaxHorizon));
-  }
   if (options.samples < 1 || options.samples > kMaxSamples) {
     throw core::InputError(fmt::format("--samples must be between 1 and {}", kMaxSamples));
   }
@@ -71,58 +68,24 @@ int RunFlow(const FlowCommandOptions& options) {
   } else {
     throw core::InputError("--sensitivity-method must be 'augmented' or 'staggered'");
   }
-  hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
-  const auto& h = flow.hamiltonian();
   Eigen::VectorXd z0(10);
   for (int i = 0; i < 5; ++i) z0[i] = q0[i], z0[5 + i] = p0[i];
-  const double h0 = h.Value(z0.data());
-
-  // Trajectory pass: H drift at every internal step, energy quadrature, optional CSV rows.
-  Eigen::VectorXd z = z0;
-  double drift = 0.0, quadrature = 0.0;
-  std::vector<std::vector<double>> rows;
-  hamiltonian::OutputRequest output;
-  output.every_step = true;
-  if (options.csv) {
-    for (int k = 0; k <= options.samples; ++k) {
-      output.times.push_back(horizon * k / options.samples);
-    }
-  }
-  // The observer sees the sample times in order, interleaved with the steps: a cursor into
-  // the sorted times (not a search per call, which made 10⁵ samples quadratic) tells them apart.
-  std::size_t next_sample = 0;
-  output.observer = [&](double t, const double* y) {
-    drift = std::max(drift, std::abs(h.Value(y) - h0));
-    if (!options.csv) return;
-    while (next_sample < output.times.size() && output.times[next_sample] < t) ++next_sample;
-    const bool sample = next_sample < output.times.size() && output.times[next_sample] == t;
-    // A step may land exactly on a sample time, which is then reported twice.
-    if (!sample || (!rows.empty() && rows.back()[0] == t)) return;
-    double u[2];
-    h.Controls(y, u);
-    std::vector<double> row = {t};
-    row.insert(row.end(), y, y + 10);
-    row.push_back(u[0]);
-    row.push_back(u[1]);
-    row.push_back(h.Value(y));
-    rows.push_back(std::move(row));
-  };
-  const hamiltonian::IntegrationStatus status =
-      flow.Trace(0.0, horizon, z.data(), output, &quadrature);
-  if (!status.ok()) return ReportFailure(options, "integration failed", status);
-  Eigen::MatrixXd stm;
-  hamiltonian::IntegrationStatus stm_status;
-  if (options.sensitivities) {
-    Eigen::VectorXd zs = z0;
-    stm_status = flow.Propagate(0.0, horizon, zs, &stm);
-    if (!stm_status.ok()) return ReportFailure(options, "sensitivity integration failed", stm_status);
+  const hamiltonian::FlowRun run = hamiltonian::RunNormalFlow(
+      flow_options, z0, horizon, options.csv ? options.samples : 0, options.sensitivities);
+  if (!run.status.ok()) return ReportFailure(options, "integration failed", run.status);
+  if (!run.stm_status.ok()) {
+    return ReportFailure(options, "sensitivity integration failed", run.stm_status);
   }
   if (options.csv) {
     shooting::WriteCsv(*options.csv,
              {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
               "u1", "u2", "H"},
-             rows);
+             run.samples);
   }
+  const Eigen::VectorXd& z = run.z_end;
+  const double h0 = run.h0, drift = run.h_drift, quadrature = run.energy_quadrature;
+  const hamiltonian::IntegrationStatus& status = run.status;
+  const Eigen::MatrixXd& stm = run.stm;
   const double energy = 2.0 * h0 * horizon;
   if (!options.output.text()) {
     nlohmann::json doc;

@@ -41,7 +41,7 @@ int RunPaper(const OutputOptions& output) {
 void RegisterPaperCommand(CLI::App& app, int& exit_status) {
   auto output = std::make_shared<OutputOptions>();
   CLI::App* command = app.add_subcommand(
-      "paper", "Re-measure the paper's closed-form claims (MODEL.md sections 2, 4, 5, 7)");
+      "paper", "Re-measure the paper's closed-form claims (docs/model.md §§ 2, 4, 5, 7)");
   AddOutputOptions(*command, *output);
   command->callback([output, &exit_status] { exit_status = RunPaper(*output); });
 }

@@ -13,7 +13,7 @@
 #include "nauplius/cli/problem_options.h"
 #include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/files.h"
-#include "nauplius/shooting/io/guess_file.h"
+#include "nauplius/shooting/io/shoot_run.h"
 #include "nauplius/shooting/io/result_json.h"
 #include "nauplius/shooting/search/global_search.h"
 #include "nauplius/shooting/solver/extremal.h"
@@ -40,23 +40,9 @@ void ValidateOutputs(const ShootOptions& options) {
   if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg"});
 }
 
-shooting::ExtremalOptions MakeExtremalOptions(const ShootOptions& options, bool box,
-                                              const core::StopToken& stop) {
-  shooting::ExtremalOptions extremal =
-      shooting::ExtremalOptions::ForIntegrator(options.integration.ToIntegrator(), box);
-  extremal.set_stop(stop);
-  extremal.shooting.max_iterations = options.max_iterations;
-  extremal.shooting.threads = options.search.threads;
-  // --nodes K given: exactly K segments, as asked.
-  extremal.refine = !options.problem.segments_given;
-  if (isatty(STDERR_FILENO)) {
-    extremal.shooting.progress = [](int iteration, double residual) {
-      std::cerr << fmt::format("\r  LM iteration {:3d}  residual {:.3e}", iteration, residual)
-                << std::flush;
-    };
-  }
-  extremal.Validate();
-  return extremal;
+void PrintLmProgress(int iteration, double residual) {
+  std::cerr << fmt::format("\r  LM iteration {:3d}  residual {:.3e}", iteration, residual)
+            << std::flush;
 }
 
 // Writes the requested outputs for the report; returns the exit status.
@@ -82,38 +68,6 @@ int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
   return kExitSuccess;
 }
 
-int RunLocalSolve(const ShootOptions& options, const shooting::ProblemSpec& spec,
-                  const shooting::ExtremalOptions& extremal_options) {
-  shooting::Guess guess;
-  try {
-    guess = shooting::ReadGuess(*options.guess, spec.problem);
-  } catch (const core::NumericalError& e) {
-    shooting::ShootReport failed;
-    failed.status = "not_converged";
-    failed.reason = e.what();
-    return Report(options, spec, failed);
-  }
-  const shooting::Extremal extremal =
-      shooting::SolveExtremal(spec.problem, guess.structure, guess.nodes, extremal_options);
-  if (extremal_options.shooting.progress) std::cerr << '\n';
-  shooting::ShootReport report;
-  report.best = &extremal;
-  report.extremals = {&extremal};
-  if (extremal.converged()) {
-    report.status = "converged";
-    report.reason = "converged from the guess";
-  } else {
-    report.status = extremal.solve.termination == shooting::ShootingTermination::kStopped
-                        ? "stopped"
-                        : "not_converged";
-    const auto unmet = extremal.verification.unmet_messages();
-    report.reason = "not converged from the guess (" +
-                    (unmet.empty() ? extremal.solve.message : unmet.front()) + ")";
-    report.extremals.clear();
-  }
-  return Report(options, spec, report);
-}
-
 std::function<void(const shooting::SearchProgress&)> SearchProgressPrinter() {
   if (!isatty(STDERR_FILENO)) return {};
   return [](const shooting::SearchProgress& p) {
@@ -122,48 +76,6 @@ std::function<void(const shooting::SearchProgress&)> SearchProgressPrinter() {
                              p.stage, p.done, p.total, p.converged, best)
               << std::flush;
   };
-}
-
-int RunGlobalSearch(const ShootOptions& options, const shooting::ProblemSpec& spec,
-                    const shooting::ExtremalOptions& extremal_options,
-                    const core::StopToken& stop) {
-  shooting::GlobalSearchOptions search = options.search;
-  search.extremal = extremal_options;
-  search.extremal.shooting.progress = nullptr;
-  search.stop = stop;
-  search.max_seconds = 0.0;  // the deadline is in the stop token, for the whole run
-  search.auto_segments = !options.problem.segments_given;
-  search.progress = SearchProgressPrinter();
-  if (options.trace) {
-    search.trace = [](const std::string& line) { std::cerr << "  trace: " << line << '\n'; };
-  }
-  const shooting::GlobalSearchResult found = shooting::FindExtremals(spec.problem, search);
-  if (search.progress) std::cerr << '\n';
-  shooting::ShootReport report;
-  report.search = &found;
-  report.seed = options.search.seed;
-  for (const auto& e : found.extremals) report.extremals.push_back(&e);
-  const char* limited = found.time_limited ? " (time limit reached)" : "";
-  if (!found.extremals.empty()) {
-    report.best = &found.extremals.front();
-    report.status = "converged";
-    report.reason = fmt::format("lowest of {} distinct converged extremals{}",
-                                found.extremals.size(), limited);
-  } else if (!found.outside_box.empty()) {
-    report.best = &found.outside_box.front();
-    report.status = "outside_box";
-    report.reason = fmt::format("the extremals found leave the leg box (by {:.3g}){}",
-                                report.best->verification.box_violation, limited);
-  } else if (found.any_attempt) {
-    report.best = &found.best_failed;
-    report.status = found.time_limited ? "stopped" : "not_converged";
-    report.reason = fmt::format("no shooting run converged ({} runs){}", found.shooting_runs, limited);
-  } else {
-    report.status = found.time_limited ? "stopped" : "no_start";
-    report.reason = fmt::format("the global search found no usable start ({} candidates){}",
-                                found.candidates, limited);
-  }
-  return Report(options, spec, report);
 }
 
 int RunShoot(const ShootOptions& options) {
@@ -176,12 +88,23 @@ int RunShoot(const ShootOptions& options) {
                                    ? RunStopToken().WithDeadline(options.max_seconds)
                                    : RunStopToken();
   const shooting::ProblemSpec spec = ResolveProblem(options.problem);
-  const shooting::ExtremalOptions extremal_options = MakeExtremalOptions(options, spec.box, stop);
-  shooting::GlobalSearchOptions check = options.search;
-  check.extremal = extremal_options;
-  check.Validate();
-  if (options.guess) return RunLocalSolve(options, spec, extremal_options);
-  return RunGlobalSearch(options, spec, extremal_options, stop);
+  shooting::ShootSettings settings;
+  settings.integrator = options.integration.ToIntegrator();
+  settings.search = options.search;
+  settings.search.progress = SearchProgressPrinter();
+  if (options.trace) {
+    settings.search.trace = [](const std::string& line) { std::cerr << "  trace: " << line << '\n'; };
+  }
+  settings.max_iterations = options.max_iterations;
+  settings.segments_given = options.problem.segments_given;
+  settings.stop = stop;
+  if (isatty(STDERR_FILENO)) settings.lm_progress = PrintLmProgress;
+  std::optional<std::string> guess_text;
+  if (options.guess) guess_text = shooting::ReadInputFile(*options.guess, "guess file");
+  const auto run = shooting::RunShoot(spec, settings, guess_text,
+                                      options.guess ? "guess file '" + *options.guess + "'" : "");
+  if (settings.search.progress || settings.lm_progress) std::cerr << '\n';
+  return Report(options, spec, run->report);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// `nauplius simulate`: swim with prescribed, piecewise-linear leg angles (MODEL.md §2, §7).
+// `nauplius simulate`: swim with prescribed, piecewise-linear leg angles (docs/model.md §2, §7).
 #include <fmt/format.h>
 
 #include <iostream>
@@ -106,7 +106,7 @@ int RunSimulate(const SimulateOptions& options) {
                            result.net_displacement[1]);
   if (options.example == "triangle") {
     std::cout << fmt::format(
-        "paper (MODEL.md 7): net rotation -pi/6 = {:.15g}, energy 6*pi = {:.15g}, "
+        "paper (docs/model.md 7): net rotation -pi/6 = {:.15g}, energy 6*pi = {:.15g}, "
         "final position printed as (0.0071, 0.0019)\n",
         -std::numbers::pi / 6, 6 * std::numbers::pi);
   }

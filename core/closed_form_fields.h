@@ -1,4 +1,4 @@
-// The paper's closed-form two-leg control fields F1, F2 (MODEL.md §2, "Two legs, closed
+// The paper's closed-form two-leg control fields F1, F2 (docs/model.md §2, "Two legs, closed
 // form"). This is a second, independent implementation kept only to check the general
 // M⁻¹K construction of swimmer_model.h; nothing else in nauplius calls it.
 #pragma once
@@ -11,7 +11,7 @@ namespace nauplius::core {
 // ψ = θ1 − θ2, c = cos ψ − 3. Does not depend on x, y.
 Eigen::Matrix<double, 5, 2> ClosedFormTwoLegFields(const Eigen::Matrix<double, 5, 1>& q);
 
-// The one-leg closed form M⁻¹K = (4/9 sin α, −4/9 cos α, −1/9), α = θ + φ (MODEL.md §2).
+// The one-leg closed form M⁻¹K = (4/9 sin α, −4/9 cos α, −1/9), α = θ + φ (docs/model.md §2).
 Eigen::Vector3d ClosedFormOneLegVelocity(double phi, double theta);
 
 }  // namespace nauplius::core

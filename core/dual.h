@@ -1,6 +1,6 @@
 // Forward-mode automatic differentiation: dual numbers v + Σ d_k ε_k with ε_j ε_k = 0.
 // Nesting (Dual<Dual<double, N>, N>) gives exact higher derivatives; the Lie brackets of
-// MODEL.md §4 and the Hamiltonian Jacobians of §3 are computed this way.
+// docs/model.md §4 and the Hamiltonian Jacobians of §3 are computed this way.
 //
 // Why not ceres::Jet: core/ must not depend on Ceres (STYLE.md), and hamiltonian/ needs the
 // same derivatives. Why not Eigen::AutoDiffScalar: its expression templates nest poorly at the

@@ -1,6 +1,6 @@
 // Small growth vector of the distribution D = span{F1..Fn} at a point, det[F1..F5], and the
 // classification of two-leg states into the regular set and the singular sets S1, S2
-// (MODEL.md §4).
+// (docs/model.md §4).
 //
 // D^1 = D, D^{k+1} = D^k + [D, D^k]; D^k is spanned by the right-normed brackets of length
 // ≤ k (every bracket of length k is a combination of right-normed ones), and its dimension is

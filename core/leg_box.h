@@ -1,4 +1,4 @@
-// The leg box of MODEL.md §1: 0 ≤ θ1 ≤ … ≤ θ_m ≤ π ≤ θ_{m+1} ≤ … ≤ θ_n ≤ 2π, m = ⌊n/2⌋
+// The leg box of docs/model.md §1: 0 ≤ θ1 ≤ … ≤ θ_m ≤ π ≤ θ_{m+1} ≤ … ≤ θ_n ≤ 2π, m = ⌊n/2⌋
 // (two legs: 0 ≤ θ1 ≤ π ≤ θ2 ≤ 2π). Membership and the Euclidean distance outside it.
 #pragma once
 

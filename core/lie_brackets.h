@@ -1,4 +1,4 @@
-// Lie brackets of vector fields by nested forward-mode AD, MODEL.md §4.
+// Lie brackets of vector fields by nested forward-mode AD, docs/model.md §4.
 // Convention (stated everywhere it is printed): [X, Y](q) = DY(q)·X(q) − DX(q)·Y(q).
 // DY·X is the derivative of Y along X: Y evaluated at q + εX(q) with ε a dual unit, so a
 // bracket of depth k evaluates the control fields in k-fold nested duals. Every bracket
@@ -65,7 +65,7 @@ struct RightNormedBracket {
   }
 };
 
-// Words (0-based leg indices) of the paper's fields F1..F10 (MODEL.md §4):
+// Words (0-based leg indices) of the paper's fields F1..F10 (docs/model.md §4):
 // F3 = [F1,F2], F4 = [F1,F3], F5 = [F2,F3], F6 = [F1,F4], F7 = [F1,F5], F8 = [F2,F4],
 // F9 = [F2,F5], F10 = [F1,F6].
 const std::vector<std::vector<int>>& PaperBracketWords();

@@ -1,4 +1,4 @@
-// The n-leg slender-body swimmer of MODEL.md §1–§2: state layout q = (x, y, φ, θ1..θn), the
+// The n-leg slender-body swimmer of docs/model.md §1–§2: state layout q = (x, y, φ, θ1..θn), the
 // resistance matrix M(α) and forcing K_i(α), and the control fields F_i = (M⁻¹K_i, e_i).
 // Everything is written once, templated on the scalar type, so that dual numbers (dual.h)
 // give exact derivatives of any order; the closed forms of the paper live elsewhere
@@ -15,13 +15,13 @@ namespace nauplius::core {
 inline constexpr int kMaxLegs = 8;
 inline constexpr int kMaxStateDim = 3 + kMaxLegs;
 
-// State indices (MODEL.md §1).
+// State indices (docs/model.md §1).
 inline constexpr int kX = 0;
 inline constexpr int kY = 1;
 inline constexpr int kPhi = 2;
 inline constexpr int ThetaIndex(int leg) { return 3 + leg; }  // leg = 0..n-1
 
-// The (3,3) entry of M, "2 as printed in the paper for every n" (MODEL.md §2). With it the
+// The (3,3) entry of M, "2 as printed in the paper for every n" (docs/model.md §2). With it the
 // one- and two-leg closed forms are reproduced exactly; for n > 2 it is kept as printed.
 inline constexpr double kRotationalResistance = 2.0;
 
@@ -37,7 +37,7 @@ struct SwimmerModel {
 void ValidateModel(const SwimmerModel& model);
 
 // M(α) (upper triangle; M33 constant) and the forcing vectors K_i = (sin α_i, −cos α_i, −2/3)
-// at one configuration, MODEL.md §2. α_i = θ_i + φ.
+// at one configuration, docs/model.md §2. α_i = θ_i + φ.
 template <typename S>
 struct ResistanceSystem {
   S m11, m12, m13, m22, m23;
@@ -74,7 +74,7 @@ ResistanceSystem<S> AssembleResistanceSystem(const SwimmerModel& model, const S&
   return sys;
 }
 
-// Body velocities w_i = M(α)⁻¹ K_i(α) ∈ R³ (the (x, y, φ) part of F_i), MODEL.md §2.
+// Body velocities w_i = M(α)⁻¹ K_i(α) ∈ R³ (the (x, y, φ) part of F_i), docs/model.md §2.
 // phi: body orientation; theta: n leg angles; w: 3·n values, w[3*i + r] = (M⁻¹K_i)_r.
 // Depends on (φ, θ) only. The 3×3 system is solved by the adjugate, which is exact in
 // any scalar type (M is symmetric positive definite, det M > 0).
@@ -124,7 +124,7 @@ struct ControlFieldOf {
 Eigen::MatrixXd ControlFields(const SwimmerModel& model,
                               const Eigen::Ref<const Eigen::VectorXd>& q);
 
-// The resistance matrix M(α) (3×3) and the forcing vectors K_i (3×n) of MODEL.md §2,
+// The resistance matrix M(α) (3×3) and the forcing vectors K_i (3×n) of docs/model.md §2,
 // exposed for tests and documentation. q: size 3+n.
 Eigen::Matrix3d ResistanceMatrix(const SwimmerModel& model,
                                  const Eigen::Ref<const Eigen::VectorXd>& q);

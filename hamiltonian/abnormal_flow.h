@@ -1,4 +1,4 @@
-// The reduced abnormal Hamiltonian of MODEL.md §5, H̃_a = ⟨p,F1⟩⟨p,F5⟩ − ⟨p,F2⟩⟨p,F4⟩ (two
+// The reduced abnormal Hamiltonian of docs/model.md §5, H̃_a = ⟨p,F1⟩⟨p,F5⟩ − ⟨p,F2⟩⟨p,F4⟩ (two
 // legs), its vector field by automatic differentiation (F4, F5 are brackets, so this needs
 // third derivatives of F, done by nested duals), and its flow. Abnormal curves off the
 // singular set solve this flow started on {⟨p,F1⟩ = ⟨p,F2⟩ = ⟨p,F3⟩ = 0}; on that set the

@@ -1,4 +1,4 @@
-// The two Hamiltonians of MODEL.md §3 and §5 as functions of z = (q, p), templated on the
+// The two Hamiltonians of docs/model.md §3 and §5 as functions of z = (q, p), templated on the
 // scalar so that dual numbers differentiate them (hamiltonian_ad.h). Written once: the fast
 // kernels, the abnormal flow and the tests all evaluate these.
 #pragma once
@@ -18,7 +18,7 @@ S Pairing(int dim, const P* p, const S* v) {
   return sum;
 }
 
-// H_n = ½ Σ_i ⟨p, F_i(q)⟩² (MODEL.md §3). z: 2(3+n) values.
+// H_n = ½ Σ_i ⟨p, F_i(q)⟩² (docs/model.md §3). z: 2(3+n) values.
 template <typename S>
 S NormalHamiltonianValue(const core::SwimmerModel& model, const S* z) {
   const int d = model.state_dim();
@@ -47,7 +47,7 @@ std::array<S, 5> AbnormalMomenta(const core::SwimmerModel& model, const S* z) {
           Pairing(d, p, f4.data()), Pairing(d, p, f5.data())};
 }
 
-// H̃_a = ⟨p,F1⟩⟨p,F5⟩ − ⟨p,F2⟩⟨p,F4⟩ (MODEL.md §5), two legs. z: 10 values.
+// H̃_a = ⟨p,F1⟩⟨p,F5⟩ − ⟨p,F2⟩⟨p,F4⟩ (docs/model.md §5), two legs. z: 10 values.
 template <typename S>
 S ReducedAbnormalHamiltonianValue(const core::SwimmerModel& model, const S* z) {
   const std::array<S, 5> P = AbnormalMomenta(model, z);

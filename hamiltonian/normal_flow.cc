@@ -67,7 +67,7 @@ class PlainFlowProblem final : public VectorFieldProblem {
 };
 
 // y = (z, Φ_RC): dz/dt = f(z), dΦ/dt = J(z) Φ, where only the block Φ_RC is integrated.
-// f does not depend on (x, y) (MODEL.md §2), so Φ's x and y columns stay unit vectors, and
+// f does not depend on (x, y) (docs/model.md §2), so Φ's x and y columns stay unit vectors, and
 // p_x, p_y are constant, so Φ's p_x and p_y rows stay unit rows. R = C = every index except
 // those; for two legs this integrates 10 + 8·8 = 74 values instead of 110, and CVODES' cost
 // per step is proportional to that dimension (benchmarks/README.md).

@@ -1,4 +1,4 @@
-// The normal extremal flow (exponential map) of MODEL.md §3: z(t) = (q, p)(t) of
+// The normal extremal flow (exponential map) of docs/model.md §3: z(t) = (q, p)(t) of
 // dz/dt = (∂H_n/∂p, −∂H_n/∂q), optionally with the state-transition matrix
 // Φ(t) = ∂z(t)/∂z(t0) (variational equations dΦ/dt = J(z)Φ, J exact), dense trajectories and
 // the energy ∫|u|² dt by quadrature. One NormalFlow reuses its CVODES memory across calls;

@@ -1,4 +1,4 @@
-// The normal Hamiltonian of MODEL.md §3, H_n(q, p) = ½ (P1² + … + Pn²) with P_i = ⟨p, F_i(q)⟩,
+// The normal Hamiltonian of docs/model.md §3, H_n(q, p) = ½ (P1² + … + Pn²) with P_i = ⟨p, F_i(q)⟩,
 // its Hamiltonian vector field (∂H/∂p, −∂H/∂q) and the exact Jacobian of that field.
 //
 // Derivatives: the control fields and their first and second derivatives in (φ, θ) come from

@@ -1,4 +1,4 @@
-// Swimming with prescribed leg motions (MODEL.md §2, §7): dq/dt = Σ u_i F_i(q) for a
+// Swimming with prescribed leg motions (docs/model.md §2, §7): dq/dt = Σ u_i F_i(q) for a
 // piecewise-linear leg path θ(t), so u is constant on each piece. Each piece is integrated
 // separately (breakpoints honoured exactly); the energy ∫|u|² is exact for such paths.
 #pragma once
@@ -21,7 +21,7 @@ struct LegPath {
 // strictly increasing and every value is finite.
 void ValidateLegPath(const LegPath& path);
 
-// The paper's triangle stroke (MODEL.md §7): (θ1, θ2) = (0, π) → (π, 2π) → (0, 2π) → (0, π)
+// The paper's triangle stroke (docs/model.md §7): (θ1, θ2) = (0, π) → (π, 2π) → (0, 2π) → (0, π)
 // at t = 0, π, 3π/2, 2π.
 LegPath TriangleStroke();
 

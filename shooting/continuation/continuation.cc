@@ -337,6 +337,7 @@ class Sweep {
     bool singular = false;
     const int first = f.Start(singular);
     if (first < 0) {
+      if (Stopped()) return std::nullopt;  // a deadline, not a bad start
       Finish(ContinuationStatus::kStartFailed,
              fmt::format("the start point does not solve the problem at {:.6g} (corrector failed)",
                          from_value));

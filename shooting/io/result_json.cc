@@ -1,5 +1,7 @@
 #include "nauplius/shooting/io/result_json.h"
 
+#include <fmt/format.h>
+
 #include "nauplius/hamiltonian/normal_hamiltonian.h"
 
 namespace nauplius::shooting {
@@ -228,6 +230,51 @@ TrajectoryTable Trajectory(const Extremal& extremal) {
     table.rows.push_back(std::move(row));
   }
   return table;
+}
+
+ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
+  ShootReport report;
+  report.search = &found;
+  report.seed = seed;
+  for (const auto& e : found.extremals) report.extremals.push_back(&e);
+  const char* limited = found.time_limited ? " (time limit reached)" : "";
+  if (!found.extremals.empty()) {
+    report.best = &found.extremals.front();
+    report.status = "converged";
+    report.reason = fmt::format("lowest of {} distinct converged extremals{}",
+                                found.extremals.size(), limited);
+  } else if (!found.outside_box.empty()) {
+    report.best = &found.outside_box.front();
+    report.status = "outside_box";
+    report.reason = fmt::format("the extremals found leave the leg box (by {:.3g}){}",
+                                report.best->verification.box_violation, limited);
+  } else if (found.any_attempt) {
+    report.best = &found.best_failed;
+    report.status = found.time_limited ? "stopped" : "not_converged";
+    report.reason = fmt::format("no shooting run converged ({} runs){}", found.shooting_runs, limited);
+  } else {
+    report.status = found.time_limited ? "stopped" : "no_start";
+    report.reason = fmt::format("the global search found no usable start ({} candidates){}",
+                                found.candidates, limited);
+  }
+  return report;
+}
+
+ShootReport LocalSolveReport(const Extremal& extremal) {
+  ShootReport report;
+  report.best = &extremal;
+  if (extremal.converged()) {
+    report.extremals = {&extremal};
+    report.status = "converged";
+    report.reason = "converged from the guess";
+    return report;
+  }
+  report.status = extremal.solve.termination == ShootingTermination::kStopped ? "stopped"
+                                                                               : "not_converged";
+  const auto unmet = extremal.verification.unmet_messages();
+  report.reason = "not converged from the guess (" +
+                  (unmet.empty() ? extremal.solve.message : unmet.front()) + ")";
+  return report;
 }
 
 }  // namespace nauplius::shooting

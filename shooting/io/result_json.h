@@ -35,6 +35,12 @@ struct ShootReport {
 };
 nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report);
 
+// The report of a global search (status from what it found: converged, outside_box,
+// not_converged, no_start, stopped) and of a local solve from a guess. The results must
+// outlive the report, which points into them.
+ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed);
+ShootReport LocalSolveReport(const Extremal& extremal);
+
 // A sweep: {"vary", "bc", "method", "points", "folds", "branch_points", "jumps", "completed",
 // "status", "reason", ...}.
 nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,

@@ -1,4 +1,4 @@
-// Boundary conditions of the normal two-leg problem (MODEL.md §6, CLI.md "--bc"): which
+// Boundary conditions of the normal two-leg problem (docs/model.md §6, docs/cli.md "--bc"): which
 // components of q(0), q(T) are fixed, free or coupled, the boundary equations they impose and
 // the transversality conditions that go with them, and which continuous symmetries (§2) the
 // specification leaves unbroken.
@@ -45,7 +45,7 @@ struct BoundarySystem {
 
 class BoundaryConditions {
  public:
-  // Parses the CLI.md grammar: comma- or semicolon-separated items `c(0)=v`, `c(T)=v`,
+  // Parses the docs/cli.md grammar: comma- or semicolon-separated items `c(0)=v`, `c(T)=v`,
   // `c(T)=c(0)`, `c(T)=c(0)+v`, `c(T)=c(0)-v`, and `stroke`; values are expressions
   // (value_expression.h). x(0) = 0 and y(0) = 0 are implied unless given.
   // Throws std::invalid_argument naming the offending item for malformed text, unknown
@@ -55,13 +55,13 @@ class BoundaryConditions {
 
   const std::vector<BoundaryEquation>& equations() const { return equations_; }
 
-  // The 10 boundary and transversality equations (MODEL.md §6).
+  // The 10 boundary and transversality equations (docs/model.md §6).
   BoundarySystem System() const;
 
   // Canonical text, re-parseable ("x(T)=0.1, y(T)=0.1, theta1(T)=theta1(0), ...").
   std::string ToText() const;
 
-  // Invariance of the equations under the continuous symmetries of MODEL.md §2. The
+  // Invariance of the equations under the continuous symmetries of docs/model.md §2. The
   // symmetries that matter here form the group {B^c R^τ}: the body-label shift B^c
   // (φ+c, θ−c) and the plane rotation R^τ about the origin (φ+τ, (x, y) and (p_x, p_y)
   // rotated by τ). B^c R^τ maps solutions to solutions iff: c + τ = 0 unless every φ equation

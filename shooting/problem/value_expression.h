@@ -1,4 +1,4 @@
-// Numeric values in boundary-condition text and CLI number lists (CLI.md, "values are numbers
+// Numeric values in boundary-condition text and CLI number lists (docs/cli.md, "values are numbers
 // or simple expressions with pi, + - * / and parentheses").
 #pragma once
 

@@ -1,4 +1,4 @@
-// A coarse direct method for the energy problem of MODEL.md §3 (the global search's first
+// A coarse direct method for the energy problem of docs/model.md §3 (the global search's first
 // stage): the leg angles θ at N+1 equally spaced times are the unknowns (piecewise-linear θ,
 // so u is constant on each interval), the body pose (x, y, φ) follows from the dynamics of
 // §2 by one RK4 step per interval, so the dynamics hold by construction and only the

@@ -1,4 +1,4 @@
-// Checks of the abnormal curves (MODEL.md §5): every check can fail on a deliberately wrong
+// Checks of the abnormal curves (docs/model.md §5): every check can fail on a deliberately wrong
 // curve, and the program's verdicts agree with an independent derivation done here — the
 // annihilator of F1, F2, F3 along each curve, with F1, F2 from the paper's closed forms and
 // F3 = [F1, F2] by central differences of them (no AD, no bracket code).

@@ -1,4 +1,4 @@
-// `nauplius abnormal verify` and `abnormal flow` (CLI.md).
+// `nauplius abnormal verify` and `abnormal flow` (docs/cli.md).
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>

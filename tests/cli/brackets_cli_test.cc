@@ -1,4 +1,4 @@
-// `nauplius brackets` as a user runs it: JSON contract of CLI.md, text output, bad input.
+// `nauplius brackets` as a user runs it: JSON contract of docs/cli.md, text output, bad input.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>

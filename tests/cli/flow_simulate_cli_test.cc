@@ -1,5 +1,5 @@
-// `nauplius flow` and `nauplius simulate` as users run them (CLI.md), against independent
-// values: a segment of the reference elastica extremal (scipy DOP853) and MODEL.md §7.
+// `nauplius flow` and `nauplius simulate` as users run them (docs/cli.md), against independent
+// values: a segment of the reference elastica extremal (scipy DOP853) and docs/model.md §7.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// `nauplius shoot` as users run it (CLI.md): local solves from JSON and CSV guesses, the JSON
+// `nauplius shoot` as users run it (docs/cli.md): local solves from JSON and CSV guesses, the JSON
 // contract, round trips, trajectory and plot output, and every bad input.
 #include <gtest/gtest.h>
 

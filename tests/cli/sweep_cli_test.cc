@@ -1,5 +1,5 @@
-// `nauplius sweep` as users run it (CLI.md): the JSON contract on the rotation problem
-// (closed form E = 9v²/(4π), MODEL.md §8), CSV and plot output, and bad input.
+// `nauplius sweep` as users run it (docs/cli.md): the JSON contract on the rotation problem
+// (closed form E = 9v²/(4π), docs/model.md §8), CSV and plot output, and bad input.
 #include <gtest/gtest.h>
 
 #include <fstream>

@@ -1,4 +1,4 @@
-// MODEL.md §4: det[F1..F5], growth vectors on the regular set, S1 and S2, and every identity
+// docs/model.md §4: det[F1..F5], growth vectors on the regular set, S1 and S2, and every identity
 // and independence claim the paper makes on S1 and S2.
 #include "nauplius/core/growth_vector.h"
 
@@ -94,7 +94,7 @@ TEST(GrowthVectorTest, RankClassificationAgreesWithPaperAngleTest) {
 }
 
 TEST(GrowthVectorTest, IdentitiesAndIndependenceOnS1) {
-  // MODEL.md §4: on S1, F4 = −F5 and F1, F2, F3, F4, F6 are independent.
+  // docs/model.md §4: on S1, F4 = −F5 and F1, F2, F3, F4, F6 are independent.
   const SwimmerModel model;
   std::mt19937 rng(37);
   std::uniform_real_distribution<double> angle(-kPi, 3 * kPi);
@@ -110,7 +110,7 @@ TEST(GrowthVectorTest, IdentitiesAndIndependenceOnS1) {
 }
 
 TEST(GrowthVectorTest, IdentitiesAndIndependenceOnS2) {
-  // MODEL.md §4: on S2, F3 = F7 = F8 = 0, F4 = −F5, F6 = −F9; F1, F2, F4, F6, F10 independent.
+  // docs/model.md §4: on S2, F3 = F7 = F8 = 0, F4 = −F5, F6 = −F9; F1, F2, F4, F6, F10 independent.
   const SwimmerModel model;
   std::mt19937 rng(41);
   std::uniform_real_distribution<double> angle(-kPi, 3 * kPi);

@@ -1,4 +1,4 @@
-// The leg box of MODEL.md §1 and its distance, against elementary geometry.
+// The leg box of docs/model.md §1 and its distance, against elementary geometry.
 #include "nauplius/core/leg_box.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The M⁻¹K construction of the control fields against the paper's closed forms (MODEL.md §2),
+// The M⁻¹K construction of the control fields against the paper's closed forms (docs/model.md §2),
 // a direct Eigen solve of M w = K, the symmetries of §2, and finite differences of the AD
 // Jacobians.
 #include "nauplius/core/swimmer_model.h"
@@ -28,7 +28,7 @@ Eigen::VectorXd RandomState(std::mt19937& rng, int legs) {
 }
 
 TEST(SwimmerModelTest, TwoLegFieldsMatchPaperClosedFormAt1000States) {
-  // MODEL.md §2: closed forms vs M⁻¹K, both in double: agreement to rounding (≤ 1e-13).
+  // docs/model.md §2: closed forms vs M⁻¹K, both in double: agreement to rounding (≤ 1e-13).
   std::mt19937 rng(20261212);
   const SwimmerModel model;
   double worst = 0.0;
@@ -71,7 +71,7 @@ TEST(SwimmerModelTest, AdjugateSolveMatchesDenseSolveForManyLegs) {
 }
 
 TEST(SwimmerModelTest, FieldsIgnorePositionAndAreRotationEquivariant) {
-  // Rotating the body by τ rotates (ẋ, ẏ) by τ and leaves φ̇, θ̇ unchanged (MODEL.md §2).
+  // Rotating the body by τ rotates (ẋ, ẏ) by τ and leaves φ̇, θ̇ unchanged (docs/model.md §2).
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> shift(-5.0, 5.0);
   const SwimmerModel model;
@@ -114,7 +114,7 @@ TEST(SwimmerModelTest, LegExchangeAndBodyLabelShift) {
 }
 
 TEST(SwimmerModelTest, DiagonalMotionRotatesWithoutDisplacement) {
-  // MODEL.md §7: on θ2 = θ1 + π with u1 = u2, φ̇ = −(u1+u2)/3 and (ẋ, ẏ) = 0.
+  // docs/model.md §7: on θ2 = θ1 + π with u1 = u2, φ̇ = −(u1+u2)/3 and (ẋ, ẏ) = 0.
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> angle(0.0, kPi);
   const SwimmerModel model;

@@ -1,4 +1,4 @@
-// The reduced abnormal flow of MODEL.md §5: AD vector field against finite differences of H̃_a,
+// The reduced abnormal flow of docs/model.md §5: AD vector field against finite differences of H̃_a,
 // and preservation of ⟨p,F1⟩ = ⟨p,F2⟩ = ⟨p,F3⟩ = 0 over t ∈ [0, 20].
 #include "nauplius/hamiltonian/abnormal_flow.h"
 

@@ -1,4 +1,4 @@
-// The normal flow (MODEL.md §3): conservation of H, time reversal, rotation equivariance, the
+// The normal flow (docs/model.md §3): conservation of H, time reversal, rotation equivariance, the
 // state-transition matrix against finite differences and symplecticity, agreement of the two
 // sensitivity methods and of Adams/BDF, and segments of independently computed extremals
 // (tests/data/reference/extremals.json, scipy DOP853 at rtol 1e-11).
@@ -167,7 +167,7 @@ TEST(NormalFlowTest, SegmentsOfIndependentReferenceExtremals) {
           << extremal["name"] << " segment " << k;
       ++segments;
     }
-    // Energy of a normal extremal: E = 2·H·T (MODEL.md §3).
+    // Energy of a normal extremal: E = 2·H·T (docs/model.md §3).
     const Eigen::VectorXd z0 = testing::ToVector(nodes[0]).tail(10);
     const double period = testing::ToVector(nodes[count])[0];
     EXPECT_NEAR(2.0 * flow.hamiltonian().Value(z0.data()) * period,

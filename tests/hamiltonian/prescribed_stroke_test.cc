@@ -1,4 +1,4 @@
-// Prescribed leg motions: the paper's triangle stroke (MODEL.md §7) against its closed-form
+// Prescribed leg motions: the paper's triangle stroke (docs/model.md §7) against its closed-form
 // φ(t) and an independent Gauss–Legendre quadrature of the paper's closed-form fields, and the
 // one-leg "no net motion" statement of §2.
 #include "nauplius/hamiltonian/prescribed_stroke.h"
@@ -39,7 +39,7 @@ void GaussLegendre(int n, std::vector<double>& nodes, std::vector<double>& weigh
   }
 }
 
-// The closed-form triangle stroke of MODEL.md §7: θ(t), u(t) and φ(t).
+// The closed-form triangle stroke of docs/model.md §7: θ(t), u(t) and φ(t).
 struct TriangleState {
   double theta1, theta2, u1, u2, phi;
 };

@@ -1,4 +1,4 @@
-// The --bc grammar of CLI.md and the boundary/transversality equations of MODEL.md §6,
+// The --bc grammar of docs/cli.md and the boundary/transversality equations of docs/model.md §6,
 // written out by hand for each kind of component condition.
 #include "nauplius/shooting/problem/boundary_conditions.h"
 

@@ -1,6 +1,6 @@
 // The direct stage of the global search: exact derivatives against finite differences, the
 // RK4 pose against an independent integration (CVODES, hamiltonian/prescribed_stroke.h), the
-// rotation problem's closed form E = 9Δφ²/(4π) (MODEL.md §8), and the costate fit against an
+// rotation problem's closed form E = 9Δφ²/(4π) (docs/model.md §8), and the costate fit against an
 // independently computed extremal (tests/data/reference).
 #include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/direct_transcription.h"
@@ -94,7 +94,7 @@ TEST(DirectTranscriptionTest, RotationProblemHasClosedFormOptimum) {
 }
 
 TEST(DirectTranscriptionTest, CostateFitApproachesIndependentExtremal) {
-  // Row (j) of MODEL.md §8: the direct path on a fine grid and its fitted costate against the
+  // Row (j) of docs/model.md §8: the direct path on a fine grid and its fitted costate against the
   // prototype's extremal (tests/data/reference, p0 is invariant under the body-label shift).
   const auto reference = testing::FindReference("j");
   ShootingProblem problem{BoundaryConditions::Parse(reference.bc)};

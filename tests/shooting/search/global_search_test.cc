@@ -1,4 +1,4 @@
-// The global search from a cold start (issue targets): the rows of MODEL.md §8 against the
+// The global search from a cold start (issue targets): the rows of docs/model.md §8 against the
 // peers' and the paper's values, rotation-only problems against the closed form, and other BC
 // families — fixed φ(0), fixed φ(T), coupled, free, at targets not in the table — against an
 // independent estimate: the direct method on fine grids, Richardson-extrapolated.
@@ -26,7 +26,7 @@ GlobalSearchResult Search(const std::string& bc, bool box, unsigned seed = 1) {
 TEST(GlobalSearchTest, RowAMatchesPeers) {
   const GlobalSearchResult r = Search("x(T)=0.1, y(T)=0.1, stroke", true);
   ASSERT_FALSE(r.extremals.empty());
-  EXPECT_NEAR(r.extremals.front().energy(), 3.86826, 1e-5);  // MODEL.md §8: three peers agree
+  EXPECT_NEAR(r.extremals.front().energy(), 3.86826, 1e-5);  // docs/model.md §8: three peers agree
   EXPECT_LE(r.extremals.front().verification.box_violation, kBoxTolerance);
 }
 
@@ -51,7 +51,7 @@ TEST(GlobalSearchTest, ElasticaBelowThePapersLocalMinimum) {
 }
 
 TEST(GlobalSearchTest, RotationOnlyMatchesClosedForm) {
-  // No box: E = 9Δφ²/(4π) along the diagonal (MODEL.md §8), for values not in the table.
+  // No box: E = 9Δφ²/(4π) along the diagonal (docs/model.md §8), for values not in the table.
   for (double v : {0.7, 2.0}) {
     const GlobalSearchResult r = Search("phi(0)=0, phi(T)=" + std::to_string(v), false);
     ASSERT_FALSE(r.extremals.empty()) << v;

@@ -1,4 +1,4 @@
-// The shooting engine against independent solutions: the reference extremals of MODEL.md §8
+// The shooting engine against independent solutions: the reference extremals of docs/model.md §8
 // (scipy prototype), and, for boundary-condition families not in the table, solutions
 // converged at one resolution (K = 10) and re-found at another (K = 20) from 1e-3 guesses.
 #include "nauplius/shooting/problem/node_guesses.h"
@@ -34,7 +34,7 @@ TEST(MultipleShootingTest, ConvergesBackToEveryReferenceExtremal) {
 }
 
 TEST(MultipleShootingTest, RowAAndElasticaMatchPeerEnergies) {
-  // MODEL.md §8: row (a) 3.86826 (three peer methods), elastica 45.12655 (to the digits given).
+  // docs/model.md §8: row (a) 3.86826 (three peer methods), elastica 45.12655 (to the digits given).
   for (const auto& [name, peer, digits] :
        {std::tuple{"a", 3.86826, 1e-5}, std::tuple{"elastica", 45.12655, 1e-5}}) {
     const auto reference = FindReference(name);
@@ -137,7 +137,7 @@ INSTANTIATE_TEST_SUITE_P(
     });
 
 TEST(MultipleShootingTest, RowDFitsTheBoxAfterBodyLabelShift) {
-  // MODEL.md §8: row (d) lies inside the box after a body-label shift.
+  // docs/model.md §8: row (d) lies inside the box after a body-label shift.
   const auto reference = FindReference("d");
   ShootingProblem problem{BoundaryConditions::Parse(reference.bc)};
   ExtremalOptions options;

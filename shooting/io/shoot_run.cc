@@ -1,0 +1,50 @@
+#include "nauplius/shooting/io/shoot_run.h"
+
+#include "nauplius/core/errors.h"
+#include "nauplius/shooting/io/guess_file.h"
+
+namespace nauplius::shooting {
+
+ExtremalOptions ShootExtremalOptions(const ShootSettings& settings, bool box) {
+  ExtremalOptions extremal = ExtremalOptions::ForIntegrator(settings.integrator, box);
+  extremal.set_stop(settings.stop);
+  extremal.shooting.max_iterations = settings.max_iterations;
+  extremal.shooting.threads = settings.search.threads;
+  extremal.shooting.progress = settings.lm_progress;
+  // K given: exactly K segments, as asked.
+  extremal.refine = !settings.segments_given;
+  extremal.Validate();
+  return extremal;
+}
+
+std::unique_ptr<ShootRun> RunShoot(const ProblemSpec& spec, const ShootSettings& settings,
+                                   const std::optional<std::string>& guess_text,
+                                   const std::string& guess_name) {
+  const ExtremalOptions extremal = ShootExtremalOptions(settings, spec.box);
+  GlobalSearchOptions search = settings.search;
+  search.extremal = extremal;
+  search.extremal.shooting.progress = nullptr;
+  search.stop = settings.stop;
+  search.max_seconds = 0.0;  // the deadline is in the stop token, for the whole run
+  search.auto_segments = !settings.segments_given;
+  search.Validate();
+  auto run = std::make_unique<ShootRun>();
+  if (guess_text) {
+    Guess guess;
+    try {
+      guess = ParseGuess(*guess_text, guess_name, spec.problem);
+    } catch (const core::NumericalError& e) {
+      run->report.status = "not_converged";
+      run->report.reason = e.what();
+      return run;
+    }
+    run->local = SolveExtremal(spec.problem, guess.structure, guess.nodes, extremal);
+    run->report = LocalSolveReport(*run->local);
+    return run;
+  }
+  run->found = FindExtremals(spec.problem, search);
+  run->report = SearchReport(*run->found, settings.search.seed);
+  return run;
+}
+
+}  // namespace nauplius::shooting
