@@ -13,6 +13,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(NAUPLIUS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NAUPLIUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(NAUPLIUS_BUILD_PYTHON "Build the Python module (bindings/python)" ON)
 
 include(GNUInstallDirs)
 include(cmake/NaupliusLibrary.cmake)
@@ -46,4 +47,13 @@ endif()
 if(NAUPLIUS_BUILD_BENCHMARKS)
   find_package(benchmark CONFIG REQUIRED)
   add_subdirectory(benchmarks)
+endif()
+
+if(NAUPLIUS_BUILD_PYTHON)
+  # Debian's interpreter, whatever python3 comes first on PATH.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  set(PYBIND11_FINDPYTHON ON)
+  add_subdirectory(bindings)
 endif()

@@ -239,7 +239,7 @@ void RegisterSweepCommand(CLI::App& app, int& exit_status) {
           "jump to a lower extremal when it finds one; 0 follows the branch only")
       ->default_val(1);
   command->add_option("--max-points", options->max_points,
-                      "Stop after this many points (0: 20 x steps)");
+                      "Stop after this many points (0: 20 x steps, at least 400)");
   command->add_option("--seed", options->seed, "Seed of the global searches")->default_val(1);
   command->add_option("--threads", options->threads, "Worker threads")->default_val(2);
   command->add_option("--max-seconds", options->max_seconds,

@@ -7,6 +7,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox
+  python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
 )
 if [ "$(id -u)" -eq 0 ]; then as_root=(); else as_root=(sudo); fi
 export DEBIAN_FRONTEND=noninteractive

@@ -41,3 +41,8 @@ nauplius_add_test(shooting_tests
 nauplius_add_test(abnormal_tests
   SOURCES abnormal/abnormal_test.cc
   LIBS nauplius::abnormal)
+
+# Install into a temporary prefix and build a program against it with find_package(nauplius).
+add_test(NAME install_and_find_package
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_downstream.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)

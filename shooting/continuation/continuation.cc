@@ -716,8 +716,11 @@ void ContinuationOptions::Validate() const {
 
 int ContinuationOptions::point_limit() const {
   if (max_points > 0) return max_points;
-  // 20 points per grid step at most; computed in 64 bits, then capped.
-  return static_cast<int>(std::min<long long>(20LL * steps, kMaxContinuationPoints));
+  // 20 points per grid step, and at least kMinPointLimit: a coarse grid over a branch with
+  // folds needs the points of the folds whatever the grid (measured: 4 steps over a branch
+  // with 3 folds hit 80 points). Computed in 64 bits, then capped.
+  return static_cast<int>(std::min<long long>(std::max(20LL * steps, kMinPointLimit),
+                                              kMaxContinuationPoints));
 }
 
 const char* ContinuationStatusName(ContinuationStatus status) {

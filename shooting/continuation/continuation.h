@@ -29,6 +29,7 @@ inline constexpr int kCorrectorIterations = 8;
 // Bounds on the grid (docs/guarantees.md, "Limits").
 inline constexpr int kMaxContinuationSteps = 100000;
 inline constexpr int kMaxContinuationPoints = 1000000;
+inline constexpr long long kMinPointLimit = 400;
 
 // The BC values a sweep moves: equation j takes the value coefficient_j·λ (one equation with
 // coefficient 1 for an ordinary sweep; x(T) and y(T) with the target's components to scale a
@@ -42,7 +43,7 @@ struct ContinuationOptions {
   ContinuationMethod method = ContinuationMethod::kPseudoArclength;
   double from = 0.0, to = 1.0;
   int steps = 20;      // grid steps (natural) or the initial step (span/steps) in λ
-  int max_points = 0;  // 0: 20 × steps (capped at kMaxContinuationPoints)
+  int max_points = 0;  // 0: 20 × steps, at least kMinPointLimit (capped at kMaxContinuationPoints)
   int threads = 2;
   hamiltonian::FlowOptions flow = ShootingOptions{}.flow;  // flow.integrator.stop: deadline
   VerificationOptions verification;

@@ -1,0 +1,189 @@
+"""nauplius: energy-optimal swimming strokes of a two-legged copepod nauplius.
+
+The same solver as the `nauplius` command line, with the same defaults, the same
+verification and the same JSON (docs/python.md, docs/json.md):
+
+    >>> import nauplius
+    >>> e = nauplius.shoot(case="elastica")
+    >>> e.converged, round(e.energy, 4)
+    (True, 45.1266)
+
+Bad input raises ValueError with the command line's one-line message; a run that does not
+meet its tolerances returns an object with converged == False and the unmet tolerances in
+`unmet` (the command line's exit status 1). Ctrl-C interrupts a long run (KeyboardInterrupt).
+"""
+
+import json as _json
+import math as _math
+
+import numpy as _np
+
+from . import _nauplius
+from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
+from ._plot import plot, plot_sweep  # noqa: F401
+
+__all__ = ["shoot", "sweep", "flow", "brackets", "abnormal", "plot", "plot_sweep",
+           "Extremal", "SweepResult", "bc_text"]
+
+import os as _os
+
+# The case files (examples/NAME.json) installed with the package.
+_EXAMPLES = _os.path.join(_os.path.dirname(__file__), "examples")
+
+
+def _value_text(value, name):
+    if isinstance(value, str):
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{name}: expected a number or an expression, got {value!r}")
+    if not _math.isfinite(value):
+        raise ValueError(f"{name}: {value!r} is not a finite number")
+    return repr(float(value))
+
+
+def bc_text(bc=None, targets=None):
+    """Boundary-condition text from `bc` and keyword data, e.g.
+    bc_text("stroke", {"x(T)": 0.1, "y(T)": 0.5, "phi(T)": "phi(0)"})
+    == "stroke, x(T)=0.1, y(T)=0.5, phi(T)=phi(0)"."""
+    parts = [bc] if bc else []
+    for lhs, value in (targets or {}).items():
+        if not isinstance(lhs, str):
+            raise ValueError(f"targets: keys are left sides such as 'x(T)', got {lhs!r}")
+        parts.append(f"{lhs}={_value_text(value, lhs)}")
+    return ", ".join(parts) if parts else None
+
+
+class Extremal:
+    """A verified (or not) normal extremal, as `nauplius shoot` reports it.
+
+    Attributes: converged, status, reason, energy, residual, H_drift, box_violation,
+    q0, qT, p0 (NumPy arrays of 5), T, bc, arcs, multipliers, unmet (list of messages),
+    t (n,), q (n, 5), p (n, 5), u (n, 2) on the verification's dense samples,
+    nodes ((K+1, 11): t and z at the shooting nodes), extremals (every distinct converged
+    extremal, lowest first, as dicts), json (the full document)."""
+
+    def __init__(self, document, trajectory, columns):
+        self.json = document
+        self.status = document.get("status")
+        self.reason = document.get("reason")
+        self.converged = bool(document.get("converged", False))
+        self.energy = document.get("energy", _math.nan)
+        self.residual = document.get("residual", _math.nan)
+        self.H_drift = document.get("H_drift", _math.nan)
+        self.box_violation = document.get("box_violation", _math.nan)
+        self.T = document.get("T")
+        self.bc = document.get("bc")
+        self.q0 = _np.array(document.get("q0", []), dtype=float)
+        self.qT = _np.array(document.get("qT", []), dtype=float)
+        self.p0 = _np.array(document.get("p0", []), dtype=float)
+        self.arcs = document.get("arcs", [])
+        self.multipliers = document.get("multipliers", {})
+        self.extremals = document.get("extremals", [])
+        self.unmet = document.get("verification", {}).get("unmet", [])
+        self.nodes = _np.array(document.get("nodes", []), dtype=float).reshape(-1, 11)
+        self.columns = list(columns)
+        table = _np.asarray(trajectory, dtype=float).reshape(-1, max(len(columns), 1))
+        self.trajectory = table
+        self.t = table[:, 0] if len(columns) else _np.empty(0)
+        self.q = table[:, 1:6] if len(columns) else _np.empty((0, 5))
+        self.p = table[:, 6:11] if len(columns) else _np.empty((0, 5))
+        self.u = table[:, 11:13] if len(columns) else _np.empty((0, 2))
+
+    def to_json(self, indent=2):
+        """The JSON text `nauplius shoot --json` writes for the same run."""
+        return _json.dumps(self.json, indent=indent)
+
+    def __repr__(self):
+        return (f"Extremal(status={self.status!r}, energy={self.energy!r}, "
+                f"residual={self.residual!r}, bc={self.bc!r})")
+
+
+class SweepResult:
+    """A sweep as `nauplius sweep` reports it: `grid` (one dict per requested value),
+    `points` (in the order followed), `values` and `energies` (NumPy arrays over the grid,
+    NaN where no converged point), `folds`, `branch_points`, `jumps`, `status`, `json`."""
+
+    def __init__(self, document):
+        self.json = document
+        self.status = document.get("status")
+        self.reason = document.get("reason")
+        self.completed = bool(document.get("completed", False))
+        self.vary = document.get("vary")
+        self.points = document.get("points", [])
+        self.grid = document.get("grid", [])
+        self.folds = document.get("folds", [])
+        self.branch_points = document.get("branch_points", [])
+        self.jumps = document.get("jumps", [])
+        self.values = _np.array([g["value"] for g in self.grid], dtype=float)
+        self.energies = _np.array([g["energy"] if g.get("converged") else _math.nan
+                                   for g in self.grid], dtype=float)
+
+    def to_json(self, indent=2):
+        return _json.dumps(self.json, indent=indent)
+
+    def __repr__(self):
+        return f"SweepResult(vary={self.vary!r}, status={self.status!r}, points={len(self.grid)})"
+
+
+def _guess_text(guess):
+    if guess is None:
+        return None
+    if isinstance(guess, Extremal):
+        return _json.dumps(guess.json)
+    if isinstance(guess, dict):
+        return _json.dumps(guess)
+    if isinstance(guess, str):  # a file: earlier JSON or a CSV trajectory
+        with open(guess, "r", encoding="utf-8") as handle:
+            return handle.read()
+    raise ValueError("guess: expected an Extremal, a shoot JSON dict or a file name")
+
+
+def shoot(bc=None, *, case=None, targets=None, T=None, box=None, nodes=None, guess=None,
+          starts=_nauplius.default_starts, seed=1, threads=2,
+          shoot_best=_nauplius.default_shoot_best,
+          energy_window=_nauplius.default_energy_window, random_starts=-1, max_seconds=0.0,
+          max_iterations=100, rtol=_nauplius.default_shoot_rtol,
+          atol=_nauplius.default_shoot_atol, method="adams",
+          max_steps=_nauplius.default_max_steps, examples=_EXAMPLES):
+    """Verified normal extremals, as `nauplius shoot`: the global search, or a local solve
+    from `guess` (an Extremal, a shoot JSON dict, or a guess file). Returns an Extremal."""
+    text = bc_text(bc, targets)
+    horizon = None if T is None else _value_text(T, "T")
+    document, trajectory, columns = _nauplius.shoot(
+        text, case, horizon, box, nodes, _guess_text(guess), starts, seed, threads, shoot_best,
+        energy_window, random_starts, max_seconds, max_iterations, rtol, atol, method,
+        max_steps, examples)
+    return Extremal(_json.loads(document), trajectory, columns)
+
+
+def sweep(bc=None, *, vary, from_, to, case=None, targets=None, steps=20, T=None, box=None,
+          nodes=None, probe_every=1, continuation="arclength", max_points=0, seed=1,
+          threads=2, max_seconds=0.0, rtol=_nauplius.default_shoot_rtol,
+          atol=_nauplius.default_shoot_atol, start=None, examples=_EXAMPLES):
+    """Continuation in the constant of the equation whose left side is `vary`, as
+    `nauplius sweep`. `start`: an Extremal (or shoot JSON dict) at `from_`."""
+    text = bc_text(bc, targets)
+    horizon = None if T is None else _value_text(T, "T")
+    document = _nauplius.sweep(
+        text, case, horizon, box, nodes, vary, _value_text(from_, "from_"),
+        _value_text(to, "to"), steps, probe_every, continuation, max_points, seed, threads,
+        max_seconds, rtol, atol, _guess_text(start), examples)
+    return SweepResult(_json.loads(document))
+
+
+def flow(q0, p0, T=2 * _math.pi, sensitivities=False, samples=200,
+         rtol=_nauplius.default_flow_rtol, atol=_nauplius.default_flow_atol, method="adams"):
+    """The normal flow from (q0, p0) over [0, T], as `nauplius flow`: a dict with qT, pT, H0,
+    H_drift, energy, energy_quadrature, trajectory ((samples+1, 14): t, q, p, u1, u2, H) and
+    with sensitivities the state-transition matrix stm (10, 10), row i = dz_i(T)/dz_j(0)."""
+    return _nauplius.flow(_np.asarray(q0, dtype=float), _np.asarray(p0, dtype=float),
+                          float(T), bool(sensitivities), int(samples), rtol, atol, method)
+
+
+def brackets(state):
+    """F1..F10, det[F1..F5], the small growth vector and the singular set at
+    state = (phi, theta1, theta2) (x = y = 0), as `nauplius brackets`."""
+    values = [float(v) for v in state]
+    if len(values) != 3:
+        raise ValueError("brackets: state must be (phi, theta1, theta2)")
+    return _nauplius.brackets(*values)

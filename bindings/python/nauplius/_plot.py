@@ -1,0 +1,61 @@
+"""matplotlib figures: the six panels of the command line's gnuplot figure for an extremal,
+and the energy curve of a sweep. matplotlib is imported only when a figure is drawn."""
+
+import numpy as _np
+
+
+def _pyplot():
+    import matplotlib
+    if matplotlib.get_backend().lower() not in ("agg", "pdf", "svg", "ps", "cairo"):
+        try:
+            import matplotlib.pyplot as plt  # noqa: F401
+        except Exception:  # no display: draw off-screen
+            matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def plot(extremal, file=None):
+    """Six panels: the body path (x, y), the legs (theta1, theta2), phi(t), the leg angles
+    over time, the controls u(t) and the costates p(t). Returns the figure; with `file`,
+    saves it there too."""
+    plt = _pyplot()
+    t, q, p, u = extremal.t, extremal.q, extremal.p, extremal.u
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+    (a, b, c), (d, e, f) = axes
+    a.plot(q[:, 0], q[:, 1])
+    a.set(xlabel="x", ylabel="y", title="body path", aspect="equal")
+    b.plot(q[:, 3], q[:, 4])
+    b.add_patch(plt.Rectangle((0, _np.pi), _np.pi, _np.pi, fill=False, ls="--", color="grey"))
+    b.set(xlabel="theta1", ylabel="theta2", title="legs (box dashed)")
+    c.plot(t, q[:, 2])
+    c.set(xlabel="t", ylabel="phi", title="orientation")
+    d.plot(t, q[:, 3], label="theta1")
+    d.plot(t, q[:, 4], label="theta2")
+    d.set(xlabel="t", title="leg angles")
+    d.legend()
+    e.plot(t, u[:, 0], label="u1")
+    e.plot(t, u[:, 1], label="u2")
+    e.set(xlabel="t", title="controls")
+    e.legend()
+    for i, name in enumerate(("px", "py", "pphi", "ptheta1", "ptheta2")):
+        f.plot(t, p[:, i], label=name)
+    f.set(xlabel="t", title="costates")
+    f.legend(fontsize="small")
+    fig.suptitle(f"{extremal.bc}: E = {extremal.energy:.10g} ({extremal.status})")
+    fig.tight_layout()
+    if file:
+        fig.savefig(file)
+    return fig
+
+
+def plot_sweep(result, file=None):
+    """Energy against the swept value over the grid (converged points), folds marked."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.plot(result.values, result.energies, "o-", ms=3)
+    ax.set(xlabel=result.vary, ylabel="energy", title=f"sweep of {result.vary} ({result.status})")
+    fig.tight_layout()
+    if file:
+        fig.savefig(file)
+    return fig

@@ -1,0 +1,299 @@
+// The compiled part of `import nauplius` (docs/python.md): thin calls into the same library
+// functions the command line uses (ResolveProblem, RunShoot, RunSweep, RunNormalFlow, the
+// bracket and abnormal checks), returning the same JSON documents as text (so the Python
+// values equal the CLI's to the last digit) plus NumPy arrays for trajectories.
+//
+// Long calls run on a worker thread with the GIL released while the calling thread polls
+// Python's signal handlers: Ctrl-C cancels the run's stop token, the worker finishes its
+// current right-hand side, and KeyboardInterrupt is raised. core::InputError derives from
+// std::invalid_argument, which pybind11 turns into ValueError.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <chrono>
+#include <exception>
+#include <optional>
+#include <thread>
+
+#include "nauplius/abnormal/abnormal_json.h"
+#include "nauplius/core/errors.h"
+#include "nauplius/core/growth_vector.h"
+#include "nauplius/core/lie_brackets.h"
+#include "nauplius/hamiltonian/flow_run.h"
+#include "nauplius/shooting/io/guess_file.h"
+#include "nauplius/shooting/io/problem_spec.h"
+#include "nauplius/shooting/io/result_json.h"
+#include "nauplius/shooting/io/shoot_run.h"
+#include "nauplius/shooting/problem/value_expression.h"
+#include "nauplius/shooting/search/sweep.h"
+
+namespace py = pybind11;
+using namespace nauplius;
+
+namespace {
+
+// Runs work(stop) on a worker thread without the GIL; Ctrl-C cancels `stop`.
+template <typename Work>
+auto RunInterruptible(double max_seconds, Work work) -> decltype(work(core::StopToken{})) {
+  std::atomic<bool> cancel{false};
+  const core::StopToken stop = core::StopToken::After(max_seconds, &cancel);
+  using Result = decltype(work(stop));
+  std::optional<Result> result;
+  std::exception_ptr error;
+  std::atomic<bool> done{false};
+  bool interrupted = false;
+  {
+    py::gil_scoped_release release;
+    std::thread worker([&] {
+      try {
+        result.emplace(work(stop));
+      } catch (...) {
+        error = std::current_exception();
+      }
+      done = true;
+    });
+    while (!done) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      py::gil_scoped_acquire acquire;
+      if (!interrupted && PyErr_CheckSignals() != 0) {
+        interrupted = true;
+        cancel = true;
+      }
+    }
+    worker.join();
+  }
+  if (interrupted) throw py::error_already_set();
+  if (error) std::rethrow_exception(error);
+  return std::move(*result);
+}
+
+hamiltonian::IntegratorOptions Integrator(double rtol, double atol, const std::string& method,
+                                          long max_steps) {
+  hamiltonian::IntegratorOptions integrator;
+  integrator.rtol = rtol;
+  integrator.atol = atol;
+  if (method == "adams") {
+    integrator.method = hamiltonian::IntegrationMethod::kAdams;
+  } else if (method == "bdf") {
+    integrator.method = hamiltonian::IntegrationMethod::kBdf;
+  } else {
+    throw core::InputError("--method must be 'adams' or 'bdf', got '" + method + "'");
+  }
+  integrator.max_steps = max_steps;
+  hamiltonian::ValidateOptions(integrator);
+  return integrator;
+}
+
+shooting::ProblemSpec Problem(const std::optional<std::string>& bc,
+                              const std::optional<std::string>& case_name,
+                              const std::optional<std::string>& horizon, std::optional<bool> box,
+                              std::optional<int> nodes, const std::string& examples) {
+  if (bc.has_value() == case_name.has_value()) {
+    throw core::InputError("give exactly one of --case NAME and --bc TEXT");
+  }
+  shooting::ProblemRequest request;
+  request.bc = bc.value_or("");
+  request.case_name = case_name.value_or("");
+  if (bc && request.bc.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw core::InputError("--bc: empty boundary conditions (give at least one equation)");
+  }
+  request.horizon = horizon;
+  request.box = box;
+  request.segments = nodes.value_or(shooting::kDefaultSegments);
+  request.examples_directory = examples.empty() ? shooting::DefaultExamplesDirectory() : examples;
+  return shooting::ResolveProblem(request);
+}
+
+double Value(const std::string& text, const std::string& option) {
+  try {
+    return shooting::EvaluateExpression(text);
+  } catch (const std::invalid_argument& e) {
+    throw core::InputError(option + ": " + e.what());
+  }
+}
+
+py::array_t<double> Rows(const std::vector<std::vector<double>>& rows, std::size_t width) {
+  py::array_t<double> array({rows.size(), width});
+  auto view = array.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    for (std::size_t j = 0; j < width; ++j) view(i, j) = rows[i][j];
+  }
+  return array;
+}
+
+// (json text, trajectory rows of the best extremal, their column names).
+py::tuple Shoot(const std::optional<std::string>& bc, const std::optional<std::string>& case_name,
+                const std::optional<std::string>& horizon, std::optional<bool> box,
+                std::optional<int> nodes, const std::optional<std::string>& guess, int starts,
+                unsigned seed, int threads, int shoot_best, double energy_window,
+                int random_starts, double max_seconds, int max_iterations, double rtol,
+                double atol, const std::string& method, long max_steps,
+                const std::string& examples) {
+  const shooting::ProblemSpec spec = Problem(bc, case_name, horizon, box, nodes, examples);
+  shooting::ShootSettings settings;
+  settings.integrator = Integrator(rtol, atol, method, max_steps);
+  settings.search.starts = starts;
+  settings.search.seed = seed;
+  settings.search.threads = threads;
+  settings.search.shoot_best = shoot_best;
+  settings.search.energy_window = energy_window;
+  settings.search.random_costate_starts = random_starts;
+  settings.max_iterations = max_iterations;
+  settings.segments_given = nodes.has_value();
+  if (!(max_seconds >= 0.0)) throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
+  auto outputs = RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
+    settings.stop = stop;
+    const auto run = shooting::RunShoot(spec, settings, guess, "guess");
+    std::pair<std::string, shooting::TrajectoryTable> out;
+    out.first = shooting::ShootJson(spec, run->report).dump();
+    if (run->report.best) out.second = shooting::Trajectory(*run->report.best);
+    return out;
+  });
+  const auto& table = outputs.second;
+  return py::make_tuple(outputs.first, Rows(table.rows, table.header.size()), table.header);
+}
+
+std::string Sweep(const std::optional<std::string>& bc, const std::optional<std::string>& case_name,
+                  const std::optional<std::string>& horizon, std::optional<bool> box,
+                  std::optional<int> nodes, const std::string& vary, const std::string& from,
+                  const std::string& to, int steps, int probe_every, const std::string& method,
+                  int max_points, unsigned seed, int threads, double max_seconds, double rtol,
+                  double atol, const std::optional<std::string>& start_guess,
+                  const std::string& examples) {
+  const shooting::ProblemSpec spec = Problem(bc, case_name, horizon, box, nodes, examples);
+  shooting::SweepRequest request;
+  request.equation = spec.problem.bc.FindEquation(vary);
+  shooting::ContinuationOptions& c = request.continuation;
+  c.from = Value(from, "--from");
+  c.to = Value(to, "--to");
+  if (method == "arclength") {
+    c.method = shooting::ContinuationMethod::kPseudoArclength;
+  } else if (method == "natural") {
+    c.method = shooting::ContinuationMethod::kNatural;
+  } else {
+    throw core::InputError("--continuation must be 'arclength' or 'natural', got '" + method + "'");
+  }
+  c.steps = steps;
+  c.max_points = max_points;
+  c.threads = threads;
+  c.probe_every = probe_every;
+  c.flow.integrator = Integrator(rtol, atol, "adams", hamiltonian::kDefaultMaxSteps);
+  request.box = spec.box;
+  request.search.seed = seed;
+  request.search.threads = threads;
+  if (start_guess) {
+    shooting::ShootingProblem at_from = spec.problem;
+    at_from.bc.SetValue(request.equation, c.from);
+    const shooting::Guess guess = shooting::ParseGuess(*start_guess, "from_solution", at_from);
+    request.start = guess.nodes;
+    request.start_structure = guess.structure;
+  }
+  if (!(max_seconds >= 0.0)) throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
+  return RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
+    c.flow.integrator.stop = stop;
+    c.verification = shooting::VerificationOptions::TighterThan(rtol, atol, false);
+    c.verification.stop = stop;
+    c.Validate();
+    request.search.stop = stop;
+    const shooting::SweepOutcome outcome = shooting::RunSweep(spec.problem, request);
+    nlohmann::json doc = shooting::SweepJson(spec, vary, method, outcome.result, probe_every);
+    if (!outcome.started) {
+      doc["status"] = "no_start";
+      doc["reason"] = outcome.reason;
+      doc["completed"] = false;
+    }
+    return doc.dump();
+  });
+}
+
+py::dict Flow(const Eigen::VectorXd& q0, const Eigen::VectorXd& p0, double horizon,
+              bool sensitivities, int samples, double rtol, double atol,
+              const std::string& method) {
+  if (q0.size() != 5 || p0.size() != 5) throw core::InputError("q0 and p0 need 5 values each");
+  hamiltonian::FlowOptions options;
+  options.integrator = Integrator(rtol, atol, method, hamiltonian::kDefaultMaxSteps);
+  Eigen::VectorXd z0(10);
+  z0 << q0, p0;
+  const hamiltonian::FlowRun run = RunInterruptible(0.0, [&](const core::StopToken& stop) {
+    options.integrator.stop = stop;
+    return hamiltonian::RunNormalFlow(options, z0, horizon, samples, sensitivities);
+  });
+  py::dict out;
+  out["status"] = run.ok() ? "ok" : "integration_failed";
+  out["reason"] = run.status.ok() ? run.stm_status.message : run.status.message;
+  out["qT"] = Eigen::VectorXd(run.z_end.head(5));
+  out["pT"] = Eigen::VectorXd(run.z_end.tail(5));
+  out["H0"] = run.h0;
+  out["H_drift"] = run.h_drift;
+  out["H_drift_relative"] = run.h0 > 0.0 ? run.h_drift / run.h0 : 0.0;
+  out["energy"] = run.energy;
+  out["energy_quadrature"] = run.energy_quadrature;
+  out["T"] = horizon;
+  out["steps"] = run.status.steps;
+  out["trajectory"] = Rows(run.samples, 14);
+  if (sensitivities) out["stm"] = run.stm;
+  return out;
+}
+
+py::dict Brackets(double phi, double theta1, double theta2) {
+  const core::SwimmerModel model;
+  Eigen::VectorXd q(5);
+  q << 0.0, 0.0, phi, theta1, theta2;
+  const Eigen::Matrix<double, 5, 10> fields = core::PaperFields(model, q);
+  py::dict named;
+  for (int k = 0; k < 10; ++k) named[py::str(core::PaperFieldName(k))] = Eigen::VectorXd(fields.col(k));
+  const core::GrowthVector growth = core::SmallGrowthVector(model, q);
+  const double psi = theta1 - theta2;
+  const double factor = core::PaperDeterminantFactor(psi);
+  const double det = core::FrameDeterminant(model, q);
+  py::dict out;
+  out["state"] = q;
+  out["fields"] = named;
+  out["det"] = det;
+  out["det_paper_factor"] = factor;
+  out["det_over_paper_factor"] = factor != 0.0 ? py::object(py::float_(det / factor)) : py::none();
+  out["growth_vector"] = growth.dims;
+  out["set"] = core::SingularSetName(core::ClassifyByGrowth(growth));
+  out["convention"] = core::kBracketConvention;
+  out["psi"] = psi;
+  return out;
+}
+
+std::string AbnormalVerify() {
+  const abnormal::AbnormalReport report =
+      RunInterruptible(0.0, [](const core::StopToken&) { return abnormal::VerifyAbnormalClaims(); });
+  return abnormal::AbnormalReportJson(report).dump();
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_nauplius, m) {
+  m.doc() = "Compiled core of the nauplius Python package (use `import nauplius`).";
+  m.def("shoot", &Shoot, py::arg("bc"), py::arg("case_name"), py::arg("T"), py::arg("box"),
+        py::arg("nodes"), py::arg("guess"), py::arg("starts"), py::arg("seed"),
+        py::arg("threads"), py::arg("shoot_best"), py::arg("energy_window"),
+        py::arg("random_starts"), py::arg("max_seconds"), py::arg("max_iterations"),
+        py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"),
+        py::arg("examples"));
+  m.def("sweep", &Sweep, py::arg("bc"), py::arg("case_name"), py::arg("T"), py::arg("box"),
+        py::arg("nodes"), py::arg("vary"), py::arg("from_"), py::arg("to"), py::arg("steps"),
+        py::arg("probe_every"), py::arg("method"), py::arg("max_points"), py::arg("seed"),
+        py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
+        py::arg("start"), py::arg("examples"));
+  m.def("flow", &Flow, py::arg("q0"), py::arg("p0"), py::arg("T"), py::arg("sensitivities"),
+        py::arg("samples"), py::arg("rtol"), py::arg("atol"), py::arg("method"));
+  m.def("brackets", &Brackets, py::arg("phi"), py::arg("theta1"), py::arg("theta2"));
+  m.def("abnormal_verify", &AbnormalVerify);
+  m.attr("default_shoot_rtol") = shooting::kShootingRtol;
+  m.attr("default_shoot_atol") = shooting::kShootingAtol;
+  m.attr("default_flow_rtol") = hamiltonian::kDefaultRtol;
+  m.attr("default_flow_atol") = hamiltonian::kDefaultAtol;
+  m.attr("default_starts") = shooting::kDefaultStarts;
+  m.attr("default_shoot_best") = shooting::kDefaultShootBest;
+  m.attr("default_energy_window") = shooting::kDefaultEnergyWindow;
+  m.attr("default_segments") = shooting::kDefaultSegments;
+  m.attr("default_max_steps") = hamiltonian::kDefaultMaxSteps;
+}

@@ -1,0 +1,169 @@
+"""The Python module against the command line (same inputs → the same JSON values, to the
+last digit) and against independent values (closed forms, the energy identity)."""
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import nauplius
+
+CLI = os.environ.get("NAUPLIUS_CLI", "nauplius")
+EXAMPLES = os.environ.get("NAUPLIUS_PYTHON_EXAMPLES", "")
+ROW_A = "x(T)=0.1, y(T)=0.1, stroke"
+
+
+def cli_json(*args):
+    run = subprocess.run([CLI, *args, "--json", "-"], capture_output=True, text=True)
+    assert run.returncode in (0, 1), run.stderr
+    return json.loads(run.stdout), run.returncode
+
+
+def cli_error(*args):
+    run = subprocess.run([CLI, *args], capture_output=True, text=True)
+    return run.returncode, run.stderr.strip()
+
+
+@pytest.fixture(scope="module")
+def row_a():
+    return nauplius.shoot(ROW_A)
+
+
+def test_shoot_matches_cli_to_the_last_digit(row_a):
+    doc, status = cli_json("shoot", "--bc", ROW_A)
+    assert status == 0
+    assert row_a.converged and doc["converged"]
+    assert row_a.energy == doc["energy"]
+    assert row_a.residual == doc["residual"]
+    assert list(row_a.q0) == doc["q0"] and list(row_a.p0) == doc["p0"]
+    assert [e["energy"] for e in row_a.extremals] == [e["energy"] for e in doc["extremals"]]
+
+
+def test_row_a_against_the_independent_value(row_a):
+    # docs/model.md §8: three independent methods agree on 3.86826.
+    assert abs(row_a.energy - 3.86826) < 1e-5
+
+
+def test_arrays_have_the_documented_shapes(row_a):
+    n = row_a.t.shape[0]
+    assert n > 100
+    assert row_a.q.shape == (n, 5) and row_a.p.shape == (n, 5) and row_a.u.shape == (n, 2)
+    assert np.all(np.diff(row_a.t) >= 0) and row_a.t[0] == 0.0
+    assert abs(row_a.t[-1] - 2 * math.pi) < 1e-12
+    assert row_a.nodes.shape[1] == 11
+    # The energy identity E = ∫|u|² dt on the dense samples (an independent quadrature).
+    quadrature = np.trapz(np.sum(row_a.u ** 2, axis=1), row_a.t)
+    assert abs(quadrature - row_a.energy) < 1e-4 * row_a.energy
+    # The samples satisfy the BC: x(T), y(T) and periodic legs.
+    assert abs(row_a.q[-1, 0] - 0.1) < 1e-9 and abs(row_a.q[-1, 1] - 0.1) < 1e-9
+    assert np.allclose(row_a.q[-1, 3:5], row_a.q[0, 3:5], atol=1e-9)
+
+
+def test_to_json_round_trips(row_a):
+    assert json.loads(row_a.to_json())["energy"] == row_a.energy
+
+
+def test_keyword_targets_build_the_same_problem():
+    a = nauplius.bc_text("stroke", {"x(T)": 0.1, "y(T)": 0.1})
+    assert a == "stroke, x(T)=0.1, y(T)=0.1"
+    with pytest.raises(ValueError):
+        nauplius.bc_text("stroke", {"x(T)": float("nan")})
+
+
+def test_guess_from_an_extremal_solves_locally(row_a):
+    again = nauplius.shoot(ROW_A, guess=row_a)
+    assert again.converged and again.status == "converged"
+    assert abs(again.energy - row_a.energy) < 1e-9 * row_a.energy
+    assert again.json.get("search") is None
+
+
+@pytest.mark.parametrize("bc", ["x(T)=0.1, y(T)=0.1, strok", "x(T)=0.1, x(T)=0.2, stroke",
+                                "phi(T)=((((1", "x(T)=1 .5"])
+def test_bad_input_raises_value_error_with_the_cli_message(bc):
+    status, message = cli_error("shoot", "--bc", bc)
+    assert status == 2
+    with pytest.raises(ValueError) as error:
+        nauplius.shoot(bc)
+    assert message == "nauplius: error: " + str(error.value)
+
+
+def test_bad_options_raise_value_error():
+    with pytest.raises(ValueError):
+        nauplius.shoot(ROW_A, threads=0)
+    with pytest.raises(ValueError):
+        nauplius.shoot(ROW_A, rtol=-1.0)
+    with pytest.raises(ValueError):
+        nauplius.shoot(case="no-such-case")
+    with pytest.raises(ValueError):
+        nauplius.flow([0, 0, 0], [0, 0, 0, 0, 0])
+
+
+def test_no_convergence_is_a_value_not_an_exception(row_a):
+    stopped = nauplius.shoot("x(T)=0.4, y(T)=2.0, stroke, phi(T)=phi(0)", max_seconds=0.5)
+    assert not stopped.converged
+    assert stopped.status in ("stopped", "not_converged", "no_start")
+    few = nauplius.shoot("x(T)=0.3, y(T)=0.1, stroke", guess=row_a, max_iterations=1, nodes=20)
+    assert not few.converged and few.status == "not_converged"
+
+
+def test_rotation_sweep_follows_the_closed_form():
+    # Without the box: E = 9Δφ²/(4π) (docs/model.md (8.1)), independent of the solver.
+    result = nauplius.sweep("phi(0)=0, phi(T)=0.5", vary="phi(T)", from_=0.5, to=1.5, steps=4)
+    assert result.completed
+    exact = 9 * result.values ** 2 / (4 * math.pi)
+    assert np.allclose(result.energies, exact, rtol=1e-8)
+    doc, _ = cli_json("sweep", "--bc", "phi(0)=0, phi(T)=0.5", "--vary", "phi(T)",
+                      "--from", "0.5", "--to", "1.5", "--steps", "4")
+    assert [g["energy"] for g in doc["grid"]] == [g["energy"] for g in result.grid]
+
+
+def test_flow_matches_cli_and_its_own_energy_identity():
+    q0, p0 = [0, 0, 0.3, 1.0, 4.0], [0.1, -0.2, 0.5, 0.3, -0.4]
+    f = nauplius.flow(q0, p0, T=3.0, sensitivities=True)
+    doc, _ = cli_json("flow", "--q0", "0,0,0.3,1.0,4.0", "--p0", "0.1,-0.2,0.5,0.3,-0.4",
+                      "--T", "3", "--sensitivities")
+    assert list(f["qT"]) == doc["qT"] and list(f["pT"]) == doc["pT"]
+    assert np.array_equal(f["stm"], np.array(doc["stm"]))
+    assert abs(f["energy"] - f["energy_quadrature"]) < 1e-8 * f["energy"]
+    assert f["trajectory"].shape == (201, 14)
+    # The state-transition matrix of a Hamiltonian flow is symplectic: Φᵀ J Φ = J.
+    j = np.block([[np.zeros((5, 5)), np.eye(5)], [-np.eye(5), np.zeros((5, 5))]])
+    phi = f["stm"]
+    assert np.abs(phi.T @ j @ phi - j).max() < 1e-7
+
+
+def test_brackets_match_cli_and_the_paper_growth_vectors():
+    b = nauplius.brackets((0.2, 1.0, 4.0))
+    doc, _ = cli_json("brackets", "--at", "0.2,1.0,4.0")
+    assert b["det"] == doc["det"] and b["growth_vector"] == doc["growth_vector"]
+    assert list(b["fields"]["F3"]) == doc["fields"]["F3"]
+    # On S2 (θ1 = θ2) the growth vector is (2,2,3,4,5) (docs/model.md (4.5)).
+    assert nauplius.brackets((0.0, 1.0, 1.0))["growth_vector"] == [2, 2, 3, 4, 5]
+    assert nauplius.brackets((0.0, 1.0, 1.0 + 2 * math.atan(2)))["set"] == "S1"
+
+
+def test_abnormal_verify_matches_cli():
+    doc, _ = cli_json("abnormal", "verify")
+    mine = nauplius.abnormal.verify()
+    assert mine["findings"] == doc["findings"]
+    assert [c["holds"] for c in mine["curves"]] == [c["holds"] for c in doc["curves"]]
+
+
+def test_plot_draws_six_panels(row_a, tmp_path):
+    figure = nauplius.plot(row_a, str(tmp_path / "a.png"))
+    assert len(figure.axes) == 6 and (tmp_path / "a.png").stat().st_size > 1000
+
+
+@pytest.mark.parametrize("script,args", [("elastica.py", []), ("energy_map.py", ["2"]),
+                                         ("phi_sweep.py", ["4"])])
+def test_examples_run(script, args, tmp_path):
+    if not EXAMPLES:
+        pytest.skip("NAUPLIUS_PYTHON_EXAMPLES not set")
+    figure = str(tmp_path / "figure.png")
+    run = subprocess.run([sys.executable, os.path.join(EXAMPLES, script), *args, figure],
+                         capture_output=True, text=True, cwd=tmp_path)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert os.path.getsize(figure) > 1000
