@@ -14,6 +14,14 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(NAUPLIUS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NAUPLIUS_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(NAUPLIUS_BUILD_PYTHON "Build the Python module (bindings/python)" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer over everything (scripts/sanitizer-tests.sh);
+# any undefined behaviour aborts the test that hit it.
+option(NAUPLIUS_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(NAUPLIUS_SANITIZE)
+  add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 include(cmake/NaupliusLibrary.cmake)

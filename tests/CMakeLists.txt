@@ -42,7 +42,10 @@ nauplius_add_test(abnormal_tests
   SOURCES abnormal/abnormal_test.cc
   LIBS nauplius::abnormal)
 
-# Install into a temporary prefix and build a program against it with find_package(nauplius).
-add_test(NAME install_and_find_package
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_downstream.sh ${CMAKE_BINARY_DIR})
-set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)
+# Install into a temporary prefix and build a program against it with find_package(nauplius)
+# (not in the sanitizer build: the downstream program is built without the sanitizers).
+if(NOT NAUPLIUS_SANITIZE)
+  add_test(NAME install_and_find_package
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_downstream.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)
+endif()

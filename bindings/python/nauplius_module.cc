@@ -14,6 +14,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
+#include <mutex>
 #include <exception>
 #include <optional>
 #include <thread>
@@ -43,7 +45,9 @@ auto RunInterruptible(double max_seconds, Work work) -> decltype(work(core::Stop
   using Result = decltype(work(stop));
   std::optional<Result> result;
   std::exception_ptr error;
-  std::atomic<bool> done{false};
+  bool done = false;
+  std::mutex mutex;
+  std::condition_variable finished;
   bool interrupted = false;
   {
     py::gil_scoped_release release;
@@ -53,16 +57,24 @@ auto RunInterruptible(double max_seconds, Work work) -> decltype(work(core::Stop
       } catch (...) {
         error = std::current_exception();
       }
+      std::lock_guard<std::mutex> lock(mutex);
       done = true;
+      finished.notify_one();
     });
-    while (!done) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      py::gil_scoped_acquire acquire;
-      if (!interrupted && PyErr_CheckSignals() != 0) {
-        interrupted = true;
-        cancel = true;
+    // Wake at once when the work is done, else every 20 ms to run Python's signal handlers.
+    std::unique_lock<std::mutex> lock(mutex);
+    while (!finished.wait_for(lock, std::chrono::milliseconds(20), [&] { return done; })) {
+      lock.unlock();
+      {
+        py::gil_scoped_acquire acquire;
+        if (!interrupted && PyErr_CheckSignals() != 0) {
+          interrupted = true;
+          cancel = true;
+        }
       }
+      lock.lock();
     }
+    lock.unlock();
     worker.join();
   }
   if (interrupted) throw py::error_already_set();

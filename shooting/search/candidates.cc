@@ -292,6 +292,31 @@ std::vector<Motion> BoxStrokeTiers(const Setting& s) {
   return motions;
 }
 
+// In the box, open legs that must produce much rotation or displacement do it by laps (a
+// straight sweep soon hits a face): loops of 1–3 laps in both senses about the box centre and
+// about the centroids of its two triangles θ2 ≷ θ1 + π, started anywhere on the loop.
+void AddBoxLaps(std::vector<Motion>& motions) {
+  const Eigen::Vector2d centres[3] = {kBoxCenter, Eigen::Vector2d(kPi / 3, 5 * kPi / 3),
+                                      Eigen::Vector2d(2 * kPi / 3, 4 * kPi / 3)};
+  int slot = 0;
+  for (double laps : {1.0, 2.0, 3.0}) {
+    for (int c = 0; c < 3; ++c) {
+      for (double sense : {1.0, -1.0}) {
+        Motion m;
+        m.tier = 0;
+        m.a = m.b = c == 0 ? 1.2 : 0.6;
+        m.laps = laps;
+        m.sense = sense;
+        m.phase = slot++ * kGoldenAngle;
+        m.centre = centres[c] + LoopOffset(m, 0.0);  // the start, on the loop
+        m.label = fmt::format("{:.0f}-lap loop {}, about ({:.2f}, {:.2f}), r {:.2g}", laps,
+                              sense > 0 ? "+" : "-", centres[c][0], centres[c][1], m.a);
+        motions.push_back(m);
+      }
+    }
+  }
+}
+
 // Tier 0 and 1 for open legs: straight motions in eight directions from centres with ψ = −π
 // and 0 (in the box: from its centre, shorter); then ψ = ±π/2, other lengths and lines with
 // a loop.
@@ -320,6 +345,7 @@ std::vector<Motion> OpenTiers(const Setting& s) {
     for (int direction = 0; direction < 8; ++direction) add(0, psi, direction * kPi / 4, 1.5, 0.0);
     if (s.box) break;
   }
+  if (s.box) AddBoxLaps(motions);
   for (double psi : {-kPi / 2, kPi / 2}) {
     for (int direction = 0; direction < 8; ++direction) add(1, psi, direction * kPi / 4, 1.5, 0.0);
     if (s.box) break;

@@ -271,14 +271,28 @@ class DirectSqp {
         h_(problem.horizon / options.intervals),
         equations_(problem.bc.equations()) {
     SetUpUnknowns(theta_guess, pose_guess);
+    SetUpBounds();  // clips the start into the box before the gauges hold any of its values
     SetUpGaugeRows(theta_guess);
     SetUpEnergy();
-    SetUpBounds();
   }
 
+  // Without the box: one SQP run. With it, the box is an exterior quadratic penalty whose
+  // weight grows by kBoxWeightGrowth per run (each run warm-started from the last), so the
+  // angles end within ~1e-6 of the faces they rest on (docs/box.md §B8).
   DirectSolution Run() {
     DirectSolution result;
     mu_ = Eigen::VectorXd::Zero(m_);
+    if (!options_.box) return Finish(RunSqp(result));
+    for (box_weight_ = kFirstBoxWeight; box_weight_ <= kLastBoxWeight; box_weight_ *= kBoxWeightGrowth) {
+      penalty_ = kInitialMeritPenalty;
+      RunSqp(result);
+      if (!result.converged && result.termination != DirectTermination::kStalled) break;
+    }
+    return Finish(result);
+  }
+
+  DirectSolution& RunSqp(DirectSolution& result) {
+    result.converged = false;
     for (int iteration = 0; iteration <= options_.max_iterations; ++iteration) {
       Linearize();
       result.iterations = iteration;
@@ -306,14 +320,13 @@ class DirectSqp {
       const bool stalled = (alpha * step).cwiseAbs().maxCoeff() <=
                            1e-13 * std::max(1.0, v_.cwiseAbs().maxCoeff());
       v_ += alpha * step;
-      ClipToBounds(v_);
       mu_ += alpha * (mu_new - mu_);
       if (stalled) {
         result.termination = DirectTermination::kStalled;
         break;
       }
     }
-    return Finish(result);
+    return result;
   }
 
  private:
@@ -384,12 +397,31 @@ class DirectSqp {
       upper_[layout_.theta(k, 0)] = kPi;
       lower_[layout_.theta(k, 1)] = kPi;
       upper_[layout_.theta(k, 1)] = 2 * kPi;
+      box_angles_.push_back(layout_.theta(k, 0));
+      box_angles_.push_back(layout_.theta(k, 1));
     }
     ClipToBounds(v_);
   }
   void ClipToBounds(Eigen::VectorXd& x) const { x = x.cwiseMax(lower_).cwiseMin(upper_); }
 
-  double Energy(const Eigen::VectorXd& x) const { return 0.5 * x.dot(energy_hessian_ * x); }
+  // Σ h|u|², plus with the box ρ·h·Σ (distance of an angle outside its bounds)².
+  double Energy(const Eigen::VectorXd& x) const {
+    double penalty = 0.0;
+    for (int j : box_angles_) {
+      const double out = std::max({lower_[j] - x[j], x[j] - upper_[j], 0.0});
+      penalty += out * out;
+    }
+    return 0.5 * x.dot(energy_hessian_ * x) + box_weight_ * h_ * penalty;
+  }
+  // The penalty's gradient and (diagonal) Hessian at v_.
+  void AddBoxPenalty(Eigen::VectorXd& gradient, Eigen::MatrixXd& hessian) const {
+    for (int j : box_angles_) {
+      const double below = lower_[j] - v_[j], above = v_[j] - upper_[j];
+      if (below <= 0.0 && above <= 0.0) continue;
+      gradient[j] += 2.0 * box_weight_ * h_ * (below > 0.0 ? -below : above);
+      hessian(j, j) += 2.0 * box_weight_ * h_;
+    }
+  }
   Eigen::VectorXd Constraints(const Eigen::VectorXd& x, const Eigen::Vector3d& final_pose) const {
     Eigen::VectorXd c(m_);
     for (int j = 0; j < boundary_rows_; ++j) c[j] = BoundaryValue(layout_, equations_[j], x, final_pose);
@@ -418,22 +450,18 @@ class DirectSqp {
     jacobian_.bottomRows(m_ - boundary_rows_) = gauge_matrix_;
     gradient_ = energy_hessian_ * v_;
     hessian_ = energy_hessian_ + pose_.hessian;
+    AddBoxPenalty(gradient_, hessian_);
   }
 
-  // ∂L/∂v with the bound multipliers of the angles on a face removed (they may push outward).
-  Eigen::VectorXd ReducedStationarity() const {
-    Eigen::VectorXd r = gradient_ + jacobian_.transpose() * mu_;
-    for (int j = 0; j < size_; ++j) {
-      if ((v_[j] <= lower_[j] && r[j] >= 0.0) || (v_[j] >= upper_[j] && r[j] <= 0.0)) r[j] = 0.0;
-    }
-    return r;
-  }
+  // ∂L/∂v (with the box: of the penalized energy).
+  Eigen::VectorXd ReducedStationarity() const { return gradient_ + jacobian_.transpose() * mu_; }
 
   bool CheckConvergence(DirectSolution& result) const {
     result.constraint_violation = c_.cwiseAbs().maxCoeff();
     result.violation_history.push_back(result.constraint_violation);
+    // Relative to the energy's own gradient: the box penalty's grows with its weight.
     result.optimality = ReducedStationarity().cwiseAbs().maxCoeff() /
-                        std::max(1.0, gradient_.cwiseAbs().maxCoeff());
+                        std::max(1.0, (energy_hessian_ * v_).cwiseAbs().maxCoeff());
     if (result.constraint_violation <= options_.constraint_tolerance &&
         result.optimality <= options_.optimality_tolerance) {
       result.converged = true;
@@ -443,98 +471,50 @@ class DirectSqp {
     return false;
   }
 
-  // The equality-constrained QP step with the angles in `fixed` held at their bounds:
-  // C d = −c, the quadratic model minimized on null(C) over the free unknowns.
-  Eigen::VectorXd EqualityQpStep(const std::vector<char>& fixed, Eigen::VectorXd& mu_new) const {
-    std::vector<int> free;
-    Eigen::VectorXd d = Eigen::VectorXd::Zero(size_);
-    for (int j = 0; j < size_; ++j) {
-      if (!fixed[j]) {
-        free.push_back(j);
-      } else {
-        d[j] = (v_[j] <= lower_[j] + kBoundSlack ? lower_[j] : upper_[j]) - v_[j];
-      }
-    }
-    const int nf = static_cast<int>(free.size());
-    Eigen::MatrixXd cf(m_, nf), hff(nf, nf);
-    Eigen::VectorXd gf(nf);
-    const Eigen::VectorXd hd = hessian_ * d, rhs = -c_ - jacobian_ * d;
-    for (int a = 0; a < nf; ++a) {
-      cf.col(a) = jacobian_.col(free[a]);
-      gf[a] = gradient_[free[a]] + hd[free[a]];
-      for (int b = 0; b < nf; ++b) hff(a, b) = hessian_(free[a], free[b]);
-    }
-    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(cf.transpose());
+  // The equality-constrained QP step: C d = −c, the quadratic model minimized on null(C).
+  Eigen::VectorXd EqualityQpStep(Eigen::VectorXd& mu_new) const {
+    const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(jacobian_.transpose());
     const int rank = static_cast<int>(qr.rank());
     const Eigen::MatrixXd q = qr.householderQ();
-    const Eigen::MatrixXd null = q.rightCols(nf - rank);
-    const Eigen::VectorXd d_range =
-        q.leftCols(rank) * (cf * q.leftCols(rank)).colPivHouseholderQr().solve(rhs);
-    Eigen::MatrixXd reduced = null.transpose() * hff * null;
-    const Eigen::VectorXd reduced_gradient = null.transpose() * (gf + hff * d_range);
-    Eigen::LLT<Eigen::MatrixXd> llt(reduced);
-    // Far from a solution the reduced Hessian can be indefinite: shift it until it is not.
-    double shift = 0.0;
-    const double scale = std::max(1.0, reduced.diagonal().cwiseAbs().maxCoeff());
-    while (llt.info() != Eigen::Success) {
-      const double next = shift == 0.0 ? 1e-8 * scale : 10.0 * shift;
-      reduced.diagonal().array() += next - shift;
-      shift = next;
-      llt.compute(reduced);
+    const Eigen::MatrixXd null = q.rightCols(size_ - rank);
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(size_);
+    if (rank > 0) {
+      d = q.leftCols(rank) * (jacobian_ * q.leftCols(rank)).colPivHouseholderQr().solve(-c_);
     }
-    const Eigen::VectorXd df = d_range - null * llt.solve(reduced_gradient);
-    for (int a = 0; a < nf; ++a) d[free[a]] = df[a];
-    // Multipliers from the free unknowns: C_Fᵀ μ = −(∇E + H d)_F.
-    mu_new = (cf * cf.transpose()).completeOrthogonalDecomposition().solve(
-        -cf * (gf + hff * df));
+    if (null.cols() > 0) {
+      Eigen::MatrixXd reduced = null.transpose() * hessian_ * null;
+      const Eigen::VectorXd reduced_gradient = null.transpose() * (gradient_ + hessian_ * d);
+      Eigen::LLT<Eigen::MatrixXd> llt(reduced);
+      // Far from a solution the reduced Hessian can be indefinite: shift it until it is not.
+      double shift = 0.0;
+      const double scale = std::max(1.0, reduced.diagonal().cwiseAbs().maxCoeff());
+      while (llt.info() != Eigen::Success && std::isfinite(shift)) {
+        const double next = shift == 0.0 ? 1e-8 * scale : 10.0 * shift;
+        reduced.diagonal().array() += next - shift;
+        shift = next;
+        llt.compute(reduced);
+      }
+      d -= null * llt.solve(reduced_gradient);
+    }
+    mu_new = Multipliers(d);
     return d;
   }
 
-  // The QP step with bounds: an active set of angles held on their faces, grown by the
-  // angles the step would push out of the box and shrunk by those whose multiplier pulls
-  // inward, until neither happens (a handful of passes in practice).
+  // Least-squares multipliers of the step: Cᵀ μ = −(∇E + H d).
+  Eigen::VectorXd Multipliers(const Eigen::VectorXd& d) const {
+    return (jacobian_ * jacobian_.transpose()).completeOrthogonalDecomposition().solve(
+        -jacobian_ * (gradient_ + hessian_ * d));
+  }
+
+  // The QP step, bounded: far from a solution the linearized boundary equations are poor,
+  // and a full step typically shrinks a loop to zero motion, where the displacement (second
+  // order in the loop size) has a degenerate Jacobian and the solver cannot recover.
   Eigen::VectorXd QpStep(Eigen::VectorXd& mu_new) {
-    std::vector<char> fixed(size_, 0);
-    for (int j = 0; j < size_; ++j) {
-      fixed[j] = v_[j] <= lower_[j] + kBoundSlack || v_[j] >= upper_[j] - kBoundSlack;
-    }
-    Eigen::VectorXd d;
-    for (int pass = 0; pass <= 2 * size_; ++pass) {
-      d = EqualityQpStep(fixed, mu_new);
-      if (!options_.box) break;
-      int worst = -1;
-      double worst_excess = 0.0;
-      for (int j = 0; j < size_; ++j) {
-        if (fixed[j]) continue;
-        const double excess = std::max(lower_[j] - (v_[j] + d[j]), (v_[j] + d[j]) - upper_[j]);
-        if (excess > worst_excess) worst = j, worst_excess = excess;
-      }
-      if (worst >= 0) {
-        fixed[worst] = 1;
-        continue;
-      }
-      const Eigen::VectorXd r = hessian_ * d + gradient_ + jacobian_.transpose() * mu_new;
-      int release = -1;
-      double pull = 0.0;
-      for (int j = 0; j < size_; ++j) {
-        if (!fixed[j]) continue;
-        const bool at_lower = v_[j] + d[j] <= lower_[j] + kBoundSlack;
-        const double wrong = at_lower ? -r[j] : r[j];  // > 0: the multiplier pulls inward
-        if (wrong > pull) release = j, pull = wrong;
-      }
-      if (release < 0) break;
-      fixed[release] = 0;
-    }
-    // Bound the step: far from a solution the linearized boundary equations are poor, and a
-    // full step typically shrinks a loop to zero motion, where the displacement (second order
-    // in the loop size) has a degenerate Jacobian and the solver cannot recover.
+    Eigen::VectorXd d = EqualityQpStep(mu_new);
     const double longest = d.cwiseAbs().maxCoeff();
     if (longest > options_.max_step) {
       d *= options_.max_step / longest;
-      if (!options_.box) {
-        mu_new = (jacobian_ * jacobian_.transpose()).completeOrthogonalDecomposition().solve(
-            -jacobian_ * (gradient_ + hessian_ * d));
-      }
+      mu_new = Multipliers(d);
     }
     return d;
   }
@@ -543,10 +523,11 @@ class DirectSqp {
   bool LineSearch(const Eigen::VectorXd& step, const Eigen::VectorXd& mu_new, double& alpha) {
     penalty_ = std::max(penalty_, 1.1 * mu_new.cwiseAbs().maxCoeff() + 1e-3);
     const double merit = Energy(v_) + penalty_ * c_.lpNorm<1>();
-    const double slope = gradient_.dot(step) - penalty_ * c_.lpNorm<1>();
+    // The model's decrease along the step (|c + J d| is 0 unless C is rank-deficient).
+    const double slope =
+        gradient_.dot(step) + penalty_ * ((c_ + jacobian_ * step).lpNorm<1>() - c_.lpNorm<1>());
     for (alpha = 1.0; alpha >= 1e-6; alpha *= 0.5) {
-      Eigen::VectorXd trial = v_ + alpha * step;
-      ClipToBounds(trial);
+      const Eigen::VectorXd trial = v_ + alpha * step;
       const Eigen::VectorXd trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
       if (Energy(trial) + penalty_ * trial_c.lpNorm<1>() <=
           merit + 1e-4 * alpha * std::min(slope, 0.0)) {
@@ -570,22 +551,36 @@ class DirectSqp {
     result.u = (theta.rightCols(n) - theta.leftCols(n)) / h_;
     result.energy = result.u.squaredNorm() * h_;
     result.on_face = Eigen::MatrixXi::Zero(2, n + 1);
+    // With the box, a penalized optimum still outside it (a conflict the penalty cannot
+    // resolve by descent, e.g. a diagonal sweep asked for more rotation than fits) is not a
+    // solution.
+    if (options_.box) {
+      for (int j : box_angles_) {
+        const double out = std::max(lower_[j] - v_[j], v_[j] - upper_[j]);
+        if (out > kOnFace) result.feasible = result.converged = false;
+      }
+    }
     result.bound_multipliers = Eigen::MatrixXd::Zero(2, n + 1);
     if (options_.box) {
-      const Eigen::VectorXd r = gradient_ + jacobian_.transpose() * mu_;
+      // The penalty's gradient is the bound multiplier (≥ 0 pushing inward at a lower face).
+      Eigen::VectorXd penalty_gradient = Eigen::VectorXd::Zero(size_);
+      Eigen::MatrixXd unused = Eigen::MatrixXd::Zero(size_, size_);
+      AddBoxPenalty(penalty_gradient, unused);
       for (int k = 0; k <= n; ++k) {
         for (int leg = 0; leg < 2; ++leg) {
           const int j = layout_.theta(k, leg);
-          result.on_face(leg, k) = v_[j] <= lower_[j] + kBoundSlack || v_[j] >= upper_[j] - kBoundSlack;
-          result.bound_multipliers(leg, k) = r[j];
+          result.on_face(leg, k) = v_[j] <= lower_[j] + kOnFace || v_[j] >= upper_[j] - kOnFace;
+          result.bound_multipliers(leg, k) = -penalty_gradient[j];
         }
       }
     }
     return result;
   }
 
-  // An angle within this of a bound counts as resting on it.
-  static constexpr double kBoundSlack = 1e-12;
+  // An angle within this of a bound (or outside it) counts as resting on it: the last
+  // penalty weight leaves resting angles ~1e-6 outside.
+  static constexpr double kOnFace = 1e-4;
+  static constexpr double kFirstBoxWeight = 1e4, kLastBoxWeight = 1e7, kBoxWeightGrowth = 1e3;
 
   const ShootingProblem& problem_;
   const DirectOptions& options_;
@@ -599,6 +594,8 @@ class DirectSqp {
   Eigen::VectorXd mu_, c_, gradient_;
   Eigen::MatrixXd jacobian_, hessian_;
   double penalty_ = kInitialMeritPenalty;
+  double box_weight_ = 0.0;        // ρ of the box penalty (0 without the box)
+  std::vector<int> box_angles_;    // the unknowns the box bounds
   DerivativeWorkspace work_;
   FinalPoseDerivatives pose_;
 };

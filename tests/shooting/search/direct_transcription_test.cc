@@ -93,6 +93,44 @@ TEST(DirectTranscriptionTest, RotationProblemHasClosedFormOptimum) {
   }
 }
 
+// With the box (docs/box.md §B8): a rotation that fits along the diagonal inside the box keeps
+// the closed-form energy 9v²/(4π); one that does not fit (v = π needs 3π/2 of travel per leg
+// along the diagonal, the box allows π) is either solved inside the box, above the
+// unconstrained energy, or reported infeasible — never "converged" outside the box. Before
+// the penalty formulation the active-set QP read an empty matrix on this problem (UB; a
+// segfault in Release, seen from the global search's straight-line candidates at N = 60).
+TEST(DirectTranscriptionTest, BoxedRotationStaysInsideTheBoxOrSaysItFailed) {
+  const int n = 40;
+  DirectOptions options{n};
+  options.box = true;
+  options.max_iterations = 100;
+  for (double v : {1.0, kPi}) {
+    ShootingProblem problem{BoundaryConditions::Parse("phi(0)=0, phi(T)=" + std::to_string(v))};
+    for (double slope : {-0.02, 0.02}) {
+      Eigen::MatrixXd theta(2, n + 1);
+      for (int k = 0; k <= n; ++k) theta.col(k) << 2.3 + slope * k, 5.4 + slope * k;
+      const DirectSolution d = SolveDirect(problem, theta, Eigen::Vector3d::Zero(), options);
+      const double unconstrained = 9 * v * v / (4 * kPi);
+      // From the start already heading down the diagonal the fitting rotation converges; from
+      // the other (measured: stalls at a face after 100 iterations, optimality 2.8) it need
+      // not, but must then not claim convergence outside the box.
+      if (v == 1.0 && slope < 0.0) {
+        ASSERT_TRUE(d.converged) << DirectTerminationName(d.termination) << " violation " << d.constraint_violation << " optimality " << d.optimality << " E " << d.energy << " slope " << slope;
+        EXPECT_NEAR(d.energy, unconstrained, 1e-6);
+      }
+      if (!d.feasible) continue;
+      for (int k = 0; k <= n; ++k) {
+        EXPECT_GE(d.q(3, k), -1e-4);
+        EXPECT_LE(d.q(3, k), kPi + 1e-4);
+        EXPECT_GE(d.q(4, k), kPi - 1e-4);
+        EXPECT_LE(d.q(4, k), 2 * kPi + 1e-4);
+      }
+      EXPECT_GE(d.energy, unconstrained * (1 - 1e-6));
+      EXPECT_NEAR(d.q(2, n), v, 1e-6);
+    }
+  }
+}
+
 TEST(DirectTranscriptionTest, CostateFitApproachesIndependentExtremal) {
   // Row (j) of docs/model.md §8: the direct path on a fine grid and its fitted costate against the
   // prototype's extremal (tests/data/reference, p0 is invariant under the body-label shift).

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The sanitizer job (run by scripts/test.sh): the whole C++ test suite built with
+# AddressSanitizer and UndefinedBehaviorSanitizer (NAUPLIUS_SANITIZE) in build-sanitize/.
+# Leaks, invalid accesses and undefined behaviour fail the test that hit them.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=None -DNAUPLIUS_SANITIZE=ON \
+      -DNAUPLIUS_BUILD_BENCHMARKS=OFF -DNAUPLIUS_BUILD_PYTHON=OFF > /dev/null
+cmake --build build-sanitize -j2
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# Two long sweeps are left out (6 and 4 minutes under the sanitizers, 15 s and 8 s without):
+# every code path they take — continuation, probes, the global search — also runs under the
+# sanitizers in the shorter continuation, sweep-CLI and search tests.
+ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 \
+      -E 'SweepTest.SymmetricFamilyCoversTheGridAndComesOutSymmetric|ContinuationTest.StrokeWithRotationAgreesWithIndependentColdStarts'
