@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "nauplius/shooting/search/candidates.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 #include "nauplius/shooting/search/global_search.h"
 
@@ -106,17 +107,6 @@ std::vector<Eigen::MatrixXd> ReferenceGuesses(const Target& target, int n) {
   return guesses;
 }
 
-Eigen::MatrixXd Refine(const Eigen::MatrixXd& theta, int n) {
-  const int coarse = static_cast<int>(theta.cols()) - 1;
-  Eigen::MatrixXd fine(2, n + 1);
-  for (int k = 0; k <= n; ++k) {
-    const double s = double(k) * coarse / n;
-    const int i = std::min(static_cast<int>(s), coarse - 1);
-    const double w = s - i;
-    fine.col(k) = (1 - w) * theta.col(i) + w * theta.col(i + 1);
-  }
-  return fine;
-}
 
 // The best reference path of the last ReferenceEnergy call (for --dump).
 DirectSolution last_best;
@@ -144,7 +134,7 @@ double ReferenceEnergy(const Target& target) {
     }
     refined_from.push_back(s.energy);
     const DirectSolution r =
-        SolveDirect(problem, Refine(s.q.bottomRows(2), 400), s.q.col(0).head<3>(), fine);
+        SolveDirect(problem, ResampleLegPath(s.q.bottomRows(2), 400), s.q.col(0).head<3>(), fine);
     if (r.feasible && r.optimality < 1e-4 && r.energy < best) {
       best = r.energy;
       last_best = r;

@@ -51,13 +51,7 @@ hamiltonian::IntegratorOptions IntegrationOptions::ToIntegrator() const {
   options.rtol = rtol;
   options.atol = atol;
   options.max_steps = max_steps;
-  if (method == "adams") {
-    options.method = hamiltonian::IntegrationMethod::kAdams;
-  } else if (method == "bdf") {
-    options.method = hamiltonian::IntegrationMethod::kBdf;
-  } else {
-    throw core::InputError("--method must be 'adams' or 'bdf', got '" + method + "'");
-  }
+  options.method = hamiltonian::ParseIntegrationMethod(method);
   hamiltonian::ValidateOptions(options);
   options.stop = RunStopToken();
   return options;

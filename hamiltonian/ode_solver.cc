@@ -120,6 +120,12 @@ void InstallFastOperations(N_Vector v) {
 
 }  // namespace
 
+IntegrationMethod ParseIntegrationMethod(const std::string& name) {
+  if (name == "adams") return IntegrationMethod::kAdams;
+  if (name == "bdf") return IntegrationMethod::kBdf;
+  throw core::InputError("--method must be 'adams' or 'bdf', got '" + name + "'");
+}
+
 void ValidateOptions(const IntegratorOptions& options) {
   // Below ~1e-16 relative, CVODES can only report "too much accuracy requested".
   constexpr double kFinestTolerance = 1e-16;

@@ -43,6 +43,9 @@ inline constexpr long kMaxStepsLimit = 100000000;
 // --rtol/--atol/--max-steps as the CLI spells them).
 void ValidateOptions(const IntegratorOptions& options);
 
+// "adams" or "bdf" (as --method spells them); throws core::InputError for anything else.
+IntegrationMethod ParseIntegrationMethod(const std::string& name);
+
 // Outcome of one integration, with the solver's counters.
 struct IntegrationStatus {
   enum class Code {

@@ -14,7 +14,7 @@ endfunction()
 
 nauplius_add_test(core_tests
   SOURCES core/dual_test.cc core/swimmer_model_test.cc core/lie_brackets_test.cc
-          core/growth_vector_test.cc core/leg_box_test.cc
+          core/growth_vector_test.cc core/leg_box_test.cc core/thread_pool_test.cc
   LIBS nauplius::core)
 
 nauplius_add_test(cli_tests
@@ -33,7 +33,9 @@ nauplius_add_test(allocation_tests
   LIBS nauplius::hamiltonian)
 
 nauplius_add_test(shooting_tests
-  SOURCES shooting/problem/boundary_conditions_test.cc shooting/solver/multiple_shooting_test.cc
+  SOURCES shooting/problem/boundary_conditions_test.cc shooting/problem/value_expression_test.cc
+          shooting/problem/symmetries_test.cc shooting/search/candidates_test.cc
+          shooting/solver/multiple_shooting_test.cc
           shooting/search/direct_transcription_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
           shooting/continuation/continuation_test.cc
   LIBS nauplius::shooting_io)
@@ -41,6 +43,15 @@ nauplius_add_test(shooting_tests
 nauplius_add_test(abnormal_tests
   SOURCES abnormal/abnormal_test.cc
   LIBS nauplius::abnormal)
+
+# The generated bad-input campaign and the audit's regressions, against the built program.
+if(NOT NAUPLIUS_SANITIZE AND EXISTS /usr/bin/python3)
+  add_test(NAME cli_bad_input
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_input.py)
+  set_tests_properties(cli_bad_input PROPERTIES
+    ENVIRONMENT "NAUPLIUS_CLI=$<TARGET_FILE:nauplius>" TIMEOUT 900)
+endif()
 
 # Install into a temporary prefix and build a program against it with find_package(nauplius)
 # (not in the sanitizer build: the downstream program is built without the sanitizers).

@@ -87,13 +87,7 @@ hamiltonian::IntegratorOptions Integrator(double rtol, double atol, const std::s
   hamiltonian::IntegratorOptions integrator;
   integrator.rtol = rtol;
   integrator.atol = atol;
-  if (method == "adams") {
-    integrator.method = hamiltonian::IntegrationMethod::kAdams;
-  } else if (method == "bdf") {
-    integrator.method = hamiltonian::IntegrationMethod::kBdf;
-  } else {
-    throw core::InputError("--method must be 'adams' or 'bdf', got '" + method + "'");
-  }
+  integrator.method = hamiltonian::ParseIntegrationMethod(method);
   integrator.max_steps = max_steps;
   hamiltonian::ValidateOptions(integrator);
   return integrator;

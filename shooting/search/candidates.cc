@@ -406,18 +406,31 @@ int CandidateTierSize(const ShootingProblem& problem, int tier, bool box) {
 }
 
 std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count, unsigned seed,
-                                           int intervals, bool box) {
+                                           int intervals, bool box,
+                                           const core::StopToken& stop) {
   const Setting setting = SettingOf(problem, box, intervals);
   std::vector<LegMotion> motions;
   for (const Motion& m : StructuredMotions(setting)) {
-    if (static_cast<int>(motions.size()) >= count) break;
+    if (static_cast<int>(motions.size()) >= count || stop.stop_requested()) break;
     motions.push_back(Build(setting, problem, m));
   }
   std::mt19937 rng(seed);
-  while (static_cast<int>(motions.size()) < count) {
+  while (static_cast<int>(motions.size()) < count && !stop.stop_requested()) {
     motions.push_back(Build(setting, problem, RandomMotion(setting, rng)));
   }
   return motions;
+}
+
+Eigen::MatrixXd ResampleLegPath(const Eigen::MatrixXd& theta, int n) {
+  const int coarse = static_cast<int>(theta.cols()) - 1;
+  Eigen::MatrixXd fine(2, n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const double s = double(k) * coarse / n;
+    const int i = std::min(static_cast<int>(s), coarse - 1);
+    const double w = s - i;
+    fine.col(k) = (1 - w) * theta.col(i) + w * theta.col(i + 1);
+  }
+  return fine;
 }
 
 }  // namespace nauplius::shooting

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "nauplius/core/stop_token.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 
 namespace nauplius::shooting {
@@ -29,9 +30,16 @@ struct LegMotion {
 // Sizes of the tiers (the first `count` motions are taken from tier 0, 1, 2 in order).
 int CandidateTierSize(const ShootingProblem& problem, int tier, bool box);
 
+// A leg path (2 × (m+1) angles on an equal grid over [0, T]) linearly interpolated onto
+// `intervals` + 1 equal times: to solve a coarse direct path again on a finer grid.
+Eigen::MatrixXd ResampleLegPath(const Eigen::MatrixXd& theta, int intervals);
+
 // `count` candidates for `problem`, the same for the same seed (tiers 0 and 1 do not depend
 // on it). intervals: grid of the direct stage.
+// Generation stops early (fewer motions) once `stop` is requested: building 10⁵ candidates
+// takes seconds, and a deadline covers the whole run.
 std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count, unsigned seed,
-                                           int intervals, bool box = false);
+                                           int intervals, bool box = false,
+                                           const core::StopToken& stop = {});
 
 }  // namespace nauplius::shooting

@@ -77,17 +77,6 @@ struct DirectCandidate {
 // along a nearly flat valley of near-degenerate extremals, where shooting crawls).
 constexpr int kRefinedIntervals = 120;
 
-Eigen::MatrixXd Resample(const Eigen::MatrixXd& theta, int n) {
-  const int coarse = static_cast<int>(theta.cols()) - 1;
-  Eigen::MatrixXd fine(2, n + 1);
-  for (int k = 0; k <= n; ++k) {
-    const double s = double(k) * coarse / n;
-    const int i = std::min(static_cast<int>(s), coarse - 1);
-    const double w = s - i;
-    fine.col(k) = (1 - w) * theta.col(i) + w * theta.col(i + 1);
-  }
-  return fine;
-}
 
 struct Start {
   Nodes nodes;
@@ -155,7 +144,8 @@ class GlobalSearch {
 
     extremal_options_.shooting.progress = nullptr;
     const bool box = options.extremal.verification.require_box;
-    motions_ = CandidateLegMotions(problem, options.starts, options.seed, kSearchDirectIntervals, box);
+    motions_ = CandidateLegMotions(problem, options.starts, options.seed, kSearchDirectIntervals, box,
+                                   stop_);
     tier0_ = std::min<int>(CandidateTierSize(problem, 0, box), int(motions_.size()));
     direct_.resize(motions_.size());
   }
@@ -172,6 +162,8 @@ class GlobalSearch {
       if (first == 0) ShootAll(RandomCostateStarts());
       if (Stopped() || NoLongerImproving()) break;
     }
+    // A deadline during candidate generation leaves fewer motions than asked: time-limited.
+    if (result_.stop_reason.empty()) Stopped();
     if (result_.stop_reason.empty()) result_.stop_reason = "candidate budget spent";
     return Finish();
   }
@@ -473,7 +465,7 @@ class GlobalSearch {
     DirectOptions fine = direct_options_;
     fine.intervals = kRefinedIntervals;
     fine.abandon_after = 0;
-    const DirectSolution refined = SolveDirect(problem_, Resample(c.path.q.bottomRows(2), kRefinedIntervals),
+    const DirectSolution refined = SolveDirect(problem_, ResampleLegPath(c.path.q.bottomRows(2), kRefinedIntervals),
                                                c.path.q.col(0).head<3>(), fine);
     if (!refined.feasible) return start.nodes;
     double fit = 0.0;

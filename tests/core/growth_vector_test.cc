@@ -48,6 +48,8 @@ TEST(GrowthVectorTest, DeterminantOverPaperFactorDependsOnPsiAloneAndIsNonzero) 
   }
   // Finding reported in the README: the nonzero factor is κ/(cos ψ − 3)³ with κ constant.
   for (double k : kappa) EXPECT_NEAR(k, kappa.front(), 1e-10 * std::abs(kappa.front()));
+  // … and κ = −1/648 exactly (docs/model.md (4.3); the README's corrected statement).
+  EXPECT_NEAR(kappa.front(), -1.0 / 648.0, 1e-12);
 }
 
 TEST(GrowthVectorTest, DeterminantVanishesExactlyOnSingularSets) {

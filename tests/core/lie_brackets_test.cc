@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include <random>
 
 #include "nauplius/core/swimmer_model.h"
@@ -99,14 +101,41 @@ TEST(LieBracketTest, PaperFieldsMatchIndependentReference) {
   EXPECT_EQ(checked, 30);
 }
 
-TEST(LieBracketTest, BracketsOfManyLegModelsAreFinite) {
-  // n = 4, 6: the mechanism is leg-count agnostic; [F1,F2] is tangent to (x, y, φ) only.
-  for (int legs : {1, 4, 6}) {
+// For n = 1, 3, 4 legs, [F_a, F_b] and [F_a, [F_a, F_b]] from the nested-dual brackets against
+// brackets built from central finite differences of the control fields alone (an
+// independent route: only ControlFields is shared). For one leg every bracket vanishes — the
+// check there is that the dual machinery does not invent one.
+Eigen::VectorXd FiniteDifferenceBracket(const SwimmerModel& model, const std::vector<int>& word,
+                                        const Eigen::VectorXd& q, double h) {
+  // The field of a word at q: a single index is F_i; [a, rest] = D(rest)·F_a − DF_a·rest.
+  std::function<Eigen::VectorXd(const std::vector<int>&, const Eigen::VectorXd&)> field =
+      [&](const std::vector<int>& w, const Eigen::VectorXd& x) -> Eigen::VectorXd {
+    if (w.size() == 1) return ControlFields(model, x).col(w[0]);
+    const std::vector<int> rest(w.begin() + 1, w.end());
+    const Eigen::VectorXd fa = field({w[0]}, x), fr = field(rest, x);
+    auto derivative = [&](const std::vector<int>& v, const Eigen::VectorXd& dir) {
+      return Eigen::VectorXd((field(v, x + h * dir) - field(v, x - h * dir)) / (2 * h));
+    };
+    return Eigen::VectorXd(derivative(rest, fa) - derivative({w[0]}, fr));
+  };
+  return field(word, q);
+}
+
+TEST(LieBracketTest, ManyLegBracketsMatchFiniteDifferences) {
+  for (int legs : {1, 3, 4}) {
     const SwimmerModel model{legs};
-    Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(model.state_dim(), 0.1, 2.9);
-    const Eigen::VectorXd b = EvaluateBracket(model, {0, legs - 1, 0}, q);
-    EXPECT_TRUE(b.allFinite());
-    EXPECT_EQ(b.tail(legs).cwiseAbs().maxCoeff(), 0.0);
+    const Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(model.state_dim(), 0.1, 2.9);
+    for (const std::vector<int>& word : {std::vector<int>{0, legs - 1}, std::vector<int>{legs - 1, 0, legs - 1}}) {
+      const Eigen::VectorXd exact = EvaluateBracket(model, word, q);
+      const Eigen::VectorXd fd = FiniteDifferenceBracket(model, word, q, word.size() == 2 ? 1e-5 : 1e-3);
+      EXPECT_LT((exact - fd).cwiseAbs().maxCoeff(), word.size() == 2 ? 1e-8 : 1e-5)
+          << legs << " legs, word length " << word.size();
+      if (legs == 1) {
+        EXPECT_EQ(exact.cwiseAbs().maxCoeff(), 0.0);
+      } else if (word.size() == 2) {
+        EXPECT_GT(exact.head(3).norm(), 1e-3);  // not trivially 0
+      }
+    }
   }
   EXPECT_THROW(EvaluateBracket(SwimmerModel{2}, {0, 2}, Eigen::VectorXd::Zero(5)),
                std::invalid_argument);

@@ -3,13 +3,16 @@
 // sensitivity methods and of Adams/BDF, and segments of independently computed extremals
 // (tests/data/reference/extremals.json, scipy DOP853 at rtol 1e-11).
 #include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/hamiltonian/abnormal_flow.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "tests/core/test_reference.h"
 
@@ -221,6 +224,52 @@ TEST(NormalFlowTest, FailuresAreReportedNotCrashed) {
   status = flow.Propagate(0.0, 1.0, bad);
   EXPECT_EQ(status.code, IntegrationStatus::Code::kBadInput);
   EXPECT_THROW(NormalFlow(core::SwimmerModel{2}, Tolerance(-1.0, 1e-12)), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace nauplius::hamiltonian
+
+namespace nauplius::hamiltonian {
+namespace {
+
+// Moving a flow and destroying the source must leave the moved-to flow working: its heap-held
+// problem objects once kept a reference to the source's Hamiltonian (a use-after-free that
+// AddressSanitizer reports in the sanitizer job; in Release the numbers would be garbage).
+TEST(FlowMoveTest, MovedFlowsOutliveTheirSource) {
+  const core::SwimmerModel model{2};
+  Eigen::VectorXd z0(10);
+  z0 << 0.0, 0.0, 0.3, 1.0, 4.0, 0.1, -0.2, 0.5, 0.3, -0.4;
+  NormalFlow fresh(model);
+  Eigen::VectorXd expected = z0;
+  Eigen::MatrixXd expected_stm;
+  ASSERT_TRUE(fresh.Propagate(0.0, 2.0, expected, &expected_stm).ok());
+
+  auto source = std::make_unique<NormalFlow>(model);
+  NormalFlow moved(std::move(*source));
+  source.reset();
+  std::vector<NormalFlow> flows;
+  for (int i = 0; i < 5; ++i) flows.emplace_back(model);  // reallocations move the elements
+  flows.push_back(std::move(moved));
+  Eigen::VectorXd z = z0;
+  Eigen::MatrixXd stm;
+  ASSERT_TRUE(flows.back().Propagate(0.0, 2.0, z, &stm).ok());
+  EXPECT_EQ((z - expected).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((stm - expected_stm).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(FlowMoveTest, MovedAbnormalFlowOutlivesItsSource) {
+  const core::SwimmerModel model{2};
+  double z0[10] = {0.0, 0.0, 0.3, 1.0, 4.0, 0.1, -0.2, 0.5, 0.3, -0.4};
+  double expected[10], z[10];
+  std::copy(z0, z0 + 10, expected);
+  std::copy(z0, z0 + 10, z);
+  ReducedAbnormalFlow fresh(model);
+  ASSERT_TRUE(fresh.Trace(0.0, 1.0, expected).ok());
+  auto source = std::make_unique<ReducedAbnormalFlow>(model);
+  ReducedAbnormalFlow moved(std::move(*source));
+  source.reset();
+  ASSERT_TRUE(moved.Trace(0.0, 1.0, z).ok());
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(z[i], expected[i]);
 }
 
 }  // namespace

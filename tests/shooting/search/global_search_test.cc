@@ -110,6 +110,9 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(GlobalSearchTest, SameSeedSameResultAndDistinctList) {
   const GlobalSearchResult a = Search("x(T)=0.4, y(T)=-0.2", false, 3);
   const GlobalSearchResult b = Search("x(T)=0.4, y(T)=-0.2", false, 3);
+  // Open legs to this target have several extremals; with fewer the list checks below
+  // would hold vacuously.
+  ASSERT_GE(a.extremals.size(), 2u);
   ASSERT_EQ(a.extremals.size(), b.extremals.size());
   for (std::size_t i = 0; i < a.extremals.size(); ++i) {
     EXPECT_EQ(a.extremals[i].energy(), b.extremals[i].energy());

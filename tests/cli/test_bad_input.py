@@ -1,0 +1,202 @@
+"""Hostile input and bad days (docs/guarantees.md), against the built `nauplius` program:
+
+- a generated campaign: every subcommand × every option × a family of bad values, each run
+  must end with exit status 0, 1 or 2 (never a signal), within its time limit, with exactly
+  one line on standard error when it exits 2, and leave no file behind when it fails;
+- regression tests for each finding of the audit (shell injection through --plot, nesting,
+  overflowing sizes, silent reinterpretation, deadlines, outputs whole or absent, bounded
+  input files)."""
+import concurrent.futures
+import itertools
+import json
+import os
+import subprocess
+import time
+
+import pytest
+
+CLI = os.environ.get("NAUPLIUS_CLI", "nauplius")
+
+# Values that are wrong for (nearly) every option: empty, blanks, not numbers, non-finite,
+# overflowing, nested, embedded spaces and separators, control characters, huge.
+BAD_VALUES = ["", "   ", "abc", "nan", "inf", "-inf", "1e400", "-1", "0", "2147483648",
+              "-2147483649", "1 0", "1,,2", "(((1", "(" * 5000 + "1" + ")" * 5000, "1/0",
+              "0x1A", "\u00e9", "1e-400", "x" * 5000, "\x01", "--json"]
+
+# Per subcommand: a cheap valid invocation and the options to corrupt one at a time.
+SUBCOMMANDS = {
+    "shoot": (["--bc", "phi(0)=0, phi(T)=0.5", "--max-seconds", "5"],
+              ["--bc", "--T", "--nodes", "--starts", "--seed", "--threads", "--shoot-best",
+               "--energy-window", "--random-starts", "--max-seconds", "--max-iterations",
+               "--rtol", "--atol", "--method", "--max-steps", "--case", "--guess", "--csv",
+               "--plot", "--json"]),
+    "sweep": (["--bc", "phi(0)=0, phi(T)=0.5", "--vary", "phi(T)", "--from", "0.5", "--to",
+               "0.6", "--steps", "2", "--probe-every", "0", "--max-seconds", "5"],
+              ["--vary", "--from", "--to", "--steps", "--probe-every", "--max-points",
+               "--continuation", "--threads", "--rtol", "--from-solution", "--csv", "--json"]),
+    "flow": (["--q0", "0,0,0,1,4", "--p0", "0,0,1,0.1,0.2"],
+             ["--q0", "--p0", "--T", "--samples", "--rtol", "--atol", "--method",
+              "--max-steps", "--sensitivity-method", "--csv", "--json"]),
+    "simulate": (["--example", "triangle"],
+                 ["--legs", "--example", "--q0", "--samples", "--rtol", "--csv", "--json"]),
+    "brackets": (["--at", "0,1,4"], ["--at", "--json"]),
+    "abnormal": (["flow", "--q0", "0,0,0,1,4", "--p0", "0,0,1,0.1,0.2", "--T", "1"],
+                 ["--q0", "--p0", "--T", "--json"]),
+}
+
+
+def replace_option(arguments, option, value):
+    out, i, replaced = [], 0, False
+    while i < len(arguments):
+        if arguments[i] == option:
+            out += [option, value]
+            i += 2
+            replaced = True
+        else:
+            out.append(arguments[i])
+            i += 1
+    if not replaced:
+        out += [option, value]
+    return out
+
+
+def campaign():
+    cases = []
+    for command, (base, options) in SUBCOMMANDS.items():
+        for option, value in itertools.product(options, BAD_VALUES):
+            arguments = replace_option(base, option, value)
+            if option == "--case":  # exactly one of --case and --bc
+                arguments = [a for a in arguments if a not in ("--bc", "phi(0)=0, phi(T)=0.5")]
+            cases.append([command, *arguments])
+    return cases
+
+
+def run(arguments, cwd, timeout=60):
+    started = time.perf_counter()
+    result = subprocess.run([CLI, *arguments], capture_output=True, text=True, cwd=cwd,
+                            timeout=timeout, errors="replace")
+    return result, time.perf_counter() - started
+
+
+def check_case(arguments, workdir):
+    case_dir = os.path.join(workdir, str(abs(hash(tuple(arguments)))))
+    os.makedirs(case_dir, exist_ok=True)
+    try:
+        result, seconds = run(arguments, case_dir)
+    except subprocess.TimeoutExpired:
+        return f"hang (> 60 s): {arguments!r}"
+    if result.returncode not in (0, 1, 2):
+        return f"exit {result.returncode}: {arguments!r}: {result.stderr[-300:]!r}"
+    if result.returncode == 2:
+        lines = result.stderr.strip("\n").split("\n")
+        if len(lines) != 1 or not lines[0].startswith("nauplius: error: "):
+            return f"not one error line: {arguments!r}: {result.stderr[:300]!r}"
+        left = os.listdir(case_dir)
+        if left:
+            return f"files left after exit 2: {left}: {arguments!r}"
+    return None
+
+
+def test_generated_campaign_never_crashes_hangs_or_litters(tmp_path):
+    cases = campaign()
+    assert len(cases) >= 200
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        problems = [p for p in pool.map(lambda c: check_case(c, str(tmp_path)), cases) if p]
+    assert not problems, f"{len(problems)} of {len(cases)} cases:\n" + "\n".join(problems[:20])
+
+
+# --- regression tests for the audit's findings ---------------------------------------------
+
+def test_plot_path_is_never_run_by_a_shell(tmp_path):
+    result, _ = run(["shoot", "--case", "a", "--plot", "q';touch INJECTED;'.png"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert not (tmp_path / "INJECTED").exists()
+    assert (tmp_path / "q';touch INJECTED;'.png").stat().st_size > 1000
+    result, _ = run(["shoot", "--case", "a", "--plot", "it's.png"], tmp_path)
+    assert result.returncode == 0 and (tmp_path / "it's.png").exists()
+
+
+@pytest.mark.parametrize("arguments,message", [
+    (["brackets", "--at", "(" * 50000 + "1" + ")" * 50000 + ",0,0"], "nested too deeply"),
+    (["shoot", "--case", "a", "--nodes", "2147483647"], "--nodes"),
+    (["sweep", "--case", "a", "--vary", "x(T)", "--from", "0.1", "--to", "0.2",
+      "--steps", "200000000"], "--steps"),
+    (["shoot", "--bc", "phi(0)=0, phi(T)=1 0"], "space inside a number"),
+    (["shoot", "--bc", "   "], "empty"),
+    (["shoot", "--case", "a", "--T", ""], "--T"),
+    (["flow", "--q0", "0,0,0,1,4", "--p0", "0,0,1,0,0", "--T", ""], "--T"),
+    (["shoot", "--case", "a", "--max-seconds", "nan"], "--max-seconds"),
+    (["shoot", "--case", "a", "--random-starts", "-5"], "--random-starts"),
+    (["shoot", "--case", "a", "--json", ""], "--json"),
+    (["shoot", "--case", "a", "--plot", "out.pdf"], "--plot"),
+    (["shoot", "--case", "a", "--guess", "/dev/zero"], "guess"),
+    (["shoot", "--case", "a", "--guess", "/tmp"], "directory"),
+])
+def test_bad_input_is_one_line_and_exit_2_before_any_work(arguments, message, tmp_path):
+    result, seconds = run(arguments, tmp_path)
+    assert result.returncode == 2, result.stderr
+    lines = result.stderr.strip().split("\n")
+    assert len(lines) == 1 and message in lines[0], result.stderr
+    assert seconds < 5.0  # rejected before the search (a search takes ~0.3 s or more)
+    assert not os.listdir(tmp_path)
+
+
+def test_guess_with_wrong_length_p0_is_bad_input(tmp_path):
+    guess = tmp_path / "guess.json"
+    guess.write_text(json.dumps({"q0": [0, 0, 0, 1, 4], "p0": [1, 2, 3]}))
+    result, _ = run(["shoot", "--case", "a", "--guess", str(guess)], tmp_path)
+    assert result.returncode == 2 and "p0" in result.stderr, result.stderr
+    assert len(result.stderr.strip().split("\n")) == 1
+
+
+def test_csv_is_not_written_when_the_plot_extension_is_wrong(tmp_path):
+    result, _ = run(["shoot", "--case", "a", "--csv", "t.csv", "--plot", "t.pdf"], tmp_path)
+    assert result.returncode == 2
+    assert not (tmp_path / "t.csv").exists()
+
+
+@pytest.mark.parametrize("arguments", [
+    ["shoot", "--case", "a", "--starts", "100000", "--max-seconds", "1"],
+    ["shoot", "--case", "a", "--random-starts", "100000", "--max-seconds", "1"],
+    ["shoot", "--case", "a", "--nodes", "2000", "--max-seconds", "0.5"],
+    ["shoot", "--bc", "x(T)=0.4, y(T)=2.0, stroke, phi(T)=phi(0)", "--max-seconds", "1"],
+])
+def test_deadline_is_hard_and_the_json_is_written(arguments, tmp_path):
+    limit = float(arguments[-1])
+    result, seconds = run([*arguments, "--json", "out.json"], tmp_path)
+    assert result.returncode in (0, 1), result.stderr
+    assert seconds < limit + 2.0, f"{seconds:.2f} s for a {limit} s deadline"
+    document = json.loads((tmp_path / "out.json").read_text())
+    assert "status" in document and "reason" in document
+
+
+def test_json_is_written_when_nothing_converges(tmp_path):
+    result, _ = run(["shoot", "--case", "rotation", "--json", "out.json"], tmp_path)
+    assert result.returncode == 1
+    document = json.loads((tmp_path / "out.json").read_text())
+    assert document["converged"] is False and document["status"] == "outside_box"
+
+
+def test_abnormal_flow_that_loses_its_constraints_exits_1(tmp_path):
+    # A start off the annihilator of F1, F2, F3: by default it is projected onto it and the
+    # constraints are kept (exit 0); with --no-project they are not, which is a failed
+    # computation (exit 1, one line saying why), not a success with a note.
+    arguments = ["abnormal", "flow", "--q0", "0,0,0,1,4", "--p0", "0.3,-0.2,0.5,0.1,0.7",
+                 "--T", "20"]
+    result, _ = run([*arguments, "--json", "-"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    document = json.loads(result.stdout)
+    assert document["constraints_kept"] and document["constraint_drift"] < 1e-8
+    result, _ = run([*arguments, "--no-project"], tmp_path)
+    assert result.returncode == 1
+    assert "not kept" in result.stderr.strip().split("\n")[-1]
+
+
+def test_many_threads_keep_stderr_to_one_line_per_message(tmp_path):
+    result, _ = run(["shoot", "--case", "a", "--threads", "64", "--guess", "/nonexistent"],
+                    tmp_path)
+    assert result.returncode == 2
+    assert len(result.stderr.strip().split("\n")) == 1
+    result, _ = run(["shoot", "--case", "a", "--threads", "16"], tmp_path)
+    assert result.returncode == 0
+    assert result.stderr.strip() == "", result.stderr

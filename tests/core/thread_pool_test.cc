@@ -1,0 +1,54 @@
+// ParallelFor: every index runs exactly once whatever the thread count, results land in
+// caller-owned slots, and an exception thrown in a task comes back to the caller (it used to
+// escape its std::thread and call std::terminate).
+#include "nauplius/core/thread_pool.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <stdexcept>
+#include <vector>
+
+namespace nauplius::core {
+namespace {
+
+TEST(ThreadPoolTest, EveryIndexRunsOnceForAnyThreadCount) {
+  for (int threads : {1, 2, 7}) {
+    std::vector<int> hits(1000, 0);
+    ParallelFor(static_cast<int>(hits.size()), threads, [&](int i) { hits[i] += 1; });
+    for (int h : hits) ASSERT_EQ(h, 1) << threads;
+  }
+}
+
+TEST(ThreadPoolTest, AnExceptionInATaskReachesTheCaller) {
+  std::atomic<int> started{0};
+  EXPECT_THROW(ParallelFor(200, 2,
+                           [&](int i) {
+                             ++started;
+                             if (i == 17) throw std::runtime_error("task 17 failed");
+                           }),
+               std::runtime_error);
+  // The pool is still usable afterwards.
+  std::vector<int> hits(50, 0);
+  ParallelFor(50, 2, [&](int i) { hits[i] = i; });
+  for (int i = 0; i < 50; ++i) EXPECT_EQ(hits[i], i);
+}
+
+TEST(ThreadPoolTest, NestedLoopsDoNotDeadlock) {
+  std::vector<int> sums(8, 0);
+  ParallelFor(8, 2, [&](int i) {
+    std::vector<int> inner(16, 0);
+    ParallelFor(16, 2, [&](int j) { inner[j] = j; });
+    for (int v : inner) sums[i] += v;
+  });
+  for (int s : sums) EXPECT_EQ(s, 120);
+}
+
+TEST(ThreadPoolTest, StopPreventsFurtherTasks) {
+  std::atomic<int> ran{0};
+  ParallelFor(100000, 2, [&](int) { ++ran; }, [&] { return ran.load() >= 10; });
+  EXPECT_LT(ran.load(), 100000);
+}
+
+}  // namespace
+}  // namespace nauplius::core
