@@ -340,9 +340,9 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
   const auto started = std::chrono::steady_clock::now();
   ApplyFixedStartValues(problem.bc, nodes);
   // Weights and phase condition fixed from the guess for the whole solve.
-  ShootingSystem system(problem, structure, nodes, options.flow, options.threads);
-  system.set_consistent_map(false);
-  CeresSetup setup = BuildCeresProblem(system, nodes, structure.junctions);
+  ShootingSystem equations(problem, structure, nodes, options.flow, options.threads);
+  equations.set_consistent_map(false);
+  CeresSetup setup = BuildCeresProblem(equations, nodes, structure.junctions);
 
   ShootingSummary summary;
   summary.initial_residual = EvaluateWorst(*setup.problem);
@@ -354,9 +354,9 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
   summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
   double worst = EvaluateWorst(*setup.problem);
   if (worst > options.target_residual && worst < kGaussNewtonBelow && !callback.abandoned() &&
-      system.segments() <= kMaxDenseSegments) {
-    summary.iterations += DenseGaussNewton(system, nodes, structure.junctions, options);
-    system.set_consistent_map(false);
+      equations.segments() <= kMaxDenseSegments) {
+    summary.iterations += DenseGaussNewton(equations, nodes, structure.junctions, options);
+    equations.set_consistent_map(false);
     worst = EvaluateWorst(*setup.problem);
   }
   if (worst <= kPolishFrom * options.target_residual) {
@@ -364,7 +364,7 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
     // without Φ on other steps, a ~1e-10 noise that LM cannot get below (and the main phase
     // may stop just above its target for that reason: its last cost came from a Jacobian
     // evaluation, this check from the plain map).
-    system.set_consistent_map(true);
+    equations.set_consistent_map(true);
     ProgressCallback polish_callback(options.polish_residual, options);
     solver.callbacks = {&polish_callback};
     solver.max_num_iterations = kPolishIterations;
@@ -374,7 +374,7 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
     worst = EvaluateWorst(*setup.problem);
   }
   summary.final_residual = worst;
-  summary.integrations = system.integrations();
+  summary.integrations = equations.integrations();
   SetTermination(callback, options, worst, ceres_summary.message, summary);
   summary.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

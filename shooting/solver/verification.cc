@@ -111,11 +111,11 @@ bool TraceSegments(const ShootingProblem& problem, const ArcStructure& structure
 // Every row of the shooting system from the tighter integrations.
 void CheckEquations(const ShootingProblem& problem, const ArcStructure& structure,
                     const Nodes& nodes, const TraceTotals& totals, Verification& v) {
-  const ShootingSystem system(problem, structure, nodes, hamiltonian::FlowOptions{}, 1);
-  const SystemEvaluation rows = system.ResidualsFromEnds(nodes, totals.ends);
-  for (int row = 0; row < system.rows(); ++row) {
+  const ShootingSystem equations(problem, structure, nodes, hamiltonian::FlowOptions{}, 1);
+  const SystemEvaluation rows = equations.ResidualsFromEnds(nodes, totals.ends);
+  for (int row = 0; row < equations.rows(); ++row) {
     const double value = std::abs(rows.residual[row]);
-    switch (system.row_kind(row)) {
+    switch (equations.row_kind(row)) {
       case ShootingSystem::RowKind::kContinuity:
         v.continuity_residual = std::max(v.continuity_residual, value);
         break;
@@ -127,7 +127,7 @@ void CheckEquations(const ShootingProblem& problem, const ArcStructure& structur
     }
     if (value >= v.residual) {
       v.residual = value;
-      v.worst_equation = system.RowLabel(row);
+      v.worst_equation = equations.RowLabel(row);
     }
   }
 }
