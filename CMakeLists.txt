@@ -17,6 +17,12 @@ option(NAUPLIUS_BUILD_PYTHON "Build the Python module (bindings/python)" ON)
 # AddressSanitizer + UndefinedBehaviorSanitizer over everything (scripts/sanitizer-tests.sh);
 # any undefined behaviour aborts the test that hit it.
 option(NAUPLIUS_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# ThreadSanitizer (scripts/sanitizer-tests.sh builds the threaded tests with it).
+option(NAUPLIUS_SANITIZE_THREAD "Build with -fsanitize=thread" OFF)
+if(NAUPLIUS_SANITIZE_THREAD)
+  add_compile_options(-O1 -g -fsanitize=thread)
+  add_link_options(-fsanitize=thread)
+endif()
 if(NAUPLIUS_SANITIZE)
   add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)

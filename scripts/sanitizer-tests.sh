@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The sanitizer job (run by scripts/test.sh): the whole C++ test suite built with
-# AddressSanitizer and UndefinedBehaviorSanitizer (NAUPLIUS_SANITIZE) in build-sanitize/.
+# AddressSanitizer and UndefinedBehaviorSanitizer (NAUPLIUS_SANITIZE) in build-sanitize/, then
+# the thread pool's tests with ThreadSanitizer in build-tsan/.
 # Leaks, invalid accesses and undefined behaviour fail the test that hit them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,3 +15,12 @@ export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # sanitizers in the shorter continuation, sweep-CLI and search tests.
 ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 \
       -E 'SweepTest.SymmetricFamilyCoversTheGridAndComesOutSymmetric|ContinuationTest.StrokeWithRotationAgreesWithIndependentColdStarts'
+
+# ThreadSanitizer over the thread pool's tests (core_tests: every parallel loop of the program
+# goes through core::ParallelFor, whose tasks write caller-owned slots). The searches' own
+# threaded tests need the whole shooting stack rebuilt with TSan, which does not fit the CI
+# budget next to the build above.
+cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=None -DNAUPLIUS_SANITIZE_THREAD=ON \
+      -DNAUPLIUS_BUILD_BENCHMARKS=OFF -DNAUPLIUS_BUILD_PYTHON=OFF > /dev/null
+cmake --build build-tsan -j2 --target core_tests
+TSAN_OPTIONS=halt_on_error=1 ./build-tsan/tests/core_tests

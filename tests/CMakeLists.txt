@@ -45,7 +45,7 @@ nauplius_add_test(abnormal_tests
   LIBS nauplius::abnormal)
 
 # The generated bad-input campaign and the audit's regressions, against the built program.
-if(NOT NAUPLIUS_SANITIZE AND EXISTS /usr/bin/python3)
+if(NOT NAUPLIUS_SANITIZE AND NOT NAUPLIUS_SANITIZE_THREAD AND EXISTS /usr/bin/python3)
   add_test(NAME cli_bad_input
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_input.py)
@@ -55,7 +55,7 @@ endif()
 
 # Install into a temporary prefix and build a program against it with find_package(nauplius)
 # (not in the sanitizer build: the downstream program is built without the sanitizers).
-if(NOT NAUPLIUS_SANITIZE)
+if(NOT NAUPLIUS_SANITIZE AND NOT NAUPLIUS_SANITIZE_THREAD)
   add_test(NAME install_and_find_package
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_downstream.sh ${CMAKE_BINARY_DIR})
   set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)
