@@ -38,15 +38,19 @@ void VelocitiesAt(const S& phi, const S* theta, S* w) {
   core::BodyVelocities(kModel, phi, theta, w);
 }
 
+// Unknown k of a nested dual number (value, first and second derivatives in N directions).
+template <int N>
+core::Dual<core::Dual<double, N>, N> SecondOrderVariable(double value, int k) {
+  using D1 = core::Dual<double, N>;
+  core::Dual<D1, N> x(D1::Variable(value, k));
+  x.d[k] = D1(1.0);
+  return x;
+}
+
 template <>
 void VelocitiesAt<Jet5>(const Jet5& phi, const Jet5* theta, Jet5* w) {
-  using D1 = core::Dual<double, 3>;
-  using D2 = core::Dual<D1, 3>;
-  auto variable = [](double value, int k) {
-    D2 x(D1::Variable(value, k));
-    x.d[k] = D1(1.0);
-    return x;
-  };
+  using D2 = core::Dual<core::Dual<double, 3>, 3>;
+  auto variable = [](double value, int k) { return SecondOrderVariable<3>(value, k); };
   const D2 ph = variable(phi.v.v, 0);
   const D2 th[2] = {variable(theta[0].v.v, 1), variable(theta[1].v.v, 2)};
   D2 f[6];
@@ -102,11 +106,7 @@ void StepWithDerivatives(double h, double phi, const double* ta, const double* t
                          StepDerivatives& out) {
   using D1 = core::Dual<double, 5>;
   using D2 = core::Dual<D1, 5>;
-  auto variable = [](double value, int k) {
-    D2 x(D1::Variable(value, k));
-    x.d[k] = D1(1.0);
-    return x;
-  };
+  auto variable = [](double value, int k) { return SecondOrderVariable<5>(value, k); };
   const D2 p = variable(phi, 0);
   const D2 a[2] = {variable(ta[0], 1), variable(ta[1], 2)};
   const D2 b[2] = {variable(tb[0], 3), variable(tb[1], 4)};
