@@ -41,6 +41,9 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3.11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+# Ipopt (coinor-libipopt-dev) for the interior-point direct stage with the leg box.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET GLOBAL ipopt)
 
 add_compile_options(-Wall -Wextra)
 add_compile_definitions(NAUPLIUS_VERSION="${PROJECT_VERSION}")

@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake
-  libeigen3-dev libsundials-dev libceres-dev
+  libeigen3-dev libsundials-dev libceres-dev coinor-libipopt-dev pkg-config
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox

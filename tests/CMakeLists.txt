@@ -36,7 +36,7 @@ nauplius_add_test(shooting_tests
   SOURCES shooting/problem/boundary_conditions_test.cc shooting/problem/value_expression_test.cc
           shooting/problem/symmetries_test.cc shooting/search/candidates_test.cc
           shooting/solver/multiple_shooting_test.cc
-          shooting/search/direct_transcription_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
+          shooting/search/direct_transcription_test.cc shooting/search/box_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
           shooting/continuation/continuation_test.cc
   LIBS nauplius::shooting_io)
 
@@ -50,7 +50,7 @@ if(NOT NAUPLIUS_SANITIZE AND NOT NAUPLIUS_SANITIZE_THREAD AND EXISTS /usr/bin/py
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_input.py)
   set_tests_properties(cli_bad_input PROPERTIES
-    ENVIRONMENT "NAUPLIUS_CLI=$<TARGET_FILE:nauplius>" TIMEOUT 900)
+    ENVIRONMENT "NAUPLIUS_CLI=$<TARGET_FILE:nauplius>" TIMEOUT 900 LABELS long)
 endif()
 
 # Install into a temporary prefix and build a program against it with find_package(nauplius)
@@ -58,5 +58,8 @@ endif()
 if(NOT NAUPLIUS_SANITIZE AND NOT NAUPLIUS_SANITIZE_THREAD)
   add_test(NAME install_and_find_package
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/run_downstream.sh ${CMAKE_BINARY_DIR})
-  set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600)
+  set_tests_properties(install_and_find_package PROPERTIES TIMEOUT 600 LABELS long)
 endif()
+
+# Labels of the long GoogleTest cases, applied after their discovery.
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/long_tests.cmake)

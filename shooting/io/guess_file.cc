@@ -55,6 +55,17 @@ ArcStructure StructureFromJson(const nlohmann::json& arcs, double horizon, const
   return s;
 }
 
+std::vector<EndFace> EndFacesFromJson(const nlohmann::json& faces, const std::string& where) {
+  std::vector<EndFace> out;
+  for (const auto& f : faces) {
+    const std::string at = f.at("at").get<std::string>();
+    if (at != "0" && at != "T") throw core::InputError(where + ": end_faces 'at' must be \"0\" or \"T\"");
+    out.push_back({at == "T", ParseFace(f.at("face").get<std::string>())});
+  }
+  if (out.size() > 4) throw core::InputError(where + ": at most four end faces");
+  return out;
+}
+
 Guess FromJson(const std::string& text, const std::string& where, const ShootingProblem& problem) {
   nlohmann::json doc;
   try {
@@ -78,6 +89,7 @@ Guess FromJson(const std::string& text, const std::string& where, const Shooting
       if (has_arcs) {
         // A multi-arc solution: its own nodes, exactly.
         guess.structure = StructureFromJson(doc["arcs"], problem.horizon, where);
+        if (doc.contains("end_faces")) guess.structure.end_faces = EndFacesFromJson(doc["end_faces"], where);
         if (static_cast<int>(states.size()) != guess.structure.total_segments() + 1) {
           throw core::InputError(where + ": the node count does not match the arcs");
         }

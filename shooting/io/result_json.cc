@@ -103,6 +103,14 @@ nlohmann::json ArcsJson(const Extremal& extremal, double horizon) {
   return arcs;
 }
 
+nlohmann::json EndFacesJson(const Extremal& extremal) {
+  nlohmann::json faces = nlohmann::json::array();
+  for (const EndFace& e : extremal.structure.end_faces) {
+    faces.push_back({{"at", e.at_end ? "T" : "0"}, {"face", e.face.name()}});
+  }
+  return faces;
+}
+
 nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, bool with_nodes) {
   const auto& v = extremal.verification;
   const auto& nodes = extremal.nodes;
@@ -118,6 +126,7 @@ nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, b
   doc["T"] = spec.problem.horizon;
   doc["bc"] = spec.bc_text;
   doc["arcs"] = ArcsJson(extremal, spec.problem.horizon);
+  doc["end_faces"] = EndFacesJson(extremal);
   doc["multipliers"] = MultipliersJson(v);
   if (with_nodes) doc["nodes"] = NodesJson(extremal, spec.problem.horizon);
   doc["verification"] = VerificationJson(spec, v);

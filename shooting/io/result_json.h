@@ -23,6 +23,8 @@ nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extr
 
 // The arcs of an extremal: [{"kind", "face"?, "t0", "t1"}, ...].
 nlohmann::json ArcsJson(const Extremal& extremal, double horizon);
+// The legs pinned to a face at an end without a boundary arc there: [{"at": "0"|"T", "face"}].
+nlohmann::json EndFacesJson(const Extremal& extremal);
 
 // What a `shoot` run found. `best` may be null (nothing usable: status "no_start").
 struct ShootReport {

@@ -15,6 +15,7 @@
 #include "nauplius/core/errors.h"
 #include "nauplius/core/swimmer_model.h"
 #include "nauplius/shooting/problem/symmetries.h"
+#include "nauplius/shooting/search/direct_transcription_internal.h"
 
 namespace nauplius::shooting {
 
@@ -121,15 +122,7 @@ void StepWithDerivatives(double h, double phi, const double* ta, const double* t
   }
 }
 
-// Unknown vector layout: θ1_0, θ2_0, …, θ1_N, θ2_N, x0, y0, φ0.
-struct Layout {
-  int intervals;
-  int size() const { return 2 * (intervals + 1) + 3; }
-  int theta(int k, int leg) const { return 2 * k + leg; }
-  int pose(int r) const { return 2 * (intervals + 1) + r; }
-  // Index in v of state component c (0..4) at t = 0.
-  int start(int c) const { return c < 3 ? pose(c) : theta(0, c - 3); }
-};
+using direct_internal::Layout;
 
 Eigen::Vector3d FinalPoseOnly(const Layout& layout, double h, const Eigen::VectorXd& v) {
   Eigen::Vector3d s(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]);
@@ -139,14 +132,6 @@ Eigen::Vector3d FinalPoseOnly(const Layout& layout, double h, const Eigen::Vecto
     s += Eigen::Vector3d(delta[0], delta[1], delta[2]);
   }
   return s;
-}
-
-// The boundary equations c_j = a·q_c(0) + b·q_c(T) − v_j, with q(T) = (s_N, θ_N).
-double BoundaryValue(const Layout& layout, const BoundaryEquation& e, const Eigen::VectorXd& v,
-                     const Eigen::Vector3d& final_pose) {
-  const int c = e.component;
-  const double end = c < 3 ? final_pose[c] : v[layout.theta(layout.intervals, c - 3)];
-  return e.at_start * v[layout.start(c)] + e.at_end * end - e.value;
 }
 
 // A = Σ u_i ∂F_i/∂q at (φ, θ) (5×5; the x, y columns are zero).
@@ -218,10 +203,12 @@ void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
     }
   }
   out.pose = s;
+  out.hessian.setZero(size, size);
+  if (nu.isZero()) return;  // a Jacobian-only evaluation (the interior-point constraints)
   // Backward: ν̄_N = ν, Q_k = Σ_r ν̄_{k+1,r} ∇²Δ_k^r, ∇²(νᵀs_N) = Σ_k Φ_kᵀ Q_k Φ_k with
   // Φ_k = ∂(φ_k, θ_k, θ_{k+1})/∂v, and ν̄_k = ν̄_{k+1} + (ν̄_{k+1}·∂Δ_k/∂φ_k) e_φ.
-  out.hessian.setZero(size, size);
   Eigen::Vector3d adjoint = nu;
+  Eigen::VectorXd curvature(n);  // Q_k's (φ_k, φ_k) entries: Σ_k Q_k,00 g_k g_kᵀ in one product
   for (int k = n - 1; k >= 0; --k) {
     const StepDerivatives& step = work.steps[k];
     double q[5][5];
@@ -234,7 +221,7 @@ void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
     const int columns[4] = {layout.theta(k, 0), layout.theta(k, 1), layout.theta(k + 1, 0),
                             layout.theta(k + 1, 1)};
     const auto g = work.dphi.row(k);
-    out.hessian.noalias() += (q[0][0] * g.transpose()) * g;
+    curvature[k] = q[0][0];
     for (int a = 0; a < 4; ++a) {
       out.hessian.col(columns[a]) += q[0][1 + a] * g.transpose();
       out.hessian.row(columns[a]) += q[1 + a][0] * g;
@@ -243,6 +230,8 @@ void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
     adjoint[2] += adjoint[0] * step.jacobian[0][0] + adjoint[1] * step.jacobian[1][0] +
                   adjoint[2] * step.jacobian[2][0];
   }
+  const Eigen::MatrixXd scaled = curvature.asDiagonal() * work.dphi;
+  out.hessian.noalias() += work.dphi.transpose() * scaled;
 }
 
 }  // namespace
@@ -331,60 +320,17 @@ class DirectSqp {
 
  private:
   void SetUpUnknowns(const Eigen::MatrixXd& theta_guess, const Eigen::Vector3d& pose_guess) {
-    v_.resize(size_);
-    for (int k = 0; k <= layout_.intervals; ++k) {
-      v_.segment<2>(layout_.theta(k, 0)) = theta_guess.col(k);
-    }
-    for (int r = 0; r < 3; ++r) v_[layout_.pose(r)] = pose_guess[r];
-    for (const auto& e : equations_) {
-      if (e.at_start != 0.0 && e.at_end == 0.0) v_[layout_.start(e.component)] = e.value / e.at_start;
-    }
+    v_ = direct_internal::InitialUnknowns(problem_, layout_, theta_guess, pose_guess);
   }
 
-  // Linear gauge rows gᵀv = gᵀv_guess: the shooting's symmetry gauges (the same continuous
-  // symmetries make the direct problem's Hessian singular), and for periodic problems a phase
-  // condition orthogonal to the guess's time derivative (time shifts are a near-symmetry of
-  // the discretization, exact in the limit, which leaves the reduced Hessian nearly singular).
-  // With the box, the body-label shift moves the legs off the faces: not a symmetry.
   void SetUpGaugeRows(const Eigen::MatrixXd& theta_guess) {
-    std::vector<Eigen::VectorXd> rows;
-    const Gauges gauges = ChooseGauges(problem_.bc, options_.box, options_.box);
-    for (int index : gauges.held) {
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(size_);
-      g[layout_.start(index)] = 1.0;
-      rows.push_back(g);
-    }
-    const int n = layout_.intervals;
-    const bool near_symmetric = !options_.box && problem_.bc.time_shift_defect() < options_.phase_gauge_below;
-    if (gauges.time_shift_phase || near_symmetric) {
-      Eigen::VectorXd g = Eigen::VectorXd::Zero(size_);
-      for (int k = 0; k <= n; ++k) {
-        const int previous = k == 0 ? 0 : k - 1, next = k == n ? n : k + 1;
-        g.segment<2>(layout_.theta(k, 0)) =
-            (theta_guess.col(next) - theta_guess.col(previous)) / ((next - previous) * h_);
-      }
-      if (g.norm() > 0.0) rows.push_back(g / g.norm());
-    }
-    gauge_matrix_.resize(Eigen::Index(rows.size()), size_);
-    for (std::size_t j = 0; j < rows.size(); ++j) gauge_matrix_.row(Eigen::Index(j)) = rows[j].transpose();
+    gauge_matrix_ = direct_internal::GaugeRows(problem_, options_, layout_, theta_guess);
     gauge_values_ = gauge_matrix_ * v_;
     boundary_rows_ = static_cast<int>(equations_.size());
-    m_ = boundary_rows_ + static_cast<int>(rows.size());
+    m_ = boundary_rows_ + static_cast<int>(gauge_matrix_.rows());
   }
 
-  // E = Σ_k Σ_i (θ_{k+1,i} − θ_{k,i})² / h = ½ vᵀ A v with a constant banded A.
-  void SetUpEnergy() {
-    energy_hessian_ = Eigen::MatrixXd::Zero(size_, size_);
-    for (int k = 0; k < layout_.intervals; ++k) {
-      for (int leg = 0; leg < 2; ++leg) {
-        const int a = layout_.theta(k, leg), b = layout_.theta(k + 1, leg);
-        energy_hessian_(a, a) += 2 / h_;
-        energy_hessian_(b, b) += 2 / h_;
-        energy_hessian_(a, b) -= 2 / h_;
-        energy_hessian_(b, a) -= 2 / h_;
-      }
-    }
-  }
+  void SetUpEnergy() { energy_hessian_ = direct_internal::EnergyHessian(layout_, h_); }
 
   void SetUpBounds() {
     constexpr double kInfinity = std::numeric_limits<double>::infinity();
@@ -424,28 +370,19 @@ class DirectSqp {
   }
   Eigen::VectorXd Constraints(const Eigen::VectorXd& x, const Eigen::Vector3d& final_pose) const {
     Eigen::VectorXd c(m_);
-    for (int j = 0; j < boundary_rows_; ++j) c[j] = BoundaryValue(layout_, equations_[j], x, final_pose);
+    for (int j = 0; j < boundary_rows_; ++j) c[j] = direct_internal::BoundaryValue(layout_, equations_[j], x, final_pose);
     c.tail(m_ - boundary_rows_) = gauge_matrix_ * x - gauge_values_;
     return c;
   }
 
   // c, its Jacobian, the gradient of E and the Hessian of the Lagrangian at v.
   void Linearize() {
-    Eigen::Vector3d nu = Eigen::Vector3d::Zero();  // multipliers' weights on the final pose
-    for (int j = 0; j < boundary_rows_; ++j) {
-      if (equations_[j].component < 3) nu[equations_[j].component] += mu_[j] * equations_[j].at_end;
-    }
+    const Eigen::Vector3d nu = direct_internal::PoseMultiplierWeights(equations_, mu_.data());
     ComputeFinalPoseDerivatives(v_, problem_.horizon, nu, work_, pose_);
     c_ = Constraints(v_, pose_.pose);
     jacobian_.setZero(m_, size_);
     for (int j = 0; j < boundary_rows_; ++j) {
-      const BoundaryEquation& e = equations_[j];
-      jacobian_(j, layout_.start(e.component)) += e.at_start;
-      if (e.component < 3) {
-        jacobian_.row(j) += e.at_end * pose_.jacobian.row(e.component);
-      } else {
-        jacobian_(j, layout_.theta(layout_.intervals, e.component - 3)) += e.at_end;
-      }
+      jacobian_.row(j) = direct_internal::BoundaryGradient(layout_, equations_[j], pose_.jacobian).transpose();
     }
     jacobian_.bottomRows(m_ - boundary_rows_) = gauge_matrix_;
     gradient_ = energy_hessian_ * v_;
@@ -540,16 +477,7 @@ class DirectSqp {
   DirectSolution Finish(DirectSolution& result) const {
     const int n = layout_.intervals;
     result.feasible = result.constraint_violation <= options_.constraint_tolerance;
-    result.times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, problem_.horizon);
-    Eigen::MatrixXd theta(2, n + 1);
-    for (int k = 0; k <= n; ++k) theta.col(k) = v_.segment<2>(layout_.theta(k, 0));
-    result.q.resize(5, n + 1);
-    result.q.topRows(3) = IntegratePose(
-        theta, Eigen::Vector3d(v_[layout_.pose(0)], v_[layout_.pose(1)], v_[layout_.pose(2)]),
-        problem_.horizon);
-    result.q.bottomRows(2) = theta;
-    result.u = (theta.rightCols(n) - theta.leftCols(n)) / h_;
-    result.energy = result.u.squaredNorm() * h_;
+    direct_internal::FillPath(problem_, layout_, v_, result);
     result.on_face = Eigen::MatrixXi::Zero(2, n + 1);
     // With the box, a penalized optimum still outside it (a conflict the penalty cannot
     // resolve by descent, e.g. a diagonal sweep asked for more rotation than fits) is not a
@@ -616,6 +544,8 @@ const char* DirectTerminationName(DirectTermination termination) {
       return "abandoned";
     case DirectTermination::kStopped:
       return "stopped";
+    case DirectTermination::kSolverFailure:
+      return "interior-point failure";
   }
   return "unknown";
 }
@@ -632,21 +562,34 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
   if (!theta_guess.allFinite() || !pose_guess.allFinite()) {
     throw core::InputError("direct guess is not finite");
   }
+  if (options.method == DirectMethod::kInteriorPoint) {
+    return direct_internal::SolveInteriorPoint(problem, theta_guess, pose_guess, options);
+  }
   DirectSqp sqp(problem, options, theta_guess, pose_guess);
   return sqp.Run();
 }
 
-Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution& direct,
-                            double* fit_residual) {
+namespace {
+
+// The costate propagator along a direct path: dp/dt = −A(t)ᵀ p with A = Σ u_i ∂F_i/∂q is
+// linear, p(t) = M(t) p(0); M and the state at grid points and interval midpoints, by two RK4
+// half steps per interval.
+struct CostatePropagator {
+  using Matrix5 = Eigen::Matrix<double, 5, 5>;
+  std::vector<Matrix5> m_grid, m_mid;
+  std::vector<Eigen::Matrix<double, 5, 1>> q_mid;
+};
+
+CostatePropagator PropagateCostate(const ShootingProblem& problem, const DirectSolution& direct) {
+  using Matrix5 = CostatePropagator::Matrix5;
   const int n = static_cast<int>(direct.u.cols());
   const double h = problem.horizon / n;
-  // Integrate (pose, M) with two RK4 half steps per interval; keep q, M at grid points and
-  // midpoints.
-  using Matrix5 = Eigen::Matrix<double, 5, 5>;
-  std::vector<Matrix5> m_grid(n + 1), m_mid(n);
-  std::vector<Eigen::Matrix<double, 5, 1>> q_mid(n);
+  CostatePropagator out;
+  out.m_grid.resize(n + 1);
+  out.m_mid.resize(n);
+  out.q_mid.resize(n);
   Matrix5 m = Matrix5::Identity();
-  m_grid[0] = m;
+  out.m_grid[0] = m;
   for (int k = 0; k < n; ++k) {
     const double u[2] = {direct.u(0, k), direct.u(1, k)};
     Eigen::Vector3d pose = direct.q.col(k).head<3>();
@@ -670,49 +613,236 @@ Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution
       m += step / 6 * (m1 + 2 * m2 + 2 * m3 + m4);
     };
     rk4(0.0, h / 2);
-    q_mid[k] << pose, theta0 + h / 2 * Eigen::Vector2d(u[0], u[1]);
-    m_mid[k] = m;
+    out.q_mid[k] << pose, theta0 + h / 2 * Eigen::Vector2d(u[0], u[1]);
+    out.m_mid[k] = m;
     rk4(h / 2, h / 2);
-    m_grid[k + 1] = m;
+    out.m_grid[k + 1] = m;
   }
-  // Least squares for p0: F_i(q_mid)ᵀ M(t_mid) p0 = u_i, plus transversality rows (weighted).
+  return out;
+}
+
+// The boundary arcs of a structure as (leg, entry, exit).
+struct RestingLeg {
+  int leg;
+  double entry, exit;
+};
+std::vector<RestingLeg> RestingLegs(const ArcStructure& structure, double horizon) {
+  std::vector<RestingLeg> out;
+  for (int a = 0; a < structure.arc_count(); ++a) {
+    if (structure.arcs[a].kind != ArcKind::kBoundary) continue;
+    out.push_back({structure.arcs[a].face.leg, structure.arc_start(a, horizon), structure.arc_end(a, horizon)});
+  }
+  return out;
+}
+
+// Legs pinned at an end (an end face, or a boundary arc at that end): (leg, at_end).
+bool PinnedAt(const ArcStructure& structure, int leg, bool at_end) {
+  for (const EndFace& e : structure.end_faces) {
+    if (e.face.leg == leg && e.at_end == at_end) return true;
+  }
+  const Arc& arc = at_end ? structure.arcs.back() : structure.arcs.front();
+  return arc.kind == ArcKind::kBoundary && arc.face.leg == leg;
+}
+
+}  // namespace
+
+Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution& direct,
+                            double* fit_residual) {
+  return EstimateShootingNodes(problem, ArcStructure::SingleInterior(problem.segments), direct, fit_residual);
+}
+
+// Least squares for (p0, δ_1..δ_B): F_i(q_mid)ᵀ p(t_mid) = u_i where leg i is free, with
+// p(t) = M(t) p0 + Σ_{exit_b ≤ t} δ_b e_θ(leg_b) — the θ components of p never feed back into
+// the costate equation, so the multiplier η of a boundary arc (docs/box.md, eq. B3) shifts
+// p_θi by a constant from the arc's exit on — plus the transversality rows (weighted) of legs
+// not pinned to a face.
+Nodes EstimateShootingNodes(const ShootingProblem& problem, const ArcStructure& structure,
+                            const DirectSolution& direct, double* fit_residual) {
+  const int n = static_cast<int>(direct.u.cols());
+  const double h = problem.horizon / n;
+  const CostatePropagator path = PropagateCostate(problem, direct);
+  const std::vector<RestingLeg> resting = RestingLegs(structure, problem.horizon);
+  const int unknowns = 5 + static_cast<int>(resting.size());
+  auto resting_leg = [&](double t) {
+    for (const RestingLeg& r : resting) {
+      if (t >= r.entry && t <= r.exit) return r.leg;
+    }
+    return -1;
+  };
+  // The costate map at t: p(t) = C(t) (p0, δ).
+  auto costate_map = [&](const Eigen::Matrix<double, 5, 5>& m, double t) {
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(5, unknowns);
+    c.leftCols(5) = m;
+    for (std::size_t b = 0; b < resting.size(); ++b) {
+      if (resting[b].exit <= t) c(3 + resting[b].leg, 5 + Eigen::Index(b)) = 1.0;
+    }
+    return c;
+  };
   const BoundarySystem system = problem.bc.System();
-  int transversal = 0;
-  for (bool t : system.transversality) transversal += t;
-  Eigen::MatrixXd a(2 * n + transversal, 5);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(2 * n + transversal);
+  std::vector<Eigen::RowVectorXd> rows;
+  std::vector<double> rhs;
   for (int k = 0; k < n; ++k) {
-    const Eigen::MatrixXd fields = core::ControlFields(kModel, q_mid[k]);
+    const double t = (k + 0.5) * h;
+    const Eigen::MatrixXd fields = core::ControlFields(kModel, path.q_mid[k]);
+    const Eigen::MatrixXd c = costate_map(path.m_mid[k], t);
     for (int leg = 0; leg < 2; ++leg) {
-      a.row(2 * k + leg) = fields.col(leg).transpose() * m_mid[k];
-      b[2 * k + leg] = direct.u(leg, k);
+      if (resting_leg(t) == leg) continue;
+      rows.push_back(fields.col(leg).transpose() * c);
+      rhs.push_back(direct.u(leg, k));
     }
   }
+  const int fitted = static_cast<int>(rows.size());
   const double weight = std::sqrt(double(n));
-  int row = 2 * n;
+  const Eigen::MatrixXd c_end = costate_map(path.m_grid[n], problem.horizon);
   for (int r = 0; r < 10; ++r) {
     if (!system.transversality[r]) continue;
-    a.row(row) =
-        weight * (system.start.block<1, 5>(r, 5) + system.end.block<1, 5>(r, 5) * m_grid[n]);
-    ++row;
+    bool pinned = false;
+    for (int leg = 0; leg < 2; ++leg) {
+      pinned |= (system.start(r, 8 + leg) != 0.0 && PinnedAt(structure, leg, false)) ||
+                (system.end(r, 8 + leg) != 0.0 && PinnedAt(structure, leg, true));
+    }
+    if (pinned) continue;
+    Eigen::RowVectorXd row = system.end.block<1, 5>(r, 5) * c_end;
+    row.head(5) += system.start.block<1, 5>(r, 5);
+    rows.push_back(weight * row);
+    rhs.push_back(0.0);
   }
-  const Eigen::Matrix<double, 5, 1> p0 = a.colPivHouseholderQr().solve(b);
+  Eigen::MatrixXd a(Eigen::Index(rows.size()), unknowns);
+  for (std::size_t i = 0; i < rows.size(); ++i) a.row(Eigen::Index(i)) = rows[i];
+  const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(rhs.data(), Eigen::Index(rhs.size()));
+  const Eigen::VectorXd x = a.colPivHouseholderQr().solve(b);
   if (fit_residual) {
-    const Eigen::VectorXd misfit = (a * p0 - b).head(2 * n);
-    *fit_residual = misfit.norm() / std::max(b.head(2 * n).norm(), 1e-12);
+    *fit_residual = (a * x - b).head(fitted).norm() / std::max(b.head(fitted).norm(), 1e-12);
   }
-  // Nodes at the shooting times, linear interpolation on the direct grid.
-  Nodes nodes(10, problem.segments + 1);
-  for (int j = 0; j <= problem.segments; ++j) {
-    const double t = problem.node_time(j);
+  // Nodes at the structure's node times (linear interpolation on the direct grid); where a leg
+  // rests, θ_i on its face and the true p_θi, the one that makes P_i = 0 (docs/box.md, eq. B5).
+  const std::vector<double> times = structure.NodeTimes(problem.horizon);
+  Nodes nodes(10, Eigen::Index(times.size()));
+  for (std::size_t j = 0; j < times.size(); ++j) {
+    const double t = times[j];
     const double position = std::clamp(t / h, 0.0, double(n));
     const int k = std::min(static_cast<int>(std::floor(position)), n - 1);
     const double w = position - k;
-    const Eigen::Matrix<double, 5, 1> q = (1 - w) * direct.q.col(k) + w * direct.q.col(k + 1);
-    const Eigen::Matrix<double, 5, 1> p = ((1 - w) * m_grid[k] + w * m_grid[k + 1]) * p0;
-    nodes.col(j) << q, p;
+    Eigen::Matrix<double, 5, 1> q = (1 - w) * direct.q.col(k) + w * direct.q.col(k + 1);
+    Eigen::Matrix<double, 5, 1> p = costate_map((1 - w) * path.m_grid[k] + w * path.m_grid[k + 1], t) * x;
+    for (int a_index = 0; a_index < structure.arc_count(); ++a_index) {
+      const Arc& arc = structure.arcs[a_index];
+      if (arc.kind != ArcKind::kBoundary || t < structure.arc_start(a_index, problem.horizon) ||
+          t > structure.arc_end(a_index, problem.horizon)) {
+        continue;
+      }
+      const int leg = arc.face.leg;
+      q[3 + leg] = arc.face.bound();
+      const Eigen::MatrixXd fields = core::ControlFields(kModel, q);
+      p[3 + leg] -= fields.col(leg).dot(p) / fields(3 + leg, leg);
+    }
+    nodes.col(Eigen::Index(j)) << q, p;
   }
   return nodes;
 }
+
+namespace direct_internal {
+
+Eigen::VectorXd InitialUnknowns(const ShootingProblem& problem, const Layout& layout,
+                                const Eigen::MatrixXd& theta_guess, const Eigen::Vector3d& pose_guess) {
+  Eigen::VectorXd v(layout.size());
+  for (int k = 0; k <= layout.intervals; ++k) v.segment<2>(layout.theta(k, 0)) = theta_guess.col(k);
+  for (int r = 0; r < 3; ++r) v[layout.pose(r)] = pose_guess[r];
+  for (const auto& e : problem.bc.equations()) {
+    if (e.at_start != 0.0 && e.at_end == 0.0) v[layout.start(e.component)] = e.value / e.at_start;
+  }
+  return v;
+}
+
+double BoundaryValue(const Layout& layout, const BoundaryEquation& e, const Eigen::VectorXd& v,
+                     const Eigen::Vector3d& final_pose) {
+  const int c = e.component;
+  const double end = c < 3 ? final_pose[c] : v[layout.theta(layout.intervals, c - 3)];
+  return e.at_start * v[layout.start(c)] + e.at_end * end - e.value;
+}
+
+Eigen::VectorXd BoundaryGradient(const Layout& layout, const BoundaryEquation& e,
+                                 const Eigen::MatrixXd& pose_jacobian) {
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(layout.size());
+  g[layout.start(e.component)] += e.at_start;
+  if (e.component < 3) {
+    g += e.at_end * pose_jacobian.row(e.component).transpose();
+  } else {
+    g[layout.theta(layout.intervals, e.component - 3)] += e.at_end;
+  }
+  return g;
+}
+
+Eigen::Vector3d PoseMultiplierWeights(const std::vector<BoundaryEquation>& equations,
+                                      const double* mu) {
+  Eigen::Vector3d nu = Eigen::Vector3d::Zero();
+  for (std::size_t j = 0; j < equations.size(); ++j) {
+    if (equations[j].component < 3) nu[equations[j].component] += mu[j] * equations[j].at_end;
+  }
+  return nu;
+}
+
+// The shooting's symmetry gauges (the same continuous symmetries make the direct problem's
+// Hessian singular), and for periodic problems a phase condition orthogonal to the guess's
+// time derivative (time shifts are a near-symmetry of the discretization, exact in the limit,
+// which leaves the reduced Hessian nearly singular). With the box, the body-label shift moves
+// the legs off the faces: not a symmetry.
+Eigen::MatrixXd GaugeRows(const ShootingProblem& problem, const DirectOptions& options,
+                          const Layout& layout, const Eigen::MatrixXd& theta_guess) {
+  const int size = layout.size();
+  const double h = problem.horizon / layout.intervals;
+  std::vector<Eigen::VectorXd> rows;
+  const Gauges gauges = ChooseGauges(problem.bc, options.box, options.box);
+  for (int index : gauges.held) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(size);
+    g[layout.start(index)] = 1.0;
+    rows.push_back(g);
+  }
+  const int n = layout.intervals;
+  const bool near_symmetric = !options.box && problem.bc.time_shift_defect() < options.phase_gauge_below;
+  if (gauges.time_shift_phase || near_symmetric) {
+    Eigen::VectorXd g = Eigen::VectorXd::Zero(size);
+    for (int k = 0; k <= n; ++k) {
+      const int previous = k == 0 ? 0 : k - 1, next = k == n ? n : k + 1;
+      g.segment<2>(layout.theta(k, 0)) =
+          (theta_guess.col(next) - theta_guess.col(previous)) / ((next - previous) * h);
+    }
+    if (g.norm() > 0.0) rows.push_back(g / g.norm());
+  }
+  Eigen::MatrixXd matrix(Eigen::Index(rows.size()), size);
+  for (std::size_t j = 0; j < rows.size(); ++j) matrix.row(Eigen::Index(j)) = rows[j].transpose();
+  return matrix;
+}
+
+Eigen::MatrixXd EnergyHessian(const Layout& layout, double h) {
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(layout.size(), layout.size());
+  for (int k = 0; k < layout.intervals; ++k) {
+    for (int leg = 0; leg < 2; ++leg) {
+      const int i = layout.theta(k, leg), j = layout.theta(k + 1, leg);
+      a(i, i) += 2 / h;
+      a(j, j) += 2 / h;
+      a(i, j) -= 2 / h;
+      a(j, i) -= 2 / h;
+    }
+  }
+  return a;
+}
+
+void FillPath(const ShootingProblem& problem, const Layout& layout, const Eigen::VectorXd& v,
+              DirectSolution& result) {
+  const int n = layout.intervals;
+  const double h = problem.horizon / n;
+  result.times = Eigen::VectorXd::LinSpaced(n + 1, 0.0, problem.horizon);
+  Eigen::MatrixXd theta(2, n + 1);
+  for (int k = 0; k <= n; ++k) theta.col(k) = v.segment<2>(layout.theta(k, 0));
+  result.q.resize(5, n + 1);
+  result.q.topRows(3) = IntegratePose(
+      theta, Eigen::Vector3d(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]), problem.horizon);
+  result.q.bottomRows(2) = theta;
+  result.u = (theta.rightCols(n) - theta.leftCols(n)) / h;
+  result.energy = result.u.squaredNorm() * h;
+}
+
+}  // namespace direct_internal
 
 }  // namespace nauplius::shooting

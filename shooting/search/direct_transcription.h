@@ -22,6 +22,7 @@
 
 #include "nauplius/core/stop_token.h"
 
+#include "nauplius/shooting/problem/arc_structure.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 
 namespace nauplius::shooting {
@@ -30,6 +31,12 @@ namespace nauplius::shooting {
 inline constexpr int kDirectIntervals = 60;
 // Dense linear algebra on ~2N unknowns: beyond this an SQP iteration takes seconds.
 inline constexpr int kMaxDirectIntervals = 2000;
+
+// Which solver runs the transcription: the SQP of this file (with the box as an exterior
+// penalty), or the primal-dual interior-point method of Ipopt (interior_point_direct.cc), which
+// keeps every iterate strictly inside the box and so cannot slide onto motions that need more
+// leg travel than the box allows (docs/box.md, eq. B8).
+enum class DirectMethod { kSqp, kInteriorPoint };
 
 struct DirectOptions {
   int intervals = kDirectIntervals;
@@ -55,6 +62,7 @@ struct DirectOptions {
   // then a guess at a nearby phase; the shooting, which has no such condition, finds the
   // extremal. 0: only for exactly symmetric problems.
   double phase_gauge_below = 0.0;
+  DirectMethod method = DirectMethod::kSqp;
 };
 
 // Why the SQP ended.
@@ -65,6 +73,7 @@ enum class DirectTermination {
   kStalled,            // steps below the rounding level
   kAbandoned,          // still infeasible after abandon_after iterations
   kStopped,            // deadline or cancellation
+  kSolverFailure,      // the interior-point solver failed (restoration, numerical trouble)
 };
 const char* DirectTerminationName(DirectTermination termination);
 
@@ -84,10 +93,14 @@ struct DirectSolution {
   // bound multipliers ∂L/∂θ (≥ 0 at lower, ≤ 0 at upper bounds).
   Eigen::MatrixXi on_face;
   Eigen::MatrixXd bound_multipliers;
+  // The multipliers μ of the boundary equations (BC order), ∂E/∂(rhs) = −μ; empty if unknown.
+  Eigen::VectorXd boundary_multipliers;
 };
 
-// theta_guess: 2 × (N+1) leg angles at the times (projected into the box with options.box);
-// pose_guess: (x, y, φ)(0). Throws core::InputError on sizes.
+// theta_guess: 2 × (N+1) leg angles at the times (projected into the box with options.box;
+// with the interior-point method and the box it must lie strictly inside, e.g. a loop about
+// the box centre); pose_guess: (x, y, φ)(0). Runs options.method. Throws core::InputError on
+// sizes.
 DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd& theta_guess,
                            const Eigen::Vector3d& pose_guess, const DirectOptions& options = {});
 
@@ -110,5 +123,11 @@ FinalPoseDerivatives FinalPoseWithDerivatives(const Eigen::VectorXd& v, double h
 // fit_residual: RMS misfit of u − ⟨p, F⟩ relative to RMS |u|.
 Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution& direct,
                             double* fit_residual = nullptr);
+// The same for a multi-arc structure of the box-constrained problem (docs/box.md, eq. B9): no
+// u_i rows where leg i rests on a face, one unknown offset of p_θi after each boundary arc (the
+// integral of its multiplier η), no transversality rows for legs pinned to a face; nodes at the
+// structure's node times with θ_i = bound and P_i = 0 where leg i rests.
+Nodes EstimateShootingNodes(const ShootingProblem& problem, const ArcStructure& structure,
+                            const DirectSolution& direct, double* fit_residual = nullptr);
 
 }  // namespace nauplius::shooting

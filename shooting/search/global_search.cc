@@ -14,6 +14,7 @@
 #include "nauplius/core/thread_pool.h"
 #include "nauplius/shooting/continuation/continuation.h"
 #include "nauplius/shooting/problem/node_guesses.h"
+#include "nauplius/shooting/search/box_structure.h"
 #include "nauplius/shooting/search/candidates.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 
@@ -46,6 +47,15 @@ constexpr double kEasyTargetSize = 0.7;
 constexpr double kTargetGrowth = 1.4;
 constexpr double kHomotopySeconds = 6.0;
 constexpr double kHomotopyMaxSeconds = 60.0;
+// The box stage (docs/box.md, eq. B9): interior-point direct solutions on this grid (measured on
+// the rotation row: 60 intervals found a higher structure, 100 the lowest one, 200 the same
+// at 4–10× the time), from loops about the box centre of these lap counts (sense by sign) and
+// radii, strictly inside the box.
+constexpr int kBoxDirectIntervals = 100;
+constexpr int kBoxDirectIterations = 500;
+constexpr double kBoxLoopLaps[] = {2, -2, 1, -1, 3, -3};
+constexpr double kBoxLoopRadius = 0.5;
+constexpr int kBoxFirstLoops = 4;
 
 // The displacement (x, y)(T) − (x, y)(0) the BC fixes, if it fixes both ends of x and y.
 std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc) {
@@ -160,8 +170,9 @@ class GlobalSearch {
       if (Stopped()) break;
       ShootAll(PromisingStarts());
       if (first == 0) ShootAll(RandomCostateStarts());
-      if (Stopped() || NoLongerImproving()) break;
+      if (Stopped() || NoLongerImproving() || BoxActiveAfterTierZero()) break;
     }
+    if (!Stopped()) BoxStage();
     // A deadline during candidate generation leaves fewer motions than asked: time-limited.
     if (result_.stop_reason.empty()) Stopped();
     if (result_.stop_reason.empty()) result_.stop_reason = "candidate budget spent";
@@ -248,6 +259,95 @@ class GlobalSearch {
                         e});
     }
     return starts;
+  }
+
+  // With the box, when no extremal inside it is known or a lower one leaves it (so the box
+  // must be active at the optimum): interior-point direct solutions from loops strictly inside
+  // the box, their active bounds read as arc structures, and the multi-arc shooting
+  // (box_structure.h). A problem whose unconstrained optimum fits skips this stage.
+  bool BoxStageNeeded() const {
+    if (!options_.extremal.verification.require_box) return false;
+    if (extremals_.empty()) return true;
+    if (result_.outside_box.empty()) return false;
+    double inside = std::numeric_limits<double>::infinity();
+    for (const Extremal& e : extremals_) inside = std::min(inside, e.energy());
+    for (const Extremal& e : result_.outside_box) {
+      if (e.energy() < inside * (1.0 - kSameEnergy)) return true;
+    }
+    return false;
+  }
+
+  // After tier 0 with the box, extremals that leave it and none inside: the box is active at
+  // the optimum, and more unconstrained candidates only find more of the same.
+  bool BoxActiveAfterTierZero() {
+    if (!options_.extremal.verification.require_box || result_.candidates < tier0_) return false;
+    if (!extremals_.empty() || result_.outside_box.empty()) return false;
+    result_.stop_reason = "the unconstrained extremals leave the box: box stage";
+    return true;
+  }
+
+  // The box stage's direct solutions: the loops of kBoxLoopLaps, the first kBoxFirstLoops of
+  // them always, the rest only while none converged.
+  std::vector<std::pair<std::string, DirectSolution>> BoxDirectSolutions() {
+    DirectOptions direct = direct_options_;
+    direct.method = DirectMethod::kInteriorPoint;
+    direct.box = true;
+    direct.intervals = kBoxDirectIntervals;
+    direct.max_iterations = kBoxDirectIterations;
+    direct.phase_gauge_below = 0.0;
+    std::vector<std::pair<std::string, DirectSolution>> solved;
+    int tried = 0;
+    for (double laps : kBoxLoopLaps) {
+      if (Stopped() || (tried >= kBoxFirstLoops && !solved.empty())) break;
+      ++tried;
+      const auto started = Clock::now();
+      DirectSolution path = SolveDirect(problem_, BoxLoop(laps), Eigen::Vector3d::Zero(), direct);
+      result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
+      ++result_.candidates;
+      const std::string label = fmt::format("box loop, {} laps", laps);
+      Trace(fmt::format("box direct {:<24} E {:10.5f} {} ({} iterations)", label, path.energy,
+                        DirectTerminationName(path.termination), path.iterations));
+      Report("box", static_cast<int>(std::size(kBoxLoopLaps)));
+      if (!path.converged) continue;
+      ++result_.direct_converged;
+      solved.emplace_back(label, std::move(path));
+    }
+    return solved;
+  }
+
+  void BoxStage() {
+    if (!BoxStageNeeded()) return;
+    auto solved = BoxDirectSolutions();
+    std::stable_sort(solved.begin(), solved.end(),
+                     [](const auto& a, const auto& b) { return a.second.energy < b.second.energy; });
+    std::vector<double> seen;
+    for (std::size_t i = 0; i < solved.size() && !Stopped(); ++i) {
+      const auto& [label, path] = solved[i];
+      const double e = path.energy;
+      if (e > (1.0 + options_.energy_window) * solved.front().second.energy) break;
+      if (std::any_of(seen.begin(), seen.end(),
+                      [&](double s) { return std::abs(s - e) <= kSameDirectEnergy * s; })) {
+        continue;
+      }
+      seen.push_back(e);
+      const int segments = options_.auto_segments ? SegmentsForEnergy(e, problem_.horizon, problem_.segments)
+                                                  : problem_.segments;
+      BoxExtremal found = SolveBoxExtremal(problem_, path, segments, extremal_options_);
+      for (const BoxSolveAttempt& a : found.attempts) Trace("box shoot " + a.structure + " -> " + a.outcome);
+      Record(std::move(found.extremal), {"box", int(i), -1, label});
+    }
+  }
+
+  // A loop about the box centre (θ1, θ2) = (π/2, 3π/2), `laps` turns (clockwise when negative).
+  Eigen::MatrixXd BoxLoop(double laps) const {
+    constexpr double kPi = std::numbers::pi;
+    Eigen::MatrixXd theta(2, kBoxDirectIntervals + 1);
+    for (int k = 0; k <= kBoxDirectIntervals; ++k) {
+      const double s = 2 * kPi * laps * k / kBoxDirectIntervals;
+      theta(0, k) = kPi / 2 + kBoxLoopRadius * std::cos(s);
+      theta(1, k) = 3 * kPi / 2 + kBoxLoopRadius * std::sin(s);
+    }
+    return theta;
   }
 
   // Near-symmetric problems (docs/methods.md §M6, "Near-symmetric problems"): solve the

@@ -171,10 +171,13 @@ def test_deadline_is_hard_and_the_json_is_written(arguments, tmp_path):
 
 
 def test_json_is_written_when_nothing_converges(tmp_path):
-    result, _ = run(["shoot", "--case", "rotation", "--json", "out.json"], tmp_path)
+    # A costate guess far from any extremal and one Levenberg-Marquardt iteration.
+    (tmp_path / "guess.json").write_text('{"q0": [0, 0, 0, 1, 4], "p0": [5, -5, 5, -5, 5]}')
+    result, _ = run(["shoot", "--case", "rotation", "--guess", "guess.json", "--max-iterations", "1",
+                     "--json", "out.json"], tmp_path)
     assert result.returncode == 1
     document = json.loads((tmp_path / "out.json").read_text())
-    assert document["converged"] is False and document["status"] == "outside_box"
+    assert document["converged"] is False and document["status"] == "not_converged"
 
 
 def test_abnormal_flow_that_loses_its_constraints_exits_1(tmp_path):

@@ -1,0 +1,11 @@
+# The long tests (ctest label "long"): sweeps, campaigns and cold starts that take over 5 s
+# each. `./scripts/test.sh` (the README's test command) skips them; `./scripts/test.sh --all`
+# and CI run them. Included by ctest after the discovered GoogleTest cases (TEST_INCLUDE_FILES),
+# so the names below exist when it runs.
+foreach(name
+    ContinuationTest.StrokeWithRotationAgreesWithIndependentColdStarts
+    ContinuationTest.FollowsAnElasticaBranchThroughAFold
+    SweepTest.SymmetricFamilyCoversTheGridAndComesOutSymmetric
+    BoxSearchTest.RotationWithTheBoxFromAColdStart)
+  set_tests_properties(${name} PROPERTIES LABELS long)
+endforeach()

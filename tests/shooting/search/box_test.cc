@@ -1,0 +1,172 @@
+// The leg box as a state constraint (docs/box.md): the multi-arc shooting system's Jacobian
+// (nodes and junction times) against finite differences; the rotation row of docs/model.md §8
+// with the box from a cold start against independent values — the interior-point direct
+// transcription on two grids (upper bounds converging down to it) and a re-simulation of the
+// extremal's leg angles by the prescribed-stroke integrator (hamiltonian/prescribed_stroke.h).
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "nauplius/core/swimmer_model.h"
+#include "nauplius/hamiltonian/prescribed_stroke.h"
+#include "nauplius/shooting/search/box_structure.h"
+#include "nauplius/shooting/search/direct_transcription.h"
+#include "nauplius/shooting/search/global_search.h"
+#include "nauplius/shooting/solver/shooting_system.h"
+
+namespace nauplius::shooting {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+const char* const kRotation = "phi(0)=0, phi(T)=pi";
+
+Eigen::MatrixXd Loop(int intervals, double laps) {
+  Eigen::MatrixXd theta(2, intervals + 1);
+  for (int k = 0; k <= intervals; ++k) {
+    const double s = 2 * kPi * laps * k / intervals;
+    theta(0, k) = kPi / 2 + 0.5 * std::cos(s);
+    theta(1, k) = 3 * kPi / 2 + 0.5 * std::sin(s);
+  }
+  return theta;
+}
+
+DirectSolution InteriorPoint(const ShootingProblem& problem, int intervals, double laps) {
+  DirectOptions options;
+  options.method = DirectMethod::kInteriorPoint;
+  options.box = true;
+  options.intervals = intervals;
+  options.max_iterations = 1000;
+  return SolveDirect(problem, Loop(intervals, laps), Eigen::Vector3d::Zero(), options);
+}
+
+TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
+  // docs/box.md eq. B9: the 2-lap loop start reaches a solution strictly within the box whose
+  // active bounds form boundary arcs (the leg box has to be active: the unconstrained optimum,
+  // the diagonal sweep, needs 3π/2 of leg travel).
+  const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
+  const DirectSolution d = InteriorPoint(problem, 100, 2);
+  ASSERT_TRUE(d.converged) << DirectTerminationName(d.termination);
+  EXPECT_GE(d.q.row(3).minCoeff(), -1e-7);
+  EXPECT_LE(d.q.row(3).maxCoeff(), kPi + 1e-7);
+  EXPECT_GE(d.q.row(4).minCoeff(), kPi - 1e-7);
+  EXPECT_LE(d.q.row(4).maxCoeff(), 2 * kPi + 1e-7);
+  const ArcStructure structure = ArcStructureFromDirect(problem, d, 30);
+  int boundary = 0;
+  for (const Arc& arc : structure.arcs) boundary += arc.kind == ArcKind::kBoundary;
+  EXPECT_GE(boundary, 2) << structure.Describe();
+  EXPECT_NO_THROW(structure.Validate(problem.horizon));
+}
+
+TEST(BoxStructureTest, MultiArcJacobianMatchesFiniteDifferences) {
+  // The shooting system at a point off the solution (the direct guess) with the structure read
+  // from it: every junction-time column and every third node's columns against central
+  // differences (step 1e-6, flows at rtol 1e-13: error ~1e-7 of the column's scale).
+  const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
+  const DirectSolution d = InteriorPoint(problem, 100, 2);
+  ASSERT_TRUE(d.converged);
+  const ArcStructure structure = ArcStructureFromDirect(problem, d, 24);
+  const Nodes nodes = EstimateShootingNodes(problem, structure, d);
+  hamiltonian::FlowOptions flow;
+  flow.integrator.rtol = 1e-13;
+  flow.integrator.atol = 1e-15;
+  const ShootingSystem system(problem, structure, nodes, flow, 2);
+  const SystemEvaluation at = system.Evaluate(nodes, structure.junctions, true);
+  ASSERT_TRUE(at.ok());
+  const Eigen::MatrixXd jacobian = system.DenseJacobian(at);
+  const int node_columns = 10 * (system.segments() + 1);
+  ASSERT_EQ(jacobian.cols(), node_columns + system.junction_count());
+  const double h = 1e-6;
+  auto check = [&](int column, const Eigen::VectorXd& plus, const Eigen::VectorXd& minus) {
+    const Eigen::VectorXd fd = (plus - minus) / (2 * h);
+    const double scale = std::max(1.0, jacobian.col(column).cwiseAbs().maxCoeff());
+    EXPECT_LE((fd - jacobian.col(column)).cwiseAbs().maxCoeff(), 1e-5 * scale)
+        << "column " << column;
+  };
+  for (int j = 0; j < system.junction_count(); ++j) {
+    std::vector<double> plus = structure.junctions, minus = structure.junctions;
+    plus[j] += h;
+    minus[j] -= h;
+    check(node_columns + j, system.Evaluate(nodes, plus, false).residual,
+          system.Evaluate(nodes, minus, false).residual);
+  }
+  for (int k = 0; k <= system.segments(); k += 3) {
+    for (int c = 0; c < 10; ++c) {
+      Nodes plus = nodes, minus = nodes;
+      plus(c, k) += h;
+      minus(c, k) -= h;
+      check(10 * k + c, system.Evaluate(plus, structure.junctions, false).residual,
+            system.Evaluate(minus, structure.junctions, false).residual);
+    }
+  }
+}
+
+TEST(BoxSearchTest, RotationWithTheBoxFromAColdStart) {
+  // docs/model.md §8, rotation row with the box: the paper's Bocop value 107.735 and a peer's
+  // 73.46 (examples/rotation.json). Independent checks: (1) the interior-point transcription
+  // at N = 100 and 200 gives feasible piecewise-linear strokes inside the box, so (up to its
+  // O(h⁴) pose error) upper bounds that decrease towards the exact value; their Richardson
+  // extrapolation (order 2) agrees to 1e-4 relative (junctions fall between grid points, so
+  // the order is not clean); (2) the extremal's own leg angles, re-simulated by the prescribed-
+  // stroke integrator, turn the body by π with the energy reported.
+  ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
+  GlobalSearchOptions options;
+  options.extremal.verification.require_box = true;
+  const GlobalSearchResult r = FindExtremals(problem, options);
+  ASSERT_FALSE(r.extremals.empty()) << r.stop_reason;
+  const Extremal& best = r.extremals.front();
+  const Verification& v = best.verification;
+  EXPECT_LE(best.energy(), 73.47);
+  EXPECT_LE(v.box_violation, kBoxTolerance);
+  EXPECT_FALSE(best.structure.unconstrained());
+  for (const ArcMultiplier& m : v.arc_multipliers) EXPECT_GE(m.eta_min, 0.0) << m.face.name();
+  for (const EndpointMultiplier& m : v.endpoint_multipliers)
+    EXPECT_GE(m.value, 0.0) << m.face.name();
+
+  const DirectSolution coarse = InteriorPoint(problem, 100, 2),
+                       fine = InteriorPoint(problem, 200, 2);
+  ASSERT_TRUE(coarse.converged && fine.converged);
+  EXPECT_LE(best.energy(), fine.energy);
+  EXPECT_LE(fine.energy, coarse.energy);
+  const double extrapolated = fine.energy + (fine.energy - coarse.energy) / 3.0;
+  EXPECT_NEAR(extrapolated, best.energy(), 1e-4 * best.energy());
+
+  hamiltonian::LegPath legs;
+  legs.times.resize(Eigen::Index(v.times.size()));
+  legs.angles.resize(Eigen::Index(v.times.size()), 2);
+  Eigen::Index count = 0;
+  for (std::size_t i = 0; i < v.times.size(); ++i) {
+    if (count > 0 && v.times[i] <= legs.times[count - 1]) continue;
+    legs.times[count] = v.times[i];
+    legs.angles.row(count++) = v.states[i].segment<2>(3).transpose();
+  }
+  legs.times.conservativeResize(count);
+  legs.angles.conservativeResize(count, 2);
+  hamiltonian::IntegratorOptions tight;
+  tight.rtol = 1e-12;
+  tight.atol = 1e-14;
+  const auto stroke =
+      hamiltonian::SimulateStroke(core::SwimmerModel{2}, legs, Eigen::Vector3d::Zero(), tight);
+  ASSERT_TRUE(stroke.status.ok());
+  // Piecewise-linear legs between dense samples: errors O(Δt²) ≈ 1e-5.
+  EXPECT_NEAR(stroke.net_rotation, kPi, 1e-4);
+  EXPECT_NEAR(stroke.energy, best.energy(), 1e-3 * best.energy());
+}
+
+TEST(BoxSearchTest, OptimaInsideTheBoxSkipTheBoxStage) {
+  // Row (a) (docs/model.md §8): its unconstrained optimum fits, so no interior-point start runs.
+  ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  GlobalSearchOptions options;
+  options.extremal.verification.require_box = true;
+  std::vector<std::string> lines;
+  options.trace = [&](const std::string& line) { lines.push_back(line); };
+  const GlobalSearchResult r = FindExtremals(problem, options);
+  ASSERT_FALSE(r.extremals.empty());
+  EXPECT_NEAR(r.extremals.front().energy(), 3.86826, 1e-5);
+  EXPECT_TRUE(r.extremals.front().structure.unconstrained());
+  for (const std::string& line : lines)
+    EXPECT_EQ(line.find("box direct"), std::string::npos) << line;
+  ASSERT_FALSE(lines.empty());
+}
+
+}  // namespace
+}  // namespace nauplius::shooting
