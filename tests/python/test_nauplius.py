@@ -167,3 +167,15 @@ def test_examples_run(script, args, tmp_path):
                          capture_output=True, text=True, cwd=tmp_path)
     assert run.returncode == 0, run.stdout + run.stderr
     assert os.path.getsize(figure) > 1000
+
+
+def test_rotation_with_the_box_is_a_verified_multi_arc_extremal():
+    # docs/box.md (B9): the rotation row of docs/model.md §8 with the box; a peer's value is
+    # 73.46 (examples/rotation.json), the paper's 107.735.
+    e = nauplius.shoot(case="rotation")
+    assert e.converged and e.energy <= 73.47
+    document = json.loads(e.to_json())
+    assert document["box_violation"] <= 1e-9
+    assert any(arc["kind"] == "boundary" for arc in document["arcs"])
+    assert all(m["eta_min"] >= 0 for m in document["multipliers"]["boundary_arcs"])
+    assert all(m["value"] >= 0 for m in document["multipliers"]["endpoints"])
