@@ -1,5 +1,5 @@
-// The global search on the elastica problem from a cold start with default options (issue 5
-// target: E ≤ 45.2 in ≤ 0.3 s wall on 2 cores), for seeds 1..20: wall time per seed, and at
+// The global search on the elastica problem from a cold start with default options
+// (target: E ≤ 45.2 in ≤ 0.3 s wall on 2 cores), for seeds 1..20: wall time per seed, and at
 // the end the median over seeds and the fraction of seeds that reach E ≤ 45.2.
 #include <benchmark/benchmark.h>
 

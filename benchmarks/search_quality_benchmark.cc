@@ -1,4 +1,4 @@
-// Is the global search global? (issue 12 targets; benchmarks/README.md "search_quality").
+// Is the global search global? (benchmarks/README.md "search_quality").
 //
 // Random targets (fixed seed) in four boundary-condition families, each solved twice:
 //   - nauplius' cold start (FindExtremals, default options, no box), timed;

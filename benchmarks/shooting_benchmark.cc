@@ -1,4 +1,4 @@
-// Elastica solve from a 1e-3 guess (issue 4): the reference extremal's nodes, perturbed
+// Elastica solve from a 1e-3 guess: the reference extremal's nodes, perturbed
 // relatively by 1e-3 with a fixed seed, solved with the default options (K = 20, LM on Ceres,
 // 2 threads), including the verification. Counters: LM iterations, segment integrations.
 #include <benchmark/benchmark.h>

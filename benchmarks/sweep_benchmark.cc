@@ -1,4 +1,4 @@
-// A 100-point sweep (issue 7): row (a)'s target x(T) from 0.02 to 0.3 by pseudo-arclength
+// A 100-point sweep: row (a)'s target x(T) from 0.02 to 0.3 by pseudo-arclength
 // (branch following, no probes), time per point, against a cold-start `shoot` at every tenth
 // swept value. Medians over the points of one run.
 #include <benchmark/benchmark.h>

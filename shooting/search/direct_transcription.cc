@@ -1,5 +1,7 @@
 #include "nauplius/shooting/search/direct_transcription.h"
 
+#include <fmt/format.h>
+
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <algorithm>
@@ -8,8 +10,6 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
-
-#include <fmt/format.h>
 
 #include "nauplius/core/dual.h"
 #include "nauplius/core/errors.h"
@@ -272,7 +272,8 @@ class DirectSqp {
     DirectSolution result;
     mu_ = Eigen::VectorXd::Zero(m_);
     if (!options_.box) return Finish(RunSqp(result));
-    for (box_weight_ = kFirstBoxWeight; box_weight_ <= kLastBoxWeight; box_weight_ *= kBoxWeightGrowth) {
+    for (box_weight_ = kFirstBoxWeight; box_weight_ <= kLastBoxWeight;
+         box_weight_ *= kBoxWeightGrowth) {
       penalty_ = kInitialMeritPenalty;
       RunSqp(result);
       if (!result.converged && result.termination != DirectTermination::kStalled) break;
@@ -306,8 +307,8 @@ class DirectSqp {
         result.termination = DirectTermination::kLineSearchFailure;  // report the current point
         break;
       }
-      const bool stalled = (alpha * step).cwiseAbs().maxCoeff() <=
-                           1e-13 * std::max(1.0, v_.cwiseAbs().maxCoeff());
+      const bool stalled =
+          (alpha * step).cwiseAbs().maxCoeff() <= 1e-13 * std::max(1.0, v_.cwiseAbs().maxCoeff());
       v_ += alpha * step;
       mu_ += alpha * (mu_new - mu_);
       if (stalled) {
@@ -370,7 +371,8 @@ class DirectSqp {
   }
   Eigen::VectorXd Constraints(const Eigen::VectorXd& x, const Eigen::Vector3d& final_pose) const {
     Eigen::VectorXd c(m_);
-    for (int j = 0; j < boundary_rows_; ++j) c[j] = direct_internal::BoundaryValue(layout_, equations_[j], x, final_pose);
+    for (int j = 0; j < boundary_rows_; ++j)
+      c[j] = direct_internal::BoundaryValue(layout_, equations_[j], x, final_pose);
     c.tail(m_ - boundary_rows_) = gauge_matrix_ * x - gauge_values_;
     return c;
   }
@@ -382,7 +384,8 @@ class DirectSqp {
     c_ = Constraints(v_, pose_.pose);
     jacobian_.setZero(m_, size_);
     for (int j = 0; j < boundary_rows_; ++j) {
-      jacobian_.row(j) = direct_internal::BoundaryGradient(layout_, equations_[j], pose_.jacobian).transpose();
+      jacobian_.row(j) =
+          direct_internal::BoundaryGradient(layout_, equations_[j], pose_.jacobian).transpose();
     }
     jacobian_.bottomRows(m_ - boundary_rows_) = gauge_matrix_;
     gradient_ = energy_hessian_ * v_;
@@ -439,8 +442,9 @@ class DirectSqp {
 
   // Least-squares multipliers of the step: Cᵀ μ = −(∇E + H d).
   Eigen::VectorXd Multipliers(const Eigen::VectorXd& d) const {
-    return (jacobian_ * jacobian_.transpose()).completeOrthogonalDecomposition().solve(
-        -jacobian_ * (gradient_ + hessian_ * d));
+    return (jacobian_ * jacobian_.transpose())
+        .completeOrthogonalDecomposition()
+        .solve(-jacobian_ * (gradient_ + hessian_ * d));
   }
 
   // The QP step, bounded: far from a solution the linearized boundary equations are poor,
@@ -522,8 +526,8 @@ class DirectSqp {
   Eigen::VectorXd mu_, c_, gradient_;
   Eigen::MatrixXd jacobian_, hessian_;
   double penalty_ = kInitialMeritPenalty;
-  double box_weight_ = 0.0;        // ρ of the box penalty (0 without the box)
-  std::vector<int> box_angles_;    // the unknowns the box bounds
+  double box_weight_ = 0.0;      // ρ of the box penalty (0 without the box)
+  std::vector<int> box_angles_;  // the unknowns the box bounds
   DerivativeWorkspace work_;
   FinalPoseDerivatives pose_;
 };
@@ -555,9 +559,8 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
   problem.Validate();
   const int n = options.intervals;
   if (n < 2 || n > kMaxDirectIntervals || theta_guess.rows() != 2 || theta_guess.cols() != n + 1) {
-    throw core::InputError(
-        fmt::format("direct guess must be 2 × (intervals + 1), 2 ≤ intervals ≤ {}",
-                    kMaxDirectIntervals));
+    throw core::InputError(fmt::format(
+        "direct guess must be 2 × (intervals + 1), 2 ≤ intervals ≤ {}", kMaxDirectIntervals));
   }
   if (!theta_guess.allFinite() || !pose_guess.allFinite()) {
     throw core::InputError("direct guess is not finite");
@@ -630,7 +633,8 @@ std::vector<RestingLeg> RestingLegs(const ArcStructure& structure, double horizo
   std::vector<RestingLeg> out;
   for (int a = 0; a < structure.arc_count(); ++a) {
     if (structure.arcs[a].kind != ArcKind::kBoundary) continue;
-    out.push_back({structure.arcs[a].face.leg, structure.arc_start(a, horizon), structure.arc_end(a, horizon)});
+    out.push_back({structure.arcs[a].face.leg, structure.arc_start(a, horizon),
+                   structure.arc_end(a, horizon)});
   }
   return out;
 }
@@ -644,11 +648,27 @@ bool PinnedAt(const ArcStructure& structure, int leg, bool at_end) {
   return arc.kind == ArcKind::kBoundary && arc.face.leg == leg;
 }
 
+// The costate map at t: p(t) = C(t) (p0, δ) (see EstimateShootingNodes).
+Eigen::MatrixXd CostateMap(const Eigen::Matrix<double, 5, 5>& m, double t,
+                           const std::vector<RestingLeg>& resting) {
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(5, 5 + Eigen::Index(resting.size()));
+  c.leftCols(5) = m;
+  for (std::size_t b = 0; b < resting.size(); ++b) {
+    if (resting[b].exit <= t) c(3 + resting[b].leg, 5 + Eigen::Index(b)) = 1.0;
+  }
+  return c;
+}
+
+Nodes NodesAlong(const ShootingProblem& problem, const ArcStructure& structure,
+                 const DirectSolution& direct, const CostatePropagator& path,
+                 const std::vector<RestingLeg>& resting, const Eigen::VectorXd& x);
+
 }  // namespace
 
 Nodes EstimateShootingNodes(const ShootingProblem& problem, const DirectSolution& direct,
                             double* fit_residual) {
-  return EstimateShootingNodes(problem, ArcStructure::SingleInterior(problem.segments), direct, fit_residual);
+  return EstimateShootingNodes(problem, ArcStructure::SingleInterior(problem.segments), direct,
+                               fit_residual);
 }
 
 // Least squares for (p0, δ_1..δ_B): F_i(q_mid)ᵀ p(t_mid) = u_i where leg i is free, with
@@ -669,14 +689,8 @@ Nodes EstimateShootingNodes(const ShootingProblem& problem, const ArcStructure& 
     }
     return -1;
   };
-  // The costate map at t: p(t) = C(t) (p0, δ).
   auto costate_map = [&](const Eigen::Matrix<double, 5, 5>& m, double t) {
-    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(5, unknowns);
-    c.leftCols(5) = m;
-    for (std::size_t b = 0; b < resting.size(); ++b) {
-      if (resting[b].exit <= t) c(3 + resting[b].leg, 5 + Eigen::Index(b)) = 1.0;
-    }
-    return c;
+    return CostateMap(m, t, resting);
   };
   const BoundarySystem system = problem.bc.System();
   std::vector<Eigen::RowVectorXd> rows;
@@ -714,8 +728,22 @@ Nodes EstimateShootingNodes(const ShootingProblem& problem, const ArcStructure& 
   if (fit_residual) {
     *fit_residual = (a * x - b).head(fitted).norm() / std::max(b.head(fitted).norm(), 1e-12);
   }
-  // Nodes at the structure's node times (linear interpolation on the direct grid); where a leg
-  // rests, θ_i on its face and the true p_θi, the one that makes P_i = 0 (docs/box.md, eq. B5).
+  return NodesAlong(problem, structure, direct, path, resting, x);
+}
+
+namespace {
+
+// Nodes at the structure's node times (linear interpolation on the direct grid) for the fitted
+// (p0, δ); where a leg rests, θ_i on its face and the true p_θi, the one that makes P_i = 0
+// (docs/box.md, eq. B5).
+Nodes NodesAlong(const ShootingProblem& problem, const ArcStructure& structure,
+                 const DirectSolution& direct, const CostatePropagator& path,
+                 const std::vector<RestingLeg>& resting, const Eigen::VectorXd& x) {
+  const int n = static_cast<int>(direct.u.cols());
+  const double h = problem.horizon / n;
+  auto costate_map = [&](const Eigen::Matrix<double, 5, 5>& m, double t) {
+    return CostateMap(m, t, resting);
+  };
   const std::vector<double> times = structure.NodeTimes(problem.horizon);
   Nodes nodes(10, Eigen::Index(times.size()));
   for (std::size_t j = 0; j < times.size(); ++j) {
@@ -724,7 +752,8 @@ Nodes EstimateShootingNodes(const ShootingProblem& problem, const ArcStructure& 
     const int k = std::min(static_cast<int>(std::floor(position)), n - 1);
     const double w = position - k;
     Eigen::Matrix<double, 5, 1> q = (1 - w) * direct.q.col(k) + w * direct.q.col(k + 1);
-    Eigen::Matrix<double, 5, 1> p = costate_map((1 - w) * path.m_grid[k] + w * path.m_grid[k + 1], t) * x;
+    Eigen::Matrix<double, 5, 1> p =
+        costate_map((1 - w) * path.m_grid[k] + w * path.m_grid[k + 1], t) * x;
     for (int a_index = 0; a_index < structure.arc_count(); ++a_index) {
       const Arc& arc = structure.arcs[a_index];
       if (arc.kind != ArcKind::kBoundary || t < structure.arc_start(a_index, problem.horizon) ||
@@ -741,10 +770,13 @@ Nodes EstimateShootingNodes(const ShootingProblem& problem, const ArcStructure& 
   return nodes;
 }
 
+}  // namespace
+
 namespace direct_internal {
 
 Eigen::VectorXd InitialUnknowns(const ShootingProblem& problem, const Layout& layout,
-                                const Eigen::MatrixXd& theta_guess, const Eigen::Vector3d& pose_guess) {
+                                const Eigen::MatrixXd& theta_guess,
+                                const Eigen::Vector3d& pose_guess) {
   Eigen::VectorXd v(layout.size());
   for (int k = 0; k <= layout.intervals; ++k) v.segment<2>(layout.theta(k, 0)) = theta_guess.col(k);
   for (int r = 0; r < 3; ++r) v[layout.pose(r)] = pose_guess[r];
@@ -799,7 +831,8 @@ Eigen::MatrixXd GaugeRows(const ShootingProblem& problem, const DirectOptions& o
     rows.push_back(g);
   }
   const int n = layout.intervals;
-  const bool near_symmetric = !options.box && problem.bc.time_shift_defect() < options.phase_gauge_below;
+  const bool near_symmetric =
+      !options.box && problem.bc.time_shift_defect() < options.phase_gauge_below;
   if (gauges.time_shift_phase || near_symmetric) {
     Eigen::VectorXd g = Eigen::VectorXd::Zero(size);
     for (int k = 0; k <= n; ++k) {
@@ -836,8 +869,9 @@ void FillPath(const ShootingProblem& problem, const Layout& layout, const Eigen:
   Eigen::MatrixXd theta(2, n + 1);
   for (int k = 0; k <= n; ++k) theta.col(k) = v.segment<2>(layout.theta(k, 0));
   result.q.resize(5, n + 1);
-  result.q.topRows(3) = IntegratePose(
-      theta, Eigen::Vector3d(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]), problem.horizon);
+  result.q.topRows(3) =
+      IntegratePose(theta, Eigen::Vector3d(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]),
+                    problem.horizon);
   result.q.bottomRows(2) = theta;
   result.u = (theta.rightCols(n) - theta.leftCols(n)) / h;
   result.energy = result.u.squaredNorm() * h;

@@ -1,4 +1,4 @@
-// Continuation (issue 7 targets): the rotation problem against E = 9v²/(4π) (docs/model.md §8), a
+// Continuation: the rotation problem against E = 9v²/(4π) (docs/model.md §8), a
 // stroke with rotation against independent cold-start searches, the x(T) sweep of row (a),
 // and a fold on the elastica's second branch, confirmed independently by natural-parameter
 // stepping failing beyond it.

@@ -69,12 +69,12 @@ TEST(BoxStructureTest, MultiArcJacobianMatchesFiniteDifferences) {
   hamiltonian::FlowOptions flow;
   flow.integrator.rtol = 1e-13;
   flow.integrator.atol = 1e-15;
-  const ShootingSystem system(problem, structure, nodes, flow, 2);
-  const SystemEvaluation at = system.Evaluate(nodes, structure.junctions, true);
+  const ShootingSystem equations(problem, structure, nodes, flow, 2);
+  const SystemEvaluation at = equations.Evaluate(nodes, structure.junctions, true);
   ASSERT_TRUE(at.ok());
-  const Eigen::MatrixXd jacobian = system.DenseJacobian(at);
-  const int node_columns = 10 * (system.segments() + 1);
-  ASSERT_EQ(jacobian.cols(), node_columns + system.junction_count());
+  const Eigen::MatrixXd jacobian = equations.DenseJacobian(at);
+  const int node_columns = 10 * (equations.segments() + 1);
+  ASSERT_EQ(jacobian.cols(), node_columns + equations.junction_count());
   const double h = 1e-6;
   auto check = [&](int column, const Eigen::VectorXd& plus, const Eigen::VectorXd& minus) {
     const Eigen::VectorXd fd = (plus - minus) / (2 * h);
@@ -82,20 +82,20 @@ TEST(BoxStructureTest, MultiArcJacobianMatchesFiniteDifferences) {
     EXPECT_LE((fd - jacobian.col(column)).cwiseAbs().maxCoeff(), 1e-5 * scale)
         << "column " << column;
   };
-  for (int j = 0; j < system.junction_count(); ++j) {
+  for (int j = 0; j < equations.junction_count(); ++j) {
     std::vector<double> plus = structure.junctions, minus = structure.junctions;
     plus[j] += h;
     minus[j] -= h;
-    check(node_columns + j, system.Evaluate(nodes, plus, false).residual,
-          system.Evaluate(nodes, minus, false).residual);
+    check(node_columns + j, equations.Evaluate(nodes, plus, false).residual,
+          equations.Evaluate(nodes, minus, false).residual);
   }
-  for (int k = 0; k <= system.segments(); k += 3) {
+  for (int k = 0; k <= equations.segments(); k += 3) {
     for (int c = 0; c < 10; ++c) {
       Nodes plus = nodes, minus = nodes;
       plus(c, k) += h;
       minus(c, k) -= h;
-      check(10 * k + c, system.Evaluate(plus, structure.junctions, false).residual,
-            system.Evaluate(minus, structure.junctions, false).residual);
+      check(10 * k + c, equations.Evaluate(plus, structure.junctions, false).residual,
+            equations.Evaluate(minus, structure.junctions, false).residual);
     }
   }
 }

@@ -1,4 +1,4 @@
-// Sweeps that must cover their interval (issue 12): every requested grid value converged,
+// Sweeps that must cover their interval: every requested grid value converged,
 // and a family with an exact symmetry E*(v) = E*(−v) comes out symmetric. The symmetry
 // (time reversal composed with a rotation and a body-label shift, docs/model.md §2) is an
 // independent check: nothing in the sweep knows about it, the branches it follows from
