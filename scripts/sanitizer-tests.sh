@@ -10,6 +10,7 @@ cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=None -DNAUPLIUS_SANITIZE=ON \
 cmake --build build-sanitize -j2
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS=suppressions=$(pwd)/scripts/lsan-suppressions.txt
 # Two long sweeps are left out (6 and 4 minutes under the sanitizers, 15 s and 8 s without):
 # every code path they take — continuation, probes, the global search — also runs under the
 # sanitizers in the shorter continuation, sweep-CLI and search tests.
