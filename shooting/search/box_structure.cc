@@ -92,11 +92,10 @@ ArcStructure WithoutArc(const ArcStructure& structure, int a, double horizon, in
     const double middle = 0.5 * (structure.junctions[a - 1] + structure.junctions[a]);
     out.junctions.erase(out.junctions.begin() + a - 1, out.junctions.begin() + a + 1);
     out.junctions.insert(out.junctions.begin() + a - 1, middle);
-    if (out.arcs[a - 1].kind == ArcKind::kInterior && out.arcs[a].kind == ArcKind::kInterior) {
-      out.arcs.erase(out.arcs.begin() + a);
-      out.junctions.erase(out.junctions.begin() + a - 1);
-    } else if (out.arcs[a - 1].kind == out.arcs[a].kind &&
-               out.arcs[a - 1].face == out.arcs[a].face) {
+    // Neighbours that now meet as one arc (both interior, or resting on the same face) merge.
+    const Arc &before = out.arcs[a - 1], &after = out.arcs[a];
+    if (before.kind == after.kind &&
+        (before.kind == ArcKind::kInterior || before.face == after.face)) {
       out.arcs.erase(out.arcs.begin() + a);
       out.junctions.erase(out.junctions.begin() + a - 1);
     }

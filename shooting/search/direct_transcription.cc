@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 
@@ -174,15 +175,14 @@ struct DerivativeWorkspace {
   Eigen::MatrixXd dphi;  // row k: ∂φ_k/∂v
 };
 
-void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
-                                 const Eigen::Vector3d& nu, DerivativeWorkspace& work,
-                                 FinalPoseDerivatives& out) {
+// Forward: s_k and D = ∂s_k/∂v; keep ∂φ_k/∂v (row k of dphi) and the local derivatives.
+void ForwardPass(const Eigen::VectorXd& v, double horizon, DerivativeWorkspace& work,
+                 FinalPoseDerivatives& out) {
   const int n = static_cast<int>(v.size()) / 2 - 2;  // intervals
   const Layout layout{n};
   if (v.size() != layout.size()) throw core::InputError("direct unknowns have the wrong size");
   const double h = horizon / n;
   const int size = layout.size();
-  // Forward: s_k and D = ∂s_k/∂v; keep ∂φ_k/∂v (row k of dphi) and the local derivatives.
   work.steps.resize(n);
   work.dphi.resize(n, size);
   Eigen::MatrixXd& d = out.jacobian;
@@ -203,10 +203,16 @@ void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
     }
   }
   out.pose = s;
-  out.hessian.setZero(size, size);
-  if (nu.isZero()) return;  // a Jacobian-only evaluation (the interior-point constraints)
-  // Backward: ν̄_N = ν, Q_k = Σ_r ν̄_{k+1,r} ∇²Δ_k^r, ∇²(νᵀs_N) = Σ_k Φ_kᵀ Q_k Φ_k with
-  // Φ_k = ∂(φ_k, θ_k, θ_{k+1})/∂v, and ν̄_k = ν̄_{k+1} + (ν̄_{k+1}·∂Δ_k/∂φ_k) e_φ.
+}
+
+// Backward, after ForwardPass: ν̄_N = ν, Q_k = Σ_r ν̄_{k+1,r} ∇²Δ_k^r, ∇²(νᵀs_N) =
+// Σ_k Φ_kᵀ Q_k Φ_k with Φ_k = ∂(φ_k, θ_k, θ_{k+1})/∂v, and ν̄_k = ν̄_{k+1} +
+// (ν̄_{k+1}·∂Δ_k/∂φ_k) e_φ.
+void BackwardPass(const Eigen::Vector3d& nu, const DerivativeWorkspace& work,
+                  FinalPoseDerivatives& out) {
+  const int n = static_cast<int>(work.steps.size());
+  const Layout layout{n};
+  out.hessian.setZero(layout.size(), layout.size());
   Eigen::Vector3d adjoint = nu;
   Eigen::VectorXd curvature(n);  // Q_k's (φ_k, φ_k) entries: Σ_k Q_k,00 g_k g_kᵀ in one product
   for (int k = n - 1; k >= 0; --k) {
@@ -232,6 +238,13 @@ void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
   }
   const Eigen::MatrixXd scaled = curvature.asDiagonal() * work.dphi;
   out.hessian.noalias() += work.dphi.transpose() * scaled;
+}
+
+void ComputeFinalPoseDerivatives(const Eigen::VectorXd& v, double horizon,
+                                 const Eigen::Vector3d& nu, DerivativeWorkspace& work,
+                                 FinalPoseDerivatives& out) {
+  ForwardPass(v, horizon, work, out);
+  BackwardPass(nu, work, out);
 }
 
 }  // namespace
@@ -773,6 +786,30 @@ Nodes NodesAlong(const ShootingProblem& problem, const ArcStructure& structure,
 }  // namespace
 
 namespace direct_internal {
+
+struct FinalPoseEvaluator::Workspace {
+  DerivativeWorkspace derivatives;
+};
+
+FinalPoseEvaluator::FinalPoseEvaluator(double horizon)
+    : horizon_(horizon), work_(std::make_unique<Workspace>()) {}
+FinalPoseEvaluator::~FinalPoseEvaluator() = default;
+
+const FinalPoseDerivatives& FinalPoseEvaluator::At(const Eigen::VectorXd& v) {
+  if (!forward_done_ || v.size() != v_.size() || v != v_) {
+    ForwardPass(v, horizon_, work_->derivatives, out_);
+    v_ = v;
+    forward_done_ = true;
+  }
+  return out_;
+}
+
+const Eigen::MatrixXd& FinalPoseEvaluator::Hessian(const Eigen::VectorXd& v,
+                                                   const Eigen::Vector3d& nu) {
+  At(v);
+  BackwardPass(nu, work_->derivatives, out_);
+  return out_.hessian;
+}
 
 Eigen::VectorXd InitialUnknowns(const ShootingProblem& problem, const Layout& layout,
                                 const Eigen::MatrixXd& theta_guess,

@@ -93,8 +93,6 @@ struct DirectSolution {
   // bound multipliers ∂L/∂θ (≥ 0 at lower, ≤ 0 at upper bounds).
   Eigen::MatrixXi on_face;
   Eigen::MatrixXd bound_multipliers;
-  // The multipliers μ of the boundary equations (BC order), ∂E/∂(rhs) = −μ; empty if unknown.
-  Eigen::VectorXd boundary_multipliers;
 };
 
 // theta_guess: 2 × (N+1) leg angles at the times (projected into the box with options.box;

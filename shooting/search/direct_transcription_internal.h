@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <memory>
 #include <vector>
 
 #include "nauplius/shooting/problem/shooting_problem.h"
@@ -50,6 +51,29 @@ Eigen::MatrixXd EnergyHessian(const Layout& layout, double h);
 // The path of the unknowns: times, q (pose by RK4), u and the energy of `result`.
 void FillPath(const ShootingProblem& problem, const Layout& layout, const Eigen::VectorXd& v,
               DirectSolution& result);
+
+// The final pose s_N(v) with its Jacobian and, on demand, ∇²(νᵀ s_N) (the second-order adjoint
+// of FinalPoseWithDerivatives). The forward pass — the costly second-order jets of every RK4
+// step — is kept for the last v, so a Jacobian and a Hessian at the same point (Ipopt asks for
+// both every iteration) compute it once.
+class FinalPoseEvaluator {
+ public:
+  explicit FinalPoseEvaluator(double horizon);
+  ~FinalPoseEvaluator();
+  FinalPoseEvaluator(const FinalPoseEvaluator&) = delete;
+  FinalPoseEvaluator& operator=(const FinalPoseEvaluator&) = delete;
+  // Pose and Jacobian at v (the hessian member is not meaningful here).
+  const FinalPoseDerivatives& At(const Eigen::VectorXd& v);
+  const Eigen::MatrixXd& Hessian(const Eigen::VectorXd& v, const Eigen::Vector3d& nu);
+
+ private:
+  struct Workspace;
+  double horizon_;
+  std::unique_ptr<Workspace> work_;
+  Eigen::VectorXd v_;
+  bool forward_done_ = false;
+  FinalPoseDerivatives out_;
+};
 
 // The transcription solved by Ipopt's interior-point method (interior_point_direct.cc); sizes
 // already checked by SolveDirect.

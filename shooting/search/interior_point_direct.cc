@@ -39,7 +39,8 @@ class Transcription : public Ipopt::TNLP {
         start_(InitialUnknowns(problem, layout_, theta_guess, pose_guess)),
         gauges_(GaugeRows(problem, options, layout_, theta_guess)),
         gauge_values_(gauges_ * start_),
-        energy_hessian_(EnergyHessian(layout_, h_)) {}
+        energy_hessian_(EnergyHessian(layout_, h_)),
+        pose_(problem.horizon) {}
 
   const DirectSolution& solution() const { return solution_; }
   int iterations() const { return iterations_; }
@@ -113,9 +114,7 @@ class Transcription : public Ipopt::TNLP {
       }
       return true;
     }
-    const Eigen::Map<const Eigen::VectorXd> v(x, n);
-    const FinalPoseDerivatives pose =
-        FinalPoseWithDerivatives(v, problem_.horizon, Eigen::Vector3d::Zero());
+    const FinalPoseDerivatives& pose = pose_.At(Eigen::Map<const Eigen::VectorXd>(x, n));
     if (!pose.jacobian.allFinite()) return false;
     Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jacobian(
         values, m, n);
@@ -137,13 +136,12 @@ class Transcription : public Ipopt::TNLP {
       }
       return true;
     }
-    const Eigen::Map<const Eigen::VectorXd> v(x, n);
     const Eigen::Vector3d nu = PoseMultiplierWeights(equations_, lambda);
-    const FinalPoseDerivatives pose = FinalPoseWithDerivatives(v, problem_.horizon, nu);
-    if (!pose.hessian.allFinite()) return false;
+    const Eigen::MatrixXd& hessian = pose_.Hessian(Eigen::Map<const Eigen::VectorXd>(x, n), nu);
+    if (!hessian.allFinite()) return false;
     for (Index i = 0, e = 0; i < n; ++i) {
       for (Index j = 0; j <= i; ++j, ++e) {
-        values[e] = objective_factor * energy_hessian_(i, j) + pose.hessian(i, j);
+        values[e] = objective_factor * energy_hessian_(i, j) + hessian(i, j);
       }
     }
     return true;
@@ -157,7 +155,7 @@ class Transcription : public Ipopt::TNLP {
   }
 
   void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_l,
-                         const Number* z_u, Index, const Number* g, const Number* lambda, Number,
+                         const Number* z_u, Index, const Number* g, const Number*, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     const Eigen::Map<const Eigen::VectorXd> v(x, n);
     DirectSolution& result = solution_;
@@ -171,7 +169,6 @@ class Transcription : public Ipopt::TNLP {
     result.converged =
         result.feasible && (status == Ipopt::SUCCESS || status == Ipopt::STOP_AT_ACCEPTABLE_POINT);
     result.termination = Termination(status, result.converged);
-    result.boundary_multipliers = Eigen::Map<const Eigen::VectorXd>(lambda, boundary_rows());
     const int nodes = layout_.intervals + 1;
     result.on_face = Eigen::MatrixXi::Zero(2, nodes);
     result.bound_multipliers = Eigen::MatrixXd::Zero(2, nodes);
@@ -214,6 +211,7 @@ class Transcription : public Ipopt::TNLP {
   Eigen::MatrixXd gauges_;
   Eigen::VectorXd gauge_values_;
   Eigen::MatrixXd energy_hessian_;
+  FinalPoseEvaluator pose_;  // one forward pass for the Jacobian and the Hessian at one x
   DirectSolution solution_;
   int iterations_ = 0;
 };
