@@ -123,6 +123,11 @@ void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
         "{:.10g}\n",
         vary, j.value, j.from_energy, j.to_energy);
   }
+  for (const auto& e : r.structure_events) {
+    std::cout << fmt::format("{} between {} = {:.8g} and {:.8g}:\n  {}\n  -> {}\n",
+                             shooting::StructureEventName(e.kind), vary, e.from_value, e.to_value,
+                             e.before, e.after);
+  }
   std::cout << fmt::format("{} ({:.2f} s)\n", r.message, r.seconds);
 }
 

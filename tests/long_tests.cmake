@@ -6,6 +6,7 @@ foreach(name
     ContinuationTest.StrokeWithRotationAgreesWithIndependentColdStarts
     ContinuationTest.FollowsAnElasticaBranchThroughAFold
     SweepTest.SymmetricFamilyCoversTheGridAndComesOutSymmetric
-    BoxSearchTest.RotationWithTheBoxFromAColdStart)
+    BoxSearchTest.RotationWithTheBoxFromAColdStart
+    BoxSweepTest.RotationSweepWithTheBoxCoversTheGridWithStructureEvents)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()

@@ -723,6 +723,18 @@ int ContinuationOptions::point_limit() const {
                                               kMaxContinuationPoints));
 }
 
+const char* StructureEventName(StructureEventKind kind) {
+  switch (kind) {
+    case StructureEventKind::kArcAppears:
+      return "boundary arc appears";
+    case StructureEventKind::kArcVanishes:
+      return "boundary arc vanishes";
+    case StructureEventKind::kArcsChange:
+      return "arcs change";
+  }
+  return "unknown";
+}
+
 const char* ContinuationStatusName(ContinuationStatus status) {
   switch (status) {
     case ContinuationStatus::kCompleted:

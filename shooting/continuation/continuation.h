@@ -82,6 +82,21 @@ struct Jump {
   int after_point = 0;  // the point before the jump; the next is its target
 };
 
+// With the leg box: where the arc structure of consecutive grid points differs (docs/box.md,
+// "Sweeps with the box").
+enum class StructureEventKind {
+  kArcAppears,    // a boundary arc or end face more: an interior arc came to touch a face
+  kArcVanishes,   // one fewer: a boundary arc shrank to zero, or a multiplier reached zero
+  kArcsChange,    // as many, on other faces
+};
+const char* StructureEventName(StructureEventKind kind);  // "boundary arc appears", ...
+
+struct StructureEvent {
+  double from_value = 0.0, to_value = 0.0;  // between these grid values
+  StructureEventKind kind = StructureEventKind::kArcsChange;
+  std::string before, after;  // ArcStructure::Describe()-like, without junction times
+};
+
 // Why a sweep ended.
 enum class ContinuationStatus {
   kCompleted,        // reached `to`
@@ -102,6 +117,7 @@ struct ContinuationResult {
   std::vector<TurningPoint> folds;
   std::vector<TurningPoint> branch_points;
   std::vector<Jump> jumps;
+  std::vector<StructureEvent> structure_events;  // sweeps with the box (sweep.h)
   ContinuationStatus status = ContinuationStatus::kCompleted;
   std::string message;  // why it stopped, readable
   bool completed() const { return status == ContinuationStatus::kCompleted; }

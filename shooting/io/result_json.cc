@@ -120,9 +120,11 @@ nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, b
   doc["residual"] = v.residual;
   doc["H_drift"] = v.hamiltonian_drift;
   doc["box_violation"] = v.box_violation;
-  doc["q0"] = Array(nodes.col(0).head(5));
-  doc["qT"] = Array(nodes.col(nodes.cols() - 1).head(5));
-  doc["p0"] = Array(nodes.col(0).tail(5));
+  // An attempt that never got nodes (nothing to start from) has no end values.
+  const bool any = nodes.cols() > 0;
+  doc["q0"] = any ? Array(nodes.col(0).head(5)) : nlohmann::json(nullptr);
+  doc["qT"] = any ? Array(nodes.col(nodes.cols() - 1).head(5)) : nlohmann::json(nullptr);
+  doc["p0"] = any ? Array(nodes.col(0).tail(5)) : nlohmann::json(nullptr);
   doc["T"] = spec.problem.horizon;
   doc["bc"] = spec.bc_text;
   doc["arcs"] = ArcsJson(extremal, spec.problem.horizon);
@@ -140,8 +142,8 @@ nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extr
           {"energy", v.energy},
           {"residual", v.residual},
           {"box_violation", v.box_violation},
-          {"q0", Array(extremal.nodes.col(0).head(5))},
-          {"p0", Array(extremal.nodes.col(0).tail(5))},
+          {"q0", extremal.nodes.cols() > 0 ? Array(extremal.nodes.col(0).head(5)) : nlohmann::json(nullptr)},
+          {"p0", extremal.nodes.cols() > 0 ? Array(extremal.nodes.col(0).tail(5)) : nlohmann::json(nullptr)},
           {"arcs", ArcsJson(extremal, spec.problem.horizon)}};
 }
 
@@ -209,6 +211,14 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
                             {"from_energy", j.from_energy},
                             {"to_energy", j.to_energy},
                             {"after_point", j.after_point}});
+  }
+  doc["structure_events"] = nlohmann::json::array();
+  for (const auto& e : result.structure_events) {
+    doc["structure_events"].push_back({{"from_value", e.from_value},
+                                       {"to_value", e.to_value},
+                                       {"kind", StructureEventName(e.kind)},
+                                       {"before", e.before},
+                                       {"after", e.after}});
   }
   doc["completed"] = result.completed();
   doc["status"] = ContinuationStatusName(result.status);

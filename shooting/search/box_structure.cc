@@ -142,6 +142,15 @@ std::optional<ArcStructure> Repaired(const ArcStructure& structure, const Extrem
 
 constexpr int kMaxRepairs = 6;
 
+// Solved to its target, and failing only tolerances that shorter segments fix.
+bool WorthRefining(const Extremal& e) {
+  if (e.converged() || !e.solve.solved() || e.verification.unmet.empty()) return false;
+  return std::all_of(e.verification.unmet.begin(), e.verification.unmet.end(), [](const Unmet& u) {
+    return u.kind == UnmetKind::kResidual || u.kind == UnmetKind::kHamiltonianDrift ||
+           u.kind == UnmetKind::kEnergy;
+  });
+}
+
 }  // namespace
 
 ArcStructure ArcStructureFromDirect(const ShootingProblem& problem, const DirectSolution& direct,
@@ -188,8 +197,18 @@ BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolutio
     }
     if (options.shooting.flow.integrator.stop.stop_requested()) return out;
     std::string what;
-    const std::optional<ArcStructure> next =
-        Repaired(structure, out.extremal, problem.horizon, segments, what);
+    std::optional<ArcStructure> next;
+    if (WorthRefining(out.extremal) && 2 * segments <= options.max_segments) {
+      // The solve met its target but the tighter verification did not (the segments are too
+      // long for the flow's amplification): the same structure with twice the segments, as
+      // SolveExtremal does for one arc (docs/methods.md §M5).
+      segments *= 2;
+      next = structure;
+      DistributeSegments(problem.horizon, segments, *next);
+      what = fmt::format("refined to {} segments", next->total_segments());
+    } else {
+      next = Repaired(structure, out.extremal, problem.horizon, segments, what);
+    }
     if (!next) return out;
     out.attempts.back().outcome += "; " + what;
     structure = *next;

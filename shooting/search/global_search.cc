@@ -55,7 +55,7 @@ constexpr int kBoxDirectIntervals = 100;
 constexpr int kBoxDirectIterations = 500;
 constexpr double kBoxLoopLaps[] = {2, -2, 1, -1, 3, -3};
 constexpr double kBoxLoopRadius = 0.5;
-constexpr int kBoxFirstLoops = 4;
+constexpr double kBoxDiagonalScale = 0.9;
 
 // The displacement (x, y)(T) − (x, y)(0) the BC fixes, if it fixes both ends of x and y.
 std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc) {
@@ -286,8 +286,27 @@ class GlobalSearch {
     return true;
   }
 
-  // The box stage's direct solutions: the loops of kBoxLoopLaps, the first kBoxFirstLoops of
-  // them always, the rest only while none converged.
+  // Starts of the box stage, strictly inside the box: loops about its centre (±1, ±2 laps) and,
+  // only when none of those converged, ±3 laps and the two diagonal sweeps (the unconstrained
+  // optimum of pure rotations, pulled inside). Measured on rotations by 2.2, 2.51 and π: the
+  // diagonal starts reached the same or higher direct values at 1–2 s each.
+  struct BoxStart {
+    std::string label;
+    Eigen::MatrixXd theta;
+    bool fallback = false;
+  };
+  std::vector<BoxStart> BoxStarts() const {
+    std::vector<BoxStart> starts;
+    for (double laps : kBoxLoopLaps) {
+      starts.push_back({fmt::format("box loop, {} laps", laps), BoxLoop(laps), std::abs(laps) > 2});
+    }
+    for (double sense : {1.0, -1.0}) {
+      starts.push_back({fmt::format("box diagonal, {}", sense > 0 ? "up" : "down"), BoxDiagonal(sense), true});
+    }
+    std::stable_partition(starts.begin(), starts.end(), [](const BoxStart& s) { return !s.fallback; });
+    return starts;
+  }
+
   std::vector<std::pair<std::string, DirectSolution>> BoxDirectSolutions() {
     DirectOptions direct = direct_options_;
     direct.method = DirectMethod::kInteriorPoint;
@@ -296,21 +315,19 @@ class GlobalSearch {
     direct.max_iterations = kBoxDirectIterations;
     direct.phase_gauge_below = 0.0;
     std::vector<std::pair<std::string, DirectSolution>> solved;
-    int tried = 0;
-    for (double laps : kBoxLoopLaps) {
-      if (Stopped() || (tried >= kBoxFirstLoops && !solved.empty())) break;
-      ++tried;
+    const std::vector<BoxStart> starts = BoxStarts();
+    for (const BoxStart& start : starts) {
+      if (Stopped() || (start.fallback && !solved.empty())) break;
       const auto started = Clock::now();
-      DirectSolution path = SolveDirect(problem_, BoxLoop(laps), Eigen::Vector3d::Zero(), direct);
+      DirectSolution path = SolveDirect(problem_, start.theta, Eigen::Vector3d::Zero(), direct);
       result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
       ++result_.candidates;
-      const std::string label = fmt::format("box loop, {} laps", laps);
-      Trace(fmt::format("box direct {:<24} E {:10.5f} {} ({} iterations)", label, path.energy,
+      Trace(fmt::format("box direct {:<24} E {:10.5f} {} ({} iterations)", start.label, path.energy,
                         DirectTerminationName(path.termination), path.iterations));
-      Report("box", static_cast<int>(std::size(kBoxLoopLaps)));
+      Report("box", static_cast<int>(starts.size()));
       if (!path.converged) continue;
       ++result_.direct_converged;
-      solved.emplace_back(label, std::move(path));
+      solved.emplace_back(start.label, std::move(path));
     }
     return solved;
   }
@@ -346,6 +363,19 @@ class GlobalSearch {
       const double s = 2 * kPi * laps * k / kBoxDirectIntervals;
       theta(0, k) = kPi / 2 + kBoxLoopRadius * std::cos(s);
       theta(1, k) = 3 * kPi / 2 + kBoxLoopRadius * std::sin(s);
+    }
+    return theta;
+  }
+
+  // The diagonal θ2 = θ1 + π from corner to corner (sense −1: backwards), scaled by
+  // kBoxDiagonalScale about the box centre so that it starts strictly inside.
+  Eigen::MatrixXd BoxDiagonal(double sense) const {
+    constexpr double kPi = std::numbers::pi;
+    Eigen::MatrixXd theta(2, kBoxDirectIntervals + 1);
+    for (int k = 0; k <= kBoxDirectIntervals; ++k) {
+      const double s = sense * kBoxDiagonalScale * (double(k) / kBoxDirectIntervals - 0.5) * kPi;
+      theta(0, k) = kPi / 2 + s;
+      theta(1, k) = 3 * kPi / 2 + s;
     }
     return theta;
   }

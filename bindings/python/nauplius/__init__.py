@@ -101,7 +101,7 @@ class Extremal:
 class SweepResult:
     """A sweep as `nauplius sweep` reports it: `grid` (one dict per requested value),
     `points` (in the order followed), `values` and `energies` (NumPy arrays over the grid,
-    NaN where no converged point), `folds`, `branch_points`, `jumps`, `status`, `json`."""
+    NaN where no converged point), `folds`, `branch_points`, `jumps`, `structure_events` (with the box), `status`, `json`."""
 
     def __init__(self, document):
         self.json = document
@@ -114,6 +114,8 @@ class SweepResult:
         self.folds = document.get("folds", [])
         self.branch_points = document.get("branch_points", [])
         self.jumps = document.get("jumps", [])
+        # With box=True: where the arc structure changes between grid points (docs/box.md).
+        self.structure_events = document.get("structure_events", [])
         self.values = _np.array([g["value"] for g in self.grid], dtype=float)
         self.energies = _np.array([g["energy"] if g.get("converged") else _math.nan
                                    for g in self.grid], dtype=float)

@@ -12,6 +12,7 @@
 #include "nauplius/shooting/search/box_structure.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 #include "nauplius/shooting/search/global_search.h"
+#include "nauplius/shooting/search/sweep.h"
 #include "nauplius/shooting/solver/shooting_system.h"
 
 namespace nauplius::shooting {
@@ -166,6 +167,48 @@ TEST(BoxSearchTest, OptimaInsideTheBoxSkipTheBoxStage) {
   for (const std::string& line : lines)
     EXPECT_EQ(line.find("box direct"), std::string::npos) << line;
   ASSERT_FALSE(lines.empty());
+}
+
+}  // namespace
+}  // namespace nauplius::shooting
+
+namespace nauplius::shooting {
+namespace {
+
+TEST(BoxSweepTest, RotationSweepWithTheBoxCoversTheGridWithStructureEvents) {
+  // docs/box.md, "Sweeps with the box": Δφ from 0 to π on 11 grid values. While the diagonal
+  // motion fits (Δφ ≤ 2π/3, docs/model.md §8) the box is inactive and E = 9Δφ²/(4π) (closed
+  // form); beyond it the structure changes (events), the energy keeps growing, and at π it
+  // is the rotation row's value (≤ 73.47; a peer's 73.46).
+  ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
+  SweepRequest request;
+  request.equation = problem.bc.FindEquation("phi(T)");
+  request.continuation.from = 0.0;
+  request.continuation.to = kPi;
+  request.continuation.steps = 10;
+  request.continuation.probe_every = 1;
+  request.box = true;
+  const SweepOutcome outcome = RunSweep(problem, request);
+  ASSERT_TRUE(outcome.started) << outcome.reason;
+  const ContinuationResult& r = outcome.result;
+  ASSERT_EQ(r.grid.size(), 11u);
+  EXPECT_TRUE(r.completed()) << r.message;
+  double previous = -1.0;
+  for (const ContinuationPoint& p : r.grid) {
+    ASSERT_TRUE(p.extremal.converged()) << p.value;
+    EXPECT_LE(p.extremal.verification.box_violation, kBoxTolerance) << p.value;
+    if (p.value <= 2 * kPi / 3) {
+      EXPECT_NEAR(p.extremal.energy(), 9 * p.value * p.value / (4 * kPi), 1e-8) << p.value;
+    }
+    EXPECT_GT(p.extremal.energy(), previous) << p.value;
+    previous = p.extremal.energy();
+  }
+  EXPECT_LE(r.grid.back().extremal.energy(), 73.47);
+  ASSERT_FALSE(r.structure_events.empty());
+  const StructureEvent& first = r.structure_events.front();
+  EXPECT_GT(first.to_value, 2 * kPi / 3);
+  EXPECT_LE(first.from_value, 2 * kPi / 3 + 1e-12);
+  EXPECT_EQ(first.kind, StructureEventKind::kArcAppears);
 }
 
 }  // namespace
