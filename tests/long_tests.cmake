@@ -7,6 +7,8 @@ foreach(name
     ContinuationTest.FollowsAnElasticaBranchThroughAFold
     SweepTest.SymmetricFamilyCoversTheGridAndComesOutSymmetric
     BoxSearchTest.RotationWithTheBoxFromAColdStart
-    BoxSweepTest.RotationSweepWithTheBoxCoversTheGridWithStructureEvents)
+    BoxSweepTest.RotationSweepWithTheBoxCoversTheGridWithStructureEvents
+    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/DisplacedRotation
+    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()

@@ -104,11 +104,32 @@ ArcStructure WithoutArc(const ArcStructure& structure, int a, double horizon, in
   return out;
 }
 
-// A repair of a failed attempt (docs/box.md, eq. B9), or nothing left to try: end faces and
-// boundary arcs whose multiplier came out with the wrong sign are released, then the shortest
-// boundary arc is dropped.
+// A repair of a failed attempt (docs/box.md, eq. B9), or nothing left to try: boundary arcs the
+// solve shrank to zero are removed; else end faces and boundary arcs whose multiplier came out
+// with the wrong sign are released; else the shortest boundary arc is dropped.
+// The boundary arcs the failed solve shrank to zero or below (its last iterate's junction
+// times out of order), removed all at once, highest index first.
+std::optional<ArcStructure> WithoutCollapsedArcs(const ArcStructure& structure,
+                                                 const Extremal& failed, double horizon,
+                                                 int segments, std::string& what) {
+  const ArcStructure& iterate = failed.structure;
+  if (iterate.arc_count() != structure.arc_count()) return std::nullopt;
+  std::vector<int> collapsed;
+  for (int a = 0; a < iterate.arc_count(); ++a) {
+    const double length = iterate.arc_end(a, horizon) - iterate.arc_start(a, horizon);
+    if (structure.arcs[a].kind == ArcKind::kBoundary && !(length > 0.0)) collapsed.push_back(a);
+  }
+  if (collapsed.empty()) return std::nullopt;
+  ArcStructure out = structure;
+  for (auto a = collapsed.rbegin(); a != collapsed.rend(); ++a)
+    out = WithoutArc(out, *a, horizon, segments);
+  what = fmt::format("removed {} boundary arc(s) that shrank to zero", collapsed.size());
+  return out;
+}
+
 std::optional<ArcStructure> Repaired(const ArcStructure& structure, const Extremal& failed,
                                      double horizon, int segments, std::string& what) {
+  if (auto out = WithoutCollapsedArcs(structure, failed, horizon, segments, what)) return out;
   for (const EndpointMultiplier& m : failed.verification.endpoint_multipliers) {
     if (m.value >= 0.0) continue;
     ArcStructure out = structure;

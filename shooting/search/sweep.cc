@@ -82,7 +82,8 @@ class BoxSweep {
       result.grid.push_back(std::move(point));
     }
     Finish(result);
-    result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    result.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     return result;
   }
 
@@ -98,7 +99,8 @@ class BoxSweep {
     const bool due = c_.probe_every > 0 && k % c_.probe_every == 0;
     if (global_ && (due || !best)) {
       std::optional<Extremal> found = global_(at);
-      if (found && found->converged() && (!best || found->energy() < best->energy() * (1.0 - 1e-9))) {
+      if (found && found->converged() &&
+          (!best || found->energy() < best->energy() * (1.0 - 1e-9))) {
         best = std::move(found);
       }
     }
@@ -109,8 +111,10 @@ class BoxSweep {
     return failed;
   }
 
-  void NoteEvent(ContinuationResult& result, double value, const Extremal& before, const Extremal& after) {
-    const std::string a = StructureSignature(before.structure), b = StructureSignature(after.structure);
+  void NoteEvent(ContinuationResult& result, double value, const Extremal& before,
+                 const Extremal& after) {
+    const std::string a = StructureSignature(before.structure),
+                      b = StructureSignature(after.structure);
     if (a == b) return;
     const int pa = PinnedCount(before.structure), pb = PinnedCount(after.structure);
     const StructureEventKind kind = pb > pa   ? StructureEventKind::kArcAppears

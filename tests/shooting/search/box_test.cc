@@ -213,3 +213,47 @@ TEST(BoxSweepTest, RotationSweepWithTheBoxCoversTheGridWithStructureEvents) {
 
 }  // namespace
 }  // namespace nauplius::shooting
+
+namespace nauplius::shooting {
+namespace {
+
+struct BoxFamily {
+  const char* name;
+  const char* bc;
+};
+
+class BoxFamilyTest : public ::testing::TestWithParam<BoxFamily> {};
+
+TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
+  // Other BC families whose unconstrained optimum leaves the box (φ fixed at both ends with a
+  // displacement; a fixed leg angle): the cold start converges to a verified multi-arc
+  // extremal with the right multiplier signs, at or below the interior-point transcription at
+  // N = 100 from two loop starts and at N = 200 from the better one (feasible strokes inside
+  // the box, up to the transcription's O(h⁴) pose error).
+  ShootingProblem problem{BoundaryConditions::Parse(GetParam().bc)};
+  GlobalSearchOptions options;
+  options.extremal.verification.require_box = true;
+  const GlobalSearchResult r = FindExtremals(problem, options);
+  ASSERT_FALSE(r.extremals.empty()) << r.stop_reason;
+  const Extremal& best = r.extremals.front();
+  EXPECT_LE(best.verification.box_violation, kBoxTolerance);
+  for (const ArcMultiplier& m : best.verification.arc_multipliers) EXPECT_GE(m.eta_min, 0.0);
+  for (const EndpointMultiplier& m : best.verification.endpoint_multipliers)
+    EXPECT_GE(m.value, 0.0);
+  const DirectSolution one = InteriorPoint(problem, 100, 1), two = InteriorPoint(problem, 100, 2);
+  ASSERT_TRUE(one.converged || two.converged);
+  const double better_laps = !two.converged || (one.converged && one.energy < two.energy) ? 1 : 2;
+  const DirectSolution fine = InteriorPoint(problem, 200, better_laps);
+  for (const DirectSolution* d : {&one, &two, &fine}) {
+    if (d->converged) EXPECT_LE(best.energy(), d->energy * (1 + 1e-9));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Families, BoxFamilyTest,
+    ::testing::Values(BoxFamily{"DisplacedRotation", "x(T)=0.3, y(T)=0, phi(0)=0, phi(T)=2.6"},
+                      BoxFamily{"FixedLegAngle", "phi(0)=0, phi(T)=2.8, theta1(0)=1"}),
+    [](const ::testing::TestParamInfo<BoxFamily>& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace nauplius::shooting
