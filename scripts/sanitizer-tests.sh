@@ -11,11 +11,10 @@ cmake --build build-sanitize -j2
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions=$(pwd)/scripts/lsan-suppressions.txt
-# Two long sweeps are left out (6 and 4 minutes under the sanitizers, 15 s and 8 s without):
-# every code path they take — continuation, probes, the global search — also runs under the
-# sanitizers in the shorter continuation, sweep-CLI and search tests.
-ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 \
-      -E 'SweepTest.SymmetricFamilyCoversTheGridAndComesOutSymmetric|ContinuationTest.StrokeWithRotationAgreesWithIndependentColdStarts'
+# The long tests (ctest label "long", tests/long_tests.cmake: sweeps and cold starts of 10 s to
+# 2 min, 5-8x that under the sanitizers) are left out: every code path they take — continuation,
+# probes, the global search, the box stage — also runs under the sanitizers in shorter tests.
+ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 -LE long
 
 # ThreadSanitizer over the thread pool's tests (core_tests: every parallel loop of the program
 # goes through core::ParallelFor, whose tasks write caller-owned slots). The searches' own

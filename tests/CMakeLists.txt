@@ -9,7 +9,8 @@ function(nauplius_add_test name)
   target_compile_definitions(${name} PRIVATE
     NAUPLIUS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
     NAUPLIUS_EXECUTABLE="$<TARGET_FILE:nauplius>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # NO_PRETTY_VALUES: parameterized cases are named by their suffix, not by the bytes of GetParam().
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES)
 endfunction()
 
 nauplius_add_test(core_tests

@@ -58,6 +58,23 @@ TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
   EXPECT_NO_THROW(structure.Validate(problem.horizon));
 }
 
+TEST(BoxStructureTest, MultiArcSolveFromTheInteriorPointSolution) {
+  // docs/box.md eq. B9 end to end from one direct solution (the box stage without the search):
+  // verified, inside the box, below the direct value (an upper bound up to O(h⁴)), at or below
+  // a peer's 73.46 (examples/rotation.json).
+  const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
+  const DirectSolution d = InteriorPoint(problem, 100, 2);
+  ASSERT_TRUE(d.converged);
+  ExtremalOptions options;
+  options.verification.require_box = true;
+  const BoxExtremal e = SolveBoxExtremal(problem, d, 30, options);
+  ASSERT_TRUE(e.converged()) << e.attempts.back().outcome;
+  EXPECT_FALSE(e.attempts.empty());
+  EXPECT_LE(e.extremal.energy(), d.energy);
+  EXPECT_LE(e.extremal.energy(), 73.47);
+  EXPECT_LE(e.extremal.verification.box_violation, kBoxTolerance);
+}
+
 TEST(BoxStructureTest, MultiArcJacobianMatchesFiniteDifferences) {
   // The shooting system at a point off the solution (the direct guess) with the structure read
   // from it: every junction-time column and every third node's columns against central
