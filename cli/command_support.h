@@ -19,6 +19,10 @@ inline constexpr int kExitNotConverged = 1;  // ran, but did not meet its tolera
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitInterrupted = 130;  // Ctrl-C
 
+// Default time budgets (docs/cli.md): every run ends by itself; --max-seconds 0 lifts them.
+inline constexpr double kDefaultShootSeconds = 600.0;
+inline constexpr double kDefaultSweepSeconds = 3600.0;
+
 // Options every subcommand accepts.
 struct OutputOptions {
   std::string json_path;  // empty: human-readable text on stdout; "-": JSON on stdout

@@ -14,13 +14,36 @@
 
 namespace {
 
-// Error messages stay on one line: scripts grep them.
-std::string OneLine(std::string text) {
-  for (char& c : text) {
-    if (c == '\n' || c == '\r') c = ' ';
+// Error messages stay on one line (scripts grep them) and never carry terminal control bytes
+// from the input (ESC, BEL, binary garbage): those are written as \xNN. UTF-8 text (bytes
+// ≥ 0x80) passes, so Greek letters in our own messages stay readable.
+std::string OneLine(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const unsigned char byte = static_cast<unsigned char>(c);
+    if (c == '\n' || c == '\r' || c == '\t') {
+      out += ' ';
+    } else if (byte < 0x20 || byte == 0x7f) {
+      static const char* kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[byte >> 4];
+      out += kHex[byte & 15];
+    } else {
+      out += c;
+    }
   }
-  while (!text.empty() && text.back() == ' ') text.pop_back();
-  return text;
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+// Standard output that could not be written (a full disk, a closed pipe) is a failed run.
+int CheckedExit(int status) {
+  std::cout.flush();
+  if (std::cout.fail()) {
+    std::cerr << "nauplius: failed: could not write to standard output\n";
+    return status == nauplius::cli::kExitBadInput ? status : nauplius::cli::kExitNotConverged;
+  }
+  return status;
 }
 
 // CLI11 checks required options before it complains about unknown ones; a user who mistyped
@@ -80,5 +103,5 @@ int main(int argc, char** argv) {
     return kExitNotConverged;
   }
   if (Interrupted() && exit_status != kExitSuccess) return kExitInterrupted;
-  return exit_status;
+  return CheckedExit(exit_status);
 }

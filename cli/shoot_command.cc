@@ -29,7 +29,8 @@ struct ShootOptions {
   std::optional<std::string> guess, csv, plot;
   shooting::GlobalSearchOptions search;
   int max_iterations = 100;
-  double max_seconds = 0.0;
+  // A documented default budget (docs/cli.md): a run never goes on unbounded by accident.
+  double max_seconds = kDefaultShootSeconds;
   bool trace = false;
 };
 
@@ -142,7 +143,8 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
   command->add_flag("--trace", options->trace,
                     "Global search: print each stage (candidates, solves, homotopies) to stderr");
   command->add_option("--max-seconds", options->max_seconds,
-                      "Hard time budget for the whole run (0: none); the best so far is returned");
+                      "Hard time budget for the whole run (0: none); the best so far is returned")
+      ->default_val(kDefaultShootSeconds);
   command
       ->add_option("--max-iterations", options->max_iterations,
                    "Levenberg-Marquardt iterations per local solve")

@@ -30,7 +30,7 @@ struct SweepOptions {
   std::optional<std::string> from_solution, csv, plot;
   int steps = 20, max_points = 0, probe_every = 1, threads = 2;
   unsigned seed = 1;
-  double max_seconds = 0.0;
+  double max_seconds = kDefaultSweepSeconds;
 };
 
 void ValidateOutputs(const SweepOptions& options) {
@@ -248,7 +248,8 @@ void RegisterSweepCommand(CLI::App& app, int& exit_status) {
   command->add_option("--seed", options->seed, "Seed of the global searches")->default_val(1);
   command->add_option("--threads", options->threads, "Worker threads")->default_val(2);
   command->add_option("--max-seconds", options->max_seconds,
-                      "Hard time budget for the whole sweep (0: none)");
+                      "Hard time budget for the whole sweep (0: none)")
+      ->default_val(kDefaultSweepSeconds);
   command->add_option("--csv", options->csv, "Write one row per grid value reached to FILE")->type_name("FILE");
   command
       ->add_option("--plot", options->plot,

@@ -540,9 +540,8 @@ class Sweep {
     e.nodes = f.NodesOf(x);
     e.gauges = ChooseGauges(here.bc, !e.structure.unconstrained(), e.structure.pins_ends());
     if (e.structure.unconstrained()) {
-      bool sampled = false;
-      const auto samples = SampleLegAngles(here, e.nodes, 32, &sampled);
-      if (sampled) e.box_shift = FitToBox(here.bc, samples);
+      const auto samples = SampleLegAngles(here, e.nodes, options_.flow.integrator.stop);
+      if (samples) e.box_shift = FitToBox(here.bc, *samples);
       if (e.box_shift.any()) ApplyBoxShift(e.box_shift, e.nodes);
     }
     if (options_.verify_every_point) {

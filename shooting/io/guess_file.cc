@@ -9,6 +9,7 @@
 #include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/shooting/io/files.h"
+#include "nauplius/shooting/io/json_input.h"
 #include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 
@@ -48,10 +49,18 @@ ArcStructure StructureFromJson(const nlohmann::json& arcs, double horizon, const
       throw core::InputError(where + ": arc kind must be 'interior' or 'boundary', got '" + kind + "'");
     }
     a.segments = arc.at("segments").get<int>();
+    if (a.segments < 1 || a.segments > kMaxSegments) {
+      throw core::InputError(fmt::format("{}: every arc needs 1 to {} segments", where, kMaxSegments));
+    }
     if (!s.arcs.empty()) s.junctions.push_back(arc.at("t0").get<double>());
     s.arcs.push_back(a);
   }
   s.Validate(horizon);
+  // The limit of docs/guarantees.md is on the whole extremal, not per arc.
+  if (s.total_segments() > kMaxSegments) {
+    throw core::InputError(fmt::format("{}: the arcs have {} segments in all, more than {}", where,
+                                       s.total_segments(), kMaxSegments));
+  }
   return s;
 }
 
@@ -67,12 +76,7 @@ std::vector<EndFace> EndFacesFromJson(const nlohmann::json& faces, const std::st
 }
 
 Guess FromJson(const std::string& text, const std::string& where, const ShootingProblem& problem) {
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw core::InputError(where + " is not valid JSON: " + e.what());
-  }
+  const nlohmann::json doc = ParseJsonInput(text, where);
   if (!doc.is_object()) throw core::InputError(where + " must hold a JSON object");
   Guess guess;
   guess.structure = ArcStructure::SingleInterior(problem.segments);
@@ -170,15 +174,36 @@ Guess FromCsv(const std::string& text, const std::string& where, const ShootingP
   return guess;
 }
 
-}  // namespace
-
-Guess ParseGuess(const std::string& text, const std::string& where,
-                 const ShootingProblem& problem) {
+// JSON when it starts like a JSON document (an object, an array, a number or a string: a CSV
+// starts with its header's letters), so that "[…]" or "42" is refused as JSON, not read as CSV.
+bool LooksLikeJson(std::string_view text) {
   std::size_t first = 0;
   while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
-  if (first == text.size()) throw core::InputError(where + " is empty");
+  if (first == text.size()) return false;
+  const char c = text[first];
+  return c == '{' || c == '[' || c == '"' || c == '-' || std::isdigit(static_cast<unsigned char>(c));
+}
+
+// Lone carriage returns (old Mac line endings) as newlines, so the CSV reader sees its rows.
+std::string WithNewlines(std::string_view text) {
+  std::string out(text);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    if (out[i] == '\r' && (i + 1 == out.size() || out[i + 1] != '\n')) out[i] = '\n';
+  }
+  return out;
+}
+
+}  // namespace
+
+Guess ParseGuess(const std::string& raw, const std::string& where,
+                 const ShootingProblem& problem) {
+  const std::string_view text = WithoutByteOrderMark(raw);
+  if (text.find_first_not_of(" \t\r\n\f\v") == std::string_view::npos) {
+    throw core::InputError(where + " is empty");
+  }
   try {
-    return text[first] == '{' ? FromJson(text, where, problem) : FromCsv(text, where, problem);
+    return LooksLikeJson(text) ? FromJson(std::string(text), where, problem)
+                               : FromCsv(WithNewlines(text), where, problem);
   } catch (const core::InputError& e) {
     const std::string message = e.what();
     throw core::InputError(message.rfind(where, 0) == 0 ? message : where + ": " + message);

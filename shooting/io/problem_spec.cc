@@ -9,6 +9,7 @@
 
 #include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/files.h"
+#include "nauplius/shooting/io/json_input.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::shooting {
@@ -45,7 +46,7 @@ void ReadCase(const ProblemRequest& request, ProblemSpec& spec, std::string& hor
                            KnownCases(directory) + ")");
   }
   try {
-    const nlohmann::json doc = nlohmann::json::parse(ReadInputFile(path, "case file"));
+    const nlohmann::json doc = ParseJsonInput(ReadInputFile(path, "case file"), "case file '" + path + "'");
     spec.bc_text = doc.at("bc").get<std::string>();
     if (horizon.empty() && doc.contains("T")) horizon = doc["T"].get<std::string>();
     spec.box = doc.value("box", false);

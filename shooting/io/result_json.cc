@@ -157,7 +157,8 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
     doc["T"] = spec.problem.horizon;
     doc["bc"] = spec.bc_text;
   }
-  doc["status"] = report.status;
+  doc["status"] = ShootStatusName(report.status);
+  doc["cut_short"] = report.cut_short;
   doc["reason"] = report.reason;
   doc["extremals"] = nlohmann::json::array();
   for (const Extremal* e : report.extremals) doc["extremals"].push_back(ExtremalSummaryJson(spec, *e));
@@ -251,28 +252,45 @@ TrajectoryTable Trajectory(const Extremal& extremal) {
   return table;
 }
 
+const char* ShootStatusName(ShootStatus status) {
+  switch (status) {
+    case ShootStatus::kConverged:
+      return "converged";
+    case ShootStatus::kNotConverged:
+      return "not_converged";
+    case ShootStatus::kOutsideBox:
+      return "outside_box";
+    case ShootStatus::kNoStart:
+      return "no_start";
+    case ShootStatus::kStopped:
+      return "stopped";
+  }
+  return "unknown";
+}
+
 ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
   ShootReport report;
   report.search = &found;
   report.seed = seed;
   for (const auto& e : found.extremals) report.extremals.push_back(&e);
   const char* limited = found.time_limited ? " (time limit reached)" : "";
+  report.cut_short = found.time_limited;
   if (!found.extremals.empty()) {
     report.best = &found.extremals.front();
-    report.status = "converged";
+    report.status = ShootStatus::kConverged;
     report.reason = fmt::format("lowest of {} distinct converged extremals{}",
                                 found.extremals.size(), limited);
   } else if (!found.outside_box.empty()) {
     report.best = &found.outside_box.front();
-    report.status = "outside_box";
+    report.status = ShootStatus::kOutsideBox;
     report.reason = fmt::format("the extremals found leave the leg box (by {:.3g}){}",
                                 report.best->verification.box_violation, limited);
   } else if (found.any_attempt) {
     report.best = &found.best_failed;
-    report.status = found.time_limited ? "stopped" : "not_converged";
+    report.status = found.time_limited ? ShootStatus::kStopped : ShootStatus::kNotConverged;
     report.reason = fmt::format("no shooting run converged ({} runs){}", found.shooting_runs, limited);
   } else {
-    report.status = found.time_limited ? "stopped" : "no_start";
+    report.status = found.time_limited ? ShootStatus::kStopped : ShootStatus::kNoStart;
     report.reason = fmt::format("the global search found no usable start ({} candidates){}",
                                 found.candidates, limited);
   }
@@ -284,15 +302,17 @@ ShootReport LocalSolveReport(const Extremal& extremal) {
   report.best = &extremal;
   if (extremal.converged()) {
     report.extremals = {&extremal};
-    report.status = "converged";
+    report.status = ShootStatus::kConverged;
     report.reason = "converged from the guess";
     return report;
   }
-  report.status = extremal.solve.termination == ShootingTermination::kStopped ? "stopped"
-                                                                               : "not_converged";
+  const bool stopped = extremal.solve.termination == ShootingTermination::kStopped;
+  report.status = stopped ? ShootStatus::kStopped : ShootStatus::kNotConverged;
+  report.cut_short = stopped;
   const auto unmet = extremal.verification.unmet_messages();
+  // A stopped solve's re-integration fails too (same deadline): the solve's message says why.
   report.reason = "not converged from the guess (" +
-                  (unmet.empty() ? extremal.solve.message : unmet.front()) + ")";
+                  (unmet.empty() || stopped ? extremal.solve.message : unmet.front()) + ")";
   return report;
 }
 

@@ -27,13 +27,24 @@ nlohmann::json ArcsJson(const Extremal& extremal, double horizon);
 nlohmann::json EndFacesJson(const Extremal& extremal);
 
 // What a `shoot` run found. `best` may be null (nothing usable: status "no_start").
+// The outcome of a shoot run (docs/json.md, "status").
+enum class ShootStatus {
+  kConverged,     // a verified extremal (the best found, even if the deadline cut the run short)
+  kNotConverged,  // attempts, none verified
+  kOutsideBox,    // verified extremals, none inside the box (with --box)
+  kNoStart,       // the global search found no usable start
+  kStopped,       // the deadline or a signal ended the run before any verified extremal
+};
+const char* ShootStatusName(ShootStatus status);  // "converged", "not_converged", ...
+
 struct ShootReport {
   const Extremal* best = nullptr;
   std::vector<const Extremal*> extremals;  // distinct converged ones, lowest first
   const GlobalSearchResult* search = nullptr;  // null for a local solve from a guess
   unsigned seed = 1;
-  std::string status;  // "converged", "not_converged", "outside_box", "no_start", "stopped"
-  std::string reason;  // one line
+  ShootStatus status = ShootStatus::kNotConverged;
+  bool cut_short = false;  // the deadline or a signal ended the run (whatever its status)
+  std::string reason;      // one line
 };
 nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report);
 

@@ -34,7 +34,7 @@ std::unique_ptr<ShootRun> RunShoot(const ProblemSpec& spec, const ShootSettings&
     try {
       guess = ParseGuess(*guess_text, guess_name, spec.problem);
     } catch (const core::NumericalError& e) {
-      run->report.status = "not_converged";
+      run->report.status = ShootStatus::kNotConverged;
       run->report.reason = e.what();
       return run;
     }

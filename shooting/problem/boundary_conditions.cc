@@ -81,11 +81,19 @@ bool ReadReference(const std::string& s, std::size_t& pos, const std::string& it
 }
 
 double Value(const std::string& text, const std::string& item) {
+  double value = 0.0;
   try {
-    return EvaluateExpression(text);
+    value = EvaluateExpression(text);
   } catch (const std::invalid_argument& e) {
     throw core::InputError("in '" + item + "': " + e.what());
   }
+  // Beyond this, energies (∝ distance² or angle²) and the work to reach them leave double
+  // precision and any time budget; refused before computing (docs/guarantees.md, "Limits").
+  if (std::abs(value) > kMaxBoundaryValue) {
+    throw core::InputError(fmt::format("in '{}': the value {:g} is beyond the supported ±{:g}", item,
+                                       value, kMaxBoundaryValue));
+  }
+  return value;
 }
 
 BoundaryEquation ParseEquation(const std::string& item) {

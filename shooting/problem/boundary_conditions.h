@@ -23,6 +23,10 @@ inline constexpr int kPhaseDim = 10;       // z = (q, p)
 const char* ComponentName(int component);  // "x", "y", "phi", "theta1", "theta2"
 
 // a·c(0) + b·c(T) = value for component c (0..4).
+// The largest |value| a boundary equation may have (x(T)=1e308 used to overflow inside the
+// far-target homotopy after seconds of work).
+inline constexpr double kMaxBoundaryValue = 1e6;
+
 struct BoundaryEquation {
   int component = 0;
   double at_start = 0.0;  // a

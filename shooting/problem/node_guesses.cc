@@ -11,16 +11,17 @@
 namespace nauplius::shooting {
 
 namespace {
-hamiltonian::NormalFlow GuessFlow() {
+hamiltonian::NormalFlow GuessFlow(const core::StopToken& stop) {
   hamiltonian::FlowOptions options;
   options.integrator.rtol = 1e-10;
+  options.integrator.stop = stop;
   return hamiltonian::NormalFlow(core::SwimmerModel{2}, options);
 }
 }  // namespace
 
 Nodes NodesFromInitialState(const ShootingProblem& problem,
-                            const Eigen::Matrix<double, 10, 1>& z0) {
-  return NodesFromTrajectory(problem, {0.0}, {z0}, true);
+                            const Eigen::Matrix<double, 10, 1>& z0, const core::StopToken& stop) {
+  return NodesFromTrajectory(problem, {0.0}, {z0}, true, stop);
 }
 
 namespace {
@@ -47,22 +48,24 @@ void ValidateSamples(const std::vector<double>& times,
 }  // namespace
 
 Nodes NodesFromTrajectory(const ShootingProblem& problem, const std::vector<double>& times,
-                          const std::vector<Eigen::Matrix<double, 10, 1>>& states, bool propagate) {
+                          const std::vector<Eigen::Matrix<double, 10, 1>>& states, bool propagate,
+                          const core::StopToken& stop) {
   problem.Validate();
   std::vector<double> node_times(problem.segments + 1);
   for (int k = 0; k <= problem.segments; ++k) node_times[k] = problem.node_time(k);
-  return NodesAtTimes(node_times, times, states, propagate);
+  return NodesAtTimes(node_times, times, states, propagate, stop);
 }
 
 Nodes NodesAtTimes(const std::vector<double>& node_times, const std::vector<double>& times,
-                   const std::vector<Eigen::Matrix<double, 10, 1>>& states, bool propagate) {
+                   const std::vector<Eigen::Matrix<double, 10, 1>>& states, bool propagate,
+                   const core::StopToken& stop) {
   ValidateSamples(times, states);
   const double horizon = node_times.back();
   if (!propagate && times.back() < horizon * (1 - 1e-12)) {
     throw core::InputError(fmt::format("guess trajectory ends at t = {:g}, before T = {:g}",
                                        times.back(), horizon));
   }
-  hamiltonian::NormalFlow flow = GuessFlow();
+  hamiltonian::NormalFlow flow = GuessFlow(stop);
   Nodes nodes(10, static_cast<Eigen::Index>(node_times.size()));
   std::size_t i = 0;  // node times increase, so the sample index only moves forward
   for (std::size_t k = 0; k < node_times.size(); ++k) {

@@ -105,7 +105,7 @@ bool LegsPeriodic(const BoundaryConditions& bc) {
 
 // A random costate start: q(0) from the BC (free angles random in the box), p(0) random with
 // the transversality conditions at t = 0 imposed.
-Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng) {
+Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng, const core::StopToken& stop) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::Matrix<double, 10, 1> z0 = Eigen::Matrix<double, 10, 1>::Zero();
@@ -126,7 +126,7 @@ Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng) {
       if (system.start(r, j) != 0.0 && system.end.row(r).cwiseAbs().sum() == 0.0) z0[j] = 0.0;
     }
   }
-  return NodesFromInitialState(problem, z0);
+  return NodesFromInitialState(problem, z0, stop);
 }
 
 class GlobalSearch {
@@ -457,7 +457,7 @@ class GlobalSearch {
       states.push_back(moved);
     }
     times.front() = 0.0;
-    return NodesFromTrajectory(problem_, times, states, true);
+    return NodesFromTrajectory(problem_, times, states, true, stop_);
   }
 
   // Far targets (docs/methods.md §M6, "Far targets"): the direct stage resolves strokes of a
@@ -487,11 +487,11 @@ class GlobalSearch {
 
   // An extremal's trajectory at the node times of `problem` (integrated from the nearest of
   // its own nodes).
-  static Nodes ResampleExtremal(const Extremal& e, const ShootingProblem& problem) {
+  Nodes ResampleExtremal(const Extremal& e, const ShootingProblem& problem) const {
     const std::vector<double> times = e.structure.NodeTimes(problem.horizon);
     std::vector<Eigen::Matrix<double, 10, 1>> states;
     for (Eigen::Index k = 0; k < e.nodes.cols(); ++k) states.push_back(e.nodes.col(k));
-    return NodesFromTrajectory(problem, times, states, true);
+    return NodesFromTrajectory(problem, times, states, true, stop_);
   }
 
   // The continuation from λ0 to 1 in pieces of growth kTargetGrowth; at the start of each
@@ -529,7 +529,15 @@ class GlobalSearch {
       current.structure = ArcStructure::SingleInterior(here.segments);
       c.from = lambda;
       c.to = next;
-      ContinuationResult piece = Continue(here, swept, current, c);
+      ContinuationResult piece;
+      try {
+        piece = Continue(here, swept, current, c);
+      } catch (const core::InputError& e) {
+        // The homotopy's own parameters (λ steps of a far target) out of range: this start
+        // fails, the input was valid.
+        Trace(std::string("target homotopy refused: ") + e.what());
+        return std::nullopt;
+      }
       Trace(fmt::format("target homotopy piece {:.3g} -> {:.3g} (K {}): {} after {} points", lambda,
                         next, here.segments, piece.message, piece.points.size()));
       if (!piece.completed() || piece.points.empty()) return std::nullopt;
@@ -552,7 +560,7 @@ class GlobalSearch {
     std::vector<Start> starts;
     for (int r = 0; r < count && !Stopped(); ++r) {
       try {
-        starts.push_back({RandomCostateStart(problem_, rng), {"random costate", r, -1, ""}, 0.0});
+        starts.push_back({RandomCostateStart(problem_, rng, stop_), {"random costate", r, -1, ""}, 0.0});
       } catch (const core::NumericalError&) {
         // The flow from this costate blew up before T: not a usable start.
       }
@@ -619,7 +627,7 @@ class GlobalSearch {
         states[k] = start.nodes.col(k);
       }
       try {
-        guess = NodesFromTrajectory(problem, times, states, true);
+        guess = NodesFromTrajectory(problem, times, states, true, stop_);
       } catch (const core::NumericalError&) {
         problem.segments = problem_.segments;  // keep the fitted nodes as they are
       }

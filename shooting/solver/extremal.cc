@@ -34,9 +34,8 @@ Extremal SolveOnce(const ShootingProblem& problem, Nodes guess, const ExtremalOp
   extremal.nodes = std::move(guess);
   if (extremal.nodes.allFinite()) {
     // Exact symmetries: they move the solution within its family, never off it.
-    bool sampled = false;
-    const auto samples = SampleLegAngles(problem, extremal.nodes, 32, &sampled);
-    if (sampled) extremal.box_shift = FitToBox(problem.bc, samples);
+    const auto samples = SampleLegAngles(problem, extremal.nodes, options.shooting.flow.integrator.stop);
+    if (samples) extremal.box_shift = FitToBox(problem.bc, *samples);
     if (extremal.box_shift.any()) ApplyBoxShift(extremal.box_shift, extremal.nodes);
   }
   extremal.verification = VerifyExtremal(problem, extremal.nodes, options.verification);
@@ -54,14 +53,15 @@ bool WorthRefining(const Extremal& e) {
 
 // The trajectory of `e` at twice the segments, each new node integrated from the nearest old
 // one (not interpolated: the flow amplifies interpolation errors).
-Nodes Resampled(const ShootingProblem& coarse, const Nodes& nodes, const ShootingProblem& fine) {
+Nodes Resampled(const ShootingProblem& coarse, const Nodes& nodes, const ShootingProblem& fine,
+                const core::StopToken& stop) {
   std::vector<double> times(coarse.segments + 1);
   std::vector<Eigen::Matrix<double, 10, 1>> states(coarse.segments + 1);
   for (int k = 0; k <= coarse.segments; ++k) {
     times[k] = coarse.node_time(k);
     states[k] = nodes.col(k);
   }
-  return NodesFromTrajectory(fine, times, states, true);
+  return NodesFromTrajectory(fine, times, states, true, stop);
 }
 
 }  // namespace
@@ -76,7 +76,7 @@ Extremal SolveExtremal(const ShootingProblem& problem, Nodes guess,
     finer.segments = 2 * current.segments;
     Nodes resampled;
     try {
-      resampled = Resampled(current, extremal.nodes, finer);
+      resampled = Resampled(current, extremal.nodes, finer, options.shooting.flow.integrator.stop);
     } catch (const core::NumericalError&) {
       break;
     }

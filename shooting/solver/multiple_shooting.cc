@@ -2,6 +2,9 @@
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
+#include <glog/logging.h>
+
+#include <mutex>
 
 #include <chrono>
 #include <Eigen/QR>
@@ -157,6 +160,16 @@ ceres::Solver::Options SolverOptions(const ShootingOptions& options) {
   return solver;
 }
 
+// Ceres reports through glog even when SILENT ("Terminating: Residual and Jacobian evaluation
+// failed." after a deadline or a failed integration): every outcome is already in the typed
+// summary, so below FATAL nothing is logged — unless the host program set glog up itself.
+void SilenceCeresLogging() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (!google::IsGoogleLoggingInitialized()) FLAGS_minloglevel = google::GLOG_FATAL;
+  });
+}
+
 // Ceres' problem over the node and junction blocks; held components of z(0) fixed.
 struct CeresSetup {
   std::unique_ptr<SharedEvaluation> shared;
@@ -203,15 +216,17 @@ double EvaluateWorst(ceres::Problem& problem) {
 
 void SetTermination(const ProgressCallback& callback, const ShootingOptions& options,
                     double worst, const std::string& ceres_message, ShootingSummary& summary) {
+  // A deadline aborts the integrations it interrupts, so it is asked first: a stopped run is
+  // not an integration failure.
   if (worst <= options.target_residual) {
     summary.termination = ShootingTermination::kConverged;
     summary.message = fmt::format("residual {:.2e} <= {:.0e}", worst, options.target_residual);
-  } else if (!std::isfinite(worst)) {
-    summary.termination = ShootingTermination::kIntegrationFailure;
-    summary.message = "a segment cannot be integrated at the last iterate";
   } else if (callback.stopped() || options.flow.integrator.stop.stop_requested()) {
     summary.termination = ShootingTermination::kStopped;
     summary.message = std::string("stopped: ") + options.flow.integrator.stop.reason();
+  } else if (!std::isfinite(worst)) {
+    summary.termination = ShootingTermination::kIntegrationFailure;
+    summary.message = "a segment cannot be integrated at the last iterate";
   } else if (callback.abandoned()) {
     summary.termination = ShootingTermination::kAbandoned;
     summary.message = fmt::format("abandoned: residual {:.2e} > {:.0e} after {} iterations", worst,
@@ -346,6 +361,7 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
 
   ShootingSummary summary;
   summary.initial_residual = EvaluateWorst(*setup.problem);
+  SilenceCeresLogging();
   ceres::Solver::Options solver = SolverOptions(options);
   ProgressCallback callback(options.target_residual, options);
   solver.callbacks.push_back(&callback);

@@ -223,14 +223,16 @@ std::vector<std::string> Verification::unmet_messages() const {
   return messages;
 }
 
-std::vector<Eigen::Vector2d> SampleLegAngles(const ShootingProblem& problem, const Nodes& nodes,
-                                             int samples_per_segment, bool* ok) {
+std::optional<std::vector<Eigen::Vector2d>> SampleLegAngles(const ShootingProblem& problem,
+                                                            const Nodes& nodes,
+                                                            const core::StopToken& stop,
+                                                            int samples_per_segment) {
   hamiltonian::FlowOptions flow_options;
   flow_options.integrator.rtol = kShootingRtol;
   flow_options.integrator.atol = kShootingAtol;
+  flow_options.integrator.stop = stop;
   hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
   std::vector<Eigen::Vector2d> samples;
-  if (ok) *ok = true;
   for (int k = 0; k < problem.segments; ++k) {
     Vector10 z = nodes.col(k);
     hamiltonian::OutputRequest output =
@@ -238,8 +240,7 @@ std::vector<Eigen::Vector2d> SampleLegAngles(const ShootingProblem& problem, con
     output.every_step = true;
     output.observer = [&](double, const double* y) { samples.emplace_back(y[3], y[4]); };
     if (!flow.Trace(problem.node_time(k), problem.node_time(k + 1), z.data(), output).ok()) {
-      if (ok) *ok = false;
-      break;
+      return std::nullopt;
     }
   }
   return samples;

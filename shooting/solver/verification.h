@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -108,9 +109,11 @@ Verification VerifyExtremal(const ShootingProblem& problem, const Nodes& nodes,
                             const VerificationOptions& options = {});
 
 // Samples of (θ1, θ2) along the trajectory from the nodes (integrated at the solve
-// tolerance), used to choose a box shift. `ok` (if given) is false when an integration failed
-// (the samples then stop there).
-std::vector<Eigen::Vector2d> SampleLegAngles(const ShootingProblem& problem, const Nodes& nodes,
-                                             int samples_per_segment = 32, bool* ok = nullptr);
+// tolerance, under the run's deadline `stop`), used to choose a box shift; nothing when an
+// integration failed or was stopped.
+std::optional<std::vector<Eigen::Vector2d>> SampleLegAngles(const ShootingProblem& problem,
+                                                            const Nodes& nodes,
+                                                            const core::StopToken& stop,
+                                                            int samples_per_segment = 32);
 
 }  // namespace nauplius::shooting

@@ -203,3 +203,86 @@ def test_many_threads_keep_stderr_to_one_line_per_message(tmp_path):
     result, _ = run(["shoot", "--case", "a", "--threads", "16"], tmp_path)
     assert result.returncode == 0
     assert result.stderr.strip() == "", result.stderr
+
+
+# The second audit (docs/guarantees.md): each finding, on cases of the same kind.
+
+def test_a_full_standard_output_is_a_failure():
+    for arguments in (["brackets", "--at", "0,1,4"], ["paper"]):
+        with open("/dev/full", "w") as full:
+            result = subprocess.run([CLI, *arguments], stdout=full, stderr=subprocess.PIPE,
+                                    text=True, timeout=60)
+        assert result.returncode == 1, arguments
+        assert "standard output" in result.stderr
+
+
+def test_control_bytes_of_the_input_never_reach_the_terminal(tmp_path):
+    result, _ = run(["shoot", "--bc", "x(T)=\x1b[31m1\x07"], tmp_path)
+    assert result.returncode == 2
+    assert "\x1b" not in result.stderr and "\x07" not in result.stderr
+    assert "\\x1b" in result.stderr
+
+
+@pytest.mark.parametrize("content, message", [
+    ('\ufeff{"q0": [0, 0, 0, 1, 4]}', "needs 'q0' and 'p0'"),    # BOM, then JSON
+    ("[1, 2, 3]", "must hold a JSON object"),
+    ("  42\n", "must hold a JSON object"),
+    ("DEEP", "nested deeper than 64 levels"),  # 2 MB of "[", made below (not in the test id)
+])
+def test_json_guesses_are_read_as_json(content, message, tmp_path):
+    if content == "DEEP":
+        content = "[" * 2_000_000
+    (tmp_path / "guess.json").write_text(content, encoding="utf-8")
+    result, seconds = run(["shoot", "--case", "a", "--guess", "guess.json"], tmp_path)
+    assert result.returncode == 2 and message in result.stderr, result.stderr
+    assert seconds < 5
+
+
+def test_csv_guesses_with_a_bom_or_old_mac_line_endings(tmp_path):
+    rows = "t,x,y,phi,theta1,theta2\r0,0,0,0,1,4\r"
+    (tmp_path / "cr.csv").write_text(rows, encoding="utf-8", newline="")
+    result, _ = run(["shoot", "--case", "a", "--guess", "cr.csv"], tmp_path)
+    assert result.returncode == 2 and "at least 3 rows" in result.stderr, result.stderr
+    (tmp_path / "bom.csv").write_text("\ufeff" + rows.replace("\r", "\n"), encoding="utf-8")
+    result, _ = run(["shoot", "--case", "a", "--guess", "bom.csv"], tmp_path)
+    assert "missing t" not in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize("bc", ["x(T)=1e308, y(T)=0, stroke", "x(T)=0, y(T)=-3e7",
+                                "phi(0)=0, phi(T)=1e200"])
+def test_huge_boundary_values_are_refused_up_front(bc, tmp_path):
+    result, seconds = run(["shoot", "--bc", bc, "--json", "out.json"], tmp_path)
+    assert result.returncode == 2 and "beyond the supported" in result.stderr, result.stderr
+    assert seconds < 2 and not (tmp_path / "out.json").exists()
+
+
+@pytest.mark.parametrize("bc", ["theta1(0)=1, theta1(T)=3e5", "x(T)=1e-290, y(T)=0, stroke",
+                                "phi(0)=0, phi(T)=7e5"])
+def test_deadlines_hold_where_flows_are_hard(bc, tmp_path):
+    result, seconds = run(["shoot", "--bc", bc, "--max-seconds", "0.4", "--json", "out.json"],
+                          tmp_path)
+    assert result.returncode in (0, 1), result.stderr
+    assert seconds < 0.4 + 1.0, f"{seconds:.2f} s"
+    document = json.loads((tmp_path / "out.json").read_text())
+    assert document["cut_short"] is True or document["status"] == "converged"
+
+
+def test_a_deadline_during_a_guess_solve_says_stopped(tmp_path):
+    first, _ = run(["shoot", "--case", "elastica", "--json", "elastica.json"], tmp_path)
+    assert first.returncode == 0
+    result, _ = run(["shoot", "--bc", "x(T)=0.1, y(T)=0.5, stroke", "--T", "8", "--guess",
+                     "elastica.json", "--max-seconds", "0.02", "--json", "out.json"], tmp_path)
+    document = json.loads((tmp_path / "out.json").read_text())
+    assert document["status"] == "stopped" and document["cut_short"] is True
+    assert "integration" not in document["reason"]
+
+
+def test_a_multi_arc_guess_is_held_to_the_total_segment_limit(tmp_path):
+    arcs = [{"kind": "interior", "t0": 0, "t1": 3, "segments": 1500},
+            {"kind": "boundary", "face": "theta1=pi", "t0": 3, "t1": 6.283185307179586,
+             "segments": 1500}]
+    nodes = [[0.0] + [0.0] * 10 for _ in range(3001)]
+    (tmp_path / "guess.json").write_text(json.dumps({"arcs": arcs, "nodes": nodes}))
+    result, seconds = run(["shoot", "--case", "rotation", "--guess", "guess.json"], tmp_path)
+    assert result.returncode == 2 and "more than 2000" in result.stderr, result.stderr
+    assert seconds < 5
