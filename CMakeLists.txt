@@ -23,6 +23,14 @@ if(NAUPLIUS_SANITIZE_THREAD)
   add_compile_options(-O1 -g -fsanitize=thread)
   add_link_options(-fsanitize=thread)
 endif()
+# libFuzzer builds (clang only; scripts/fuzz.sh): every library instrumented for coverage with
+# AddressSanitizer + UndefinedBehaviorSanitizer, the fuzz programs of tests/fuzz.
+option(NAUPLIUS_FUZZ "Build the libFuzzer programs of tests/fuzz (clang)" OFF)
+if(NAUPLIUS_FUZZ)
+  add_compile_options(-O1 -g -fsanitize=fuzzer-no-link,address,undefined
+                      -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(NAUPLIUS_SANITIZE)
   add_compile_options(-O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer)
@@ -56,6 +64,9 @@ add_subdirectory(cli)
 
 nauplius_install_package()
 
+if(NAUPLIUS_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 if(NAUPLIUS_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)
   enable_testing()

@@ -14,6 +14,8 @@ namespace {
 
 std::atomic<bool> interrupted{false};
 
+// The first SIGINT/SIGTERM asks the run to stop and write what it has (docs/cli.md); a second
+// one ends the process at once (the default action, restored by SA_RESETHAND).
 extern "C" void OnInterrupt(int) { interrupted.store(true); }
 
 }  // namespace
@@ -98,6 +100,7 @@ const core::StopToken& RunStopToken() {
 void InstallInterruptHandler() {
   struct sigaction action {};
   action.sa_handler = OnInterrupt;
+  action.sa_flags = SA_RESETHAND;
   sigemptyset(&action.sa_mask);
   sigaction(SIGINT, &action, nullptr);
   sigaction(SIGTERM, &action, nullptr);

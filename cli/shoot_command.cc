@@ -46,12 +46,14 @@ void PrintLmProgress(int iteration, double residual) {
             << std::flush;
 }
 
-// Writes the requested outputs for the report; returns the exit status.
+// Writes the requested outputs for the report; returns the exit status. Interrupted, the run
+// still writes its JSON and CSV with the best result so far (`cut_short`), skips the figure,
+// and exits 130 (docs/cli.md).
 int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
            const shooting::ShootReport& report) {
-  if (Interrupted()) return kExitInterrupted;
+  const bool interrupted = Interrupted();
   if (report.best && options.csv) WriteTrajectoryCsv(*options.csv, *report.best);
-  if (report.best && options.plot) PlotExtremal(*options.plot, spec, *report.best);
+  if (report.best && options.plot && !interrupted) PlotExtremal(*options.plot, spec, *report.best);
   if (!options.output.text()) {
     EmitJson(options.output, shooting::ShootJson(spec, report));
   } else if (report.best) {
@@ -61,6 +63,10 @@ int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
       for (const shooting::Extremal* e : report.extremals) std::cout << fmt::format(" {:.10g}", e->energy());
       std::cout << '\n';
     }
+  }
+  if (interrupted) {
+    std::cerr << "nauplius: interrupted: " << report.reason << '\n';
+    return kExitInterrupted;
   }
   if (!report.best || !report.best->converged()) {
     std::cerr << "nauplius: " << report.reason << '\n';

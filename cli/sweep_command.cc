@@ -190,10 +190,11 @@ int RunSweep(const SweepOptions& options) {
   }
   const shooting::SweepOutcome outcome = shooting::RunSweep(spec.problem, request);
   if (request.continuation.progress) std::cerr << '\n';
-  if (Interrupted()) return kExitInterrupted;
+  // Interrupted, the points so far are still written (JSON, CSV; no figure), then exit 130.
+  const bool interrupted = Interrupted();
   const shooting::ContinuationResult& r = outcome.result;
   if (outcome.started && options.csv) WriteGridCsv(*options.csv, r);
-  if (outcome.started && options.plot) PlotSweep(*options.plot, options.vary, r);
+  if (outcome.started && options.plot && !interrupted) PlotSweep(*options.plot, options.vary, r);
   if (!options.output.text()) {
     nlohmann::json doc = shooting::SweepJson(spec, options.vary, options.method, r, options.probe_every);
     if (!outcome.started) {
@@ -205,6 +206,7 @@ int RunSweep(const SweepOptions& options) {
   } else if (outcome.started) {
     PrintSweep(options.vary, request.continuation, r);
   }
+  if (interrupted) return kExitInterrupted;
   if (!outcome.started) {
     std::cerr << "nauplius: " << outcome.reason << '\n';
     return kExitNotConverged;

@@ -4,8 +4,9 @@
 #   ./scripts/test.sh         the fast suite (the README's test command, ≤ 3 minutes on 2
 #                             cores): every C++, Python and CLI test except those labelled
 #                             "long" (tests/long_tests.cmake)
-#   ./scripts/test.sh --all   the fast suite, then the long tests and the sanitizer job
-#                             (scripts/sanitizer-tests.sh: ASan+UBSan, ThreadSanitizer) — CI
+#   ./scripts/test.sh --all   the fast suite, then the long tests, the sanitizer job
+#                             (scripts/sanitizer-tests.sh: ASan+UBSan, ThreadSanitizer) and
+#                             the fuzzers (scripts/fuzz.sh, 30 s per target) — what CI runs
 set -euo pipefail
 cd "$(dirname "$0")/.."
 case "${1:-}" in
@@ -13,6 +14,7 @@ case "${1:-}" in
   --all)
     ctest --test-dir build -j2 --output-on-failure -LE long
     ctest --test-dir build -j2 --output-on-failure -L long --timeout 900
-    ./scripts/sanitizer-tests.sh ;;
+    ./scripts/sanitizer-tests.sh
+    ./scripts/fuzz.sh ;;
   *) echo "usage: scripts/test.sh [--all]" >&2; exit 2 ;;
 esac

@@ -41,6 +41,11 @@ nauplius_add_test(shooting_tests
           shooting/continuation/continuation_test.cc
   LIBS nauplius::shooting_io)
 
+nauplius_add_test(fuzz_replay_tests
+  SOURCES fuzz/fuzz_replay_test.cc fuzz/fuzz_entries.cc
+  LIBS nauplius::shooting_io)
+target_compile_definitions(fuzz_replay_tests PRIVATE NAUPLIUS_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+
 nauplius_add_test(abnormal_tests
   SOURCES abnormal/abnormal_test.cc
   LIBS nauplius::abnormal)

@@ -273,7 +273,8 @@ ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
   report.search = &found;
   report.seed = seed;
   for (const auto& e : found.extremals) report.extremals.push_back(&e);
-  const char* limited = found.time_limited ? " (time limit reached)" : "";
+  // What cut the search short, in its own words ("stopped: deadline", "stopped: interrupted").
+  const std::string limited = found.time_limited ? " (" + found.stop_reason + ")" : "";
   report.cut_short = found.time_limited;
   if (!found.extremals.empty()) {
     report.best = &found.extremals.front();

@@ -286,3 +286,27 @@ def test_a_multi_arc_guess_is_held_to_the_total_segment_limit(tmp_path):
     result, seconds = run(["shoot", "--case", "rotation", "--guess", "guess.json"], tmp_path)
     assert result.returncode == 2 and "more than 2000" in result.stderr, result.stderr
     assert seconds < 5
+
+
+def test_an_interrupt_after_a_converged_extremal_keeps_it(tmp_path):
+    # docs/cli.md: SIGINT stops the run, which still writes its JSON with the best verified
+    # extremal so far (cut short) and exits 130; nothing from Ceres reaches stderr. 300 random
+    # costate starts keep the search busy long after its first extremal.
+    import signal
+    process = subprocess.Popen(
+        [CLI, "shoot", "--bc", "x(T)=0.1, y(T)=0.5, stroke", "--trace", "--random-starts", "300",
+         "--json", "out.json"],
+        cwd=tmp_path, stderr=subprocess.PIPE, text=True)
+    lines = []
+    for line in process.stderr:
+        lines.append(line)
+        if "-> converged" in line:
+            break
+    time.sleep(1.0)
+    process.send_signal(signal.SIGINT)
+    rest = process.communicate(timeout=30)[1]
+    assert process.returncode == 130, rest
+    document = json.loads((tmp_path / "out.json").read_text())
+    assert document["status"] == "converged" and document["cut_short"] is True
+    assert document["converged"] is True and "stopped: cancelled" in document["reason"]
+    assert "WARNING" not in rest and "Terminating" not in rest
