@@ -1,6 +1,7 @@
 // `nauplius brackets` as a user runs it: JSON contract of docs/cli.md, text output, bad input.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "tests/cli/cli_test_support.h"
@@ -35,6 +36,13 @@ TEST(BracketsCliTest, TextOutputAndJsonFile) {
   const CommandResult r = RunNauplius("brackets --at 0,0.5,2 --json " + path);
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(r.out.empty());  // --json given: no text on stdout
+  // The file holds the same document as --json - (docs/json.md), read back.
+  std::ifstream file(path);
+  ASSERT_TRUE(file.good()) << path;
+  const auto doc = nlohmann::json::parse(file);
+  const auto reference = nlohmann::json::parse(RunNauplius("brackets --at 0,0.5,2 --json -").out);
+  EXPECT_EQ(doc, reference);
+  EXPECT_EQ(doc["growth_vector"], nlohmann::json::parse("[2,3,5]"));
   const CommandResult text = RunNauplius("brackets --at 0,0.5,2");
   ASSERT_EQ(text.status, 0);
   EXPECT_NE(text.out.find("small growth vector (2,3,5)"), std::string::npos) << text.out;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "tests/shooting/reference_extremals.h"
@@ -178,9 +179,21 @@ TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
   // it stopped, and where the best extremal came from.
   EXPECT_GE(doc["search"]["starts"].get<int>(), 8);
   EXPECT_LE(doc["search"]["starts"].get<int>(), 128);
-  EXPECT_FALSE(doc["search"]["stop_reason"].get<std::string>().empty());
-  EXPECT_FALSE(doc["search"]["best_origin"]["stage"].get<std::string>().empty());
-  EXPECT_TRUE(std::ifstream(png).good());
+  // Why it stopped names the rule (docs/methods.md §M6), where the best came from one stage.
+  const std::string stop = doc["search"]["stop_reason"].get<std::string>();
+  EXPECT_TRUE(stop.find("no lower extremal") != std::string::npos ||
+              stop.find("budget") != std::string::npos)
+      << stop;
+  const std::string stage = doc["search"]["best_origin"]["stage"].get<std::string>();
+  EXPECT_TRUE(stage == "direct" || stage == "random costate" || stage == "near-symmetric" ||
+              stage == "target homotopy" || stage == "box")
+      << stage;
+  // A whole PNG: the signature, a plausible size, and the IEND chunk at the end.
+  std::ifstream image(png, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(image)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 10000u);
+  EXPECT_EQ(bytes.substr(1, 3), "PNG");
+  EXPECT_EQ(bytes.substr(bytes.size() - 8, 4), "IEND");
 }
 
 TEST(ShootCliTest, SearchOptionsAreValidated) {

@@ -55,14 +55,18 @@ TEST(ReducedAbnormalFlowTest, PreservesAbnormalConstraints) {
     double z[10];
     for (int i = 0; i < 5; ++i) z[i] = q[i], z[5 + i] = p[i];
     double worst = 0.0;
+    int observed = 0;
     OutputRequest output;
     output.every_step = true;
     output.observer = [&](double, const double* y) {
       const auto P = flow.Momenta(y);
       worst = std::max({worst, std::abs(P[0]), std::abs(P[1]), std::abs(P[2])});
+      ++observed;
     };
     const IntegrationStatus status = flow.Trace(0.0, 20.0, z, &output);
     ASSERT_TRUE(status.ok()) << status.message;
+    // Every internal step over [0, 20] was seen (a bound on worst needs samples to hold).
+    EXPECT_GE(observed, 20) << "trial " << trial;
     EXPECT_LE(worst, 1e-9) << "trial " << trial;
   }
 }

@@ -102,9 +102,11 @@ def test_bad_options_raise_value_error():
 
 
 def test_no_convergence_is_a_value_not_an_exception(row_a):
+    # A far target (the homotopy needs seconds) cut at 0.5 s: no verified extremal yet.
     stopped = nauplius.shoot("x(T)=0.4, y(T)=2.0, stroke, phi(T)=phi(0)", max_seconds=0.5)
     assert not stopped.converged
-    assert stopped.status in ("stopped", "not_converged", "no_start")
+    assert stopped.status == "stopped"
+    assert json.loads(stopped.to_json())["cut_short"] is True
     few = nauplius.shoot("x(T)=0.3, y(T)=0.1, stroke", guess=row_a, max_iterations=1, nodes=20)
     assert not few.converged and few.status == "not_converged"
 
