@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "nauplius/core/errors.h"
@@ -97,25 +98,60 @@ std::string GnuplotTerminal(const std::string& path, int width, int height) {
   throw core::InputError("--plot FILE must end in .png or .svg, got '" + path + "'");
 }
 
+namespace {
+
+// gnuplot exits 0 when the disk fills mid-image: a PNG must end with its IEND chunk (the last
+// 12 bytes: length 0, "IEND", CRC), an SVG with </svg>. Checked before the rename.
+bool ImageComplete(const std::string& path, bool svg) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return false;
+  const std::streamoff size = in.tellg();
+  if (size < 64) return false;
+  const std::streamoff tail = std::min<std::streamoff>(size, 64);
+  std::string end(static_cast<std::size_t>(tail), '\0');
+  in.seekg(size - tail);
+  in.read(end.data(), tail);
+  if (svg) return end.find("</svg>") != std::string::npos;
+  return end.compare(end.size() - 8, 4, "IEND") == 0;
+}
+
+}  // namespace
+
 void RenderGnuplot(const std::string& output_path, const std::string& script,
                    const std::vector<std::string>& data) {
   std::vector<std::unique_ptr<shooting::TemporaryOutput>> data_files;
   std::string text = script;
+  // The temporary files' names are ours: a failure is reported by the user's path.
+  auto write = [&](const std::string& path, const std::string& content) {
+    try {
+      shooting::WriteFileAtomically(path, content);
+    } catch (const core::IoError& e) {
+      const std::string why = e.what();
+      const std::size_t colon = why.rfind(": ");
+      throw core::IoError("--plot '" + output_path + "' could not be written" +
+                          (colon == std::string::npos ? "" : why.substr(colon)));
+    }
+  };
   for (std::size_t i = 0; i < data.size(); ++i) {
     data_files.push_back(std::make_unique<shooting::TemporaryOutput>(output_path, ".data"));
-    shooting::WriteFileAtomically(data_files.back()->path(), data[i]);
+    write(data_files.back()->path(), data[i]);
     ReplaceAll(text, "@DATA" + std::to_string(i) + "@", GnuplotQuoted(data_files.back()->path()));
   }
   shooting::TemporaryOutput image(output_path);
   ReplaceAll(text, "@OUTPUT@", GnuplotQuoted(image.path()));
   shooting::TemporaryOutput script_file(output_path, ".gp");
-  shooting::WriteFileAtomically(script_file.path(), text);
+  write(script_file.path(), text);
   const ProgramResult run = RunProgram({"gnuplot", script_file.path()});
   if (!run.started) {
     throw core::IoError("cannot run gnuplot for --plot (is gnuplot-nox installed?)");
   }
   if (!WIFEXITED(run.status) || WEXITSTATUS(run.status) != 0) {
-    throw core::IoError("gnuplot failed for --plot '" + output_path + "': " + FirstLine(run.output));
+    throw core::IoError("gnuplot failed for --plot '" + output_path +
+                        "': " + FirstLine(run.output));
+  }
+  if (!ImageComplete(image.path(), std::filesystem::path(output_path).extension() == ".svg")) {
+    // Named by the user's path, never the internal temporary file.
+    throw core::IoError("--plot '" + output_path + "' could not be written whole (disk full?)");
   }
   image.Commit();
 }

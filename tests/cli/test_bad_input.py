@@ -310,3 +310,28 @@ def test_an_interrupt_after_a_converged_extremal_keeps_it(tmp_path):
     assert document["status"] == "converged" and document["cut_short"] is True
     assert document["converged"] is True and "stopped: cancelled" in document["reason"]
     assert "WARNING" not in rest and "Terminating" not in rest
+
+
+def test_figures_on_a_full_disk_are_whole_or_absent(tmp_path):
+    # gnuplot exits 0 when the disk fills mid-image: the figure is checked (PNG IEND chunk)
+    # before its rename. Small tmpfs mounts (root only; skipped elsewhere) fill at every stage.
+    mount = tmp_path / "disk"
+    mount.mkdir()
+    seen_truncation_refused = False
+    for kilobytes in range(420, 600, 20):
+        if subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={kilobytes}k", "tmpfs", str(mount)],
+                          capture_output=True).returncode != 0:
+            pytest.skip("needs permission to mount a tmpfs")
+        try:
+            result, _ = run(["shoot", "--case", "a", "--plot", "a.png"], mount)
+            files = os.listdir(mount)
+            if result.returncode == 0:
+                data = (mount / "a.png").read_bytes()
+                assert data[1:4] == b"PNG" and data[-8:-4] == b"IEND", kilobytes
+            else:
+                assert result.returncode == 1 and files == [], (kilobytes, files, result.stderr)
+                assert ".tmp" not in result.stderr, result.stderr
+                seen_truncation_refused |= "written whole" in result.stderr
+        finally:
+            subprocess.run(["umount", str(mount)], check=True)
+    assert seen_truncation_refused
