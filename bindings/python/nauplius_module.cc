@@ -24,6 +24,7 @@
 #include "nauplius/core/errors.h"
 #include "nauplius/core/growth_vector.h"
 #include "nauplius/core/lie_brackets.h"
+#include "nauplius/shooting/io/files.h"
 #include "nauplius/hamiltonian/flow_run.h"
 #include "nauplius/shooting/io/guess_file.h"
 #include "nauplius/shooting/io/problem_spec.h"
@@ -292,7 +293,16 @@ PYBIND11_MODULE(_nauplius, m) {
   m.def("flow", &Flow, py::arg("q0"), py::arg("p0"), py::arg("T"), py::arg("sensitivities"),
         py::arg("samples"), py::arg("rtol"), py::arg("atol"), py::arg("method"));
   m.def("brackets", &Brackets, py::arg("phi"), py::arg("theta1"), py::arg("theta2"));
+  // The CLI's reader of input files (regular files of bounded size; docs/guarantees.md), as
+  // bytes: a FIFO, /dev/zero or a missing file is a ValueError, never a hang.
+  m.def(
+      "read_input_file",
+      [](const std::string& path, const std::string& what) {
+        return py::bytes(shooting::ReadInputFile(path, what));
+      },
+      py::arg("path"), py::arg("what"));
   m.def("abnormal_verify", &AbnormalVerify);
+  m.attr("__version__") = NAUPLIUS_VERSION;
   m.attr("default_shoot_rtol") = shooting::kShootingRtol;
   m.attr("default_shoot_atol") = shooting::kShootingAtol;
   m.attr("default_flow_rtol") = hamiltonian::kDefaultRtol;

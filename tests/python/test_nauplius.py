@@ -181,3 +181,33 @@ def test_rotation_with_the_box_is_a_verified_multi_arc_extremal():
     assert any(arc["kind"] == "boundary" for arc in document["arcs"])
     assert all(m["eta_min"] >= 0 for m in document["multipliers"]["boundary_arcs"])
     assert all(m["value"] >= 0 for m in document["multipliers"]["endpoints"])
+
+
+def test_numpy_numbers_are_numbers():
+    # docs/python.md: NumPy scalars wherever numbers are meant.
+    a = nauplius.bc_text("stroke", {"x(T)": np.float64(0.1), "y(T)": np.int64(0)})
+    b = nauplius.bc_text("stroke", {"x(T)": 0.1, "y(T)": 0})
+    assert a == b
+    assert nauplius.bc_text(None, {"x(T)": np.float32(0.5)}) == "x(T)=0.5"
+    with pytest.raises(ValueError, match="targets"):
+        nauplius.bc_text("stroke", [1, 2])
+    with pytest.raises(ValueError, match="samples"):
+        nauplius.flow([0, 0, 0, 1, 4], [0, 0, 1, 0.1, 0.2], samples=0)
+    with pytest.raises(ValueError, match="samples"):
+        nauplius.flow([0, 0, 0, 1, 4], [0, 0, 1, 0.1, 0.2], samples=2.5)
+    assert nauplius.flow([0, 0, 0, 1, 4], [0, 0, 1, 0.1, 0.2], samples=np.int64(3))["trajectory"].shape[0] == 4
+    with pytest.raises(ValueError, match="finite"):
+        nauplius.brackets((math.nan, 1, 4))
+    assert isinstance(nauplius.__version__, str) and nauplius.__version__
+
+
+def test_guess_files_are_read_by_the_clis_reader(tmp_path):
+    # A missing file, a FIFO, /dev/zero: ValueError at once (docs/guarantees.md, "Files").
+    with pytest.raises(ValueError, match="guess file"):
+        nauplius.shoot(ROW_A, guess=str(tmp_path / "missing.json"))
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    with pytest.raises(ValueError, match="guess file"):
+        nauplius.shoot(ROW_A, guess=str(fifo))
+    with pytest.raises(ValueError, match="guess file"):
+        nauplius.shoot(ROW_A, guess="/dev/zero")

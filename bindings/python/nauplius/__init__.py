@@ -13,12 +13,16 @@ meet its tolerances returns an object with converged == False and the unmet tole
 `unmet` (the command line's exit status 1). Ctrl-C interrupts a long run (KeyboardInterrupt).
 """
 
+import collections.abc as _collections_abc
 import json as _json
 import math as _math
+import numbers as _numbers
 
 import numpy as _np
 
 from . import _nauplius
+
+__version__ = _nauplius.__version__
 from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
 from ._plot import plot, plot_sweep  # noqa: F401
 
@@ -32,13 +36,23 @@ _EXAMPLES = _os.path.join(_os.path.dirname(__file__), "examples")
 
 
 def _value_text(value, name):
+    # Python and NumPy numbers alike (np.int64, np.float32 are numbers.Real); not bool.
     if isinstance(value, str):
         return value
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, _np.bool_)) or not isinstance(value, _numbers.Real):
         raise ValueError(f"{name}: expected a number or an expression, got {value!r}")
-    if not _math.isfinite(value):
+    if not _math.isfinite(float(value)):
         raise ValueError(f"{name}: {value!r} is not a finite number")
     return repr(float(value))
+
+
+def _count(value, name, low, high):
+    # An integer count (Python or NumPy), within [low, high].
+    if isinstance(value, (bool, _np.bool_)) or not isinstance(value, _numbers.Integral):
+        raise ValueError(f"{name}: expected a whole number, got {value!r}")
+    if not low <= int(value) <= high:
+        raise ValueError(f"{name} must be between {low} and {high}, got {int(value)}")
+    return int(value)
 
 
 def bc_text(bc=None, targets=None):
@@ -46,6 +60,8 @@ def bc_text(bc=None, targets=None):
     bc_text("stroke", {"x(T)": 0.1, "y(T)": 0.5, "phi(T)": "phi(0)"})
     == "stroke, x(T)=0.1, y(T)=0.5, phi(T)=phi(0)"."""
     parts = [bc] if bc else []
+    if targets is not None and not isinstance(targets, _collections_abc.Mapping):
+        raise ValueError(f"targets: expected a dict such as {{'x(T)': 0.1}}, got {targets!r}")
     for lhs, value in (targets or {}).items():
         if not isinstance(lhs, str):
             raise ValueError(f"targets: keys are left sides such as 'x(T)', got {lhs!r}")
@@ -134,9 +150,10 @@ def _guess_text(guess):
         return _json.dumps(guess.json)
     if isinstance(guess, dict):
         return _json.dumps(guess)
-    if isinstance(guess, str):  # a file: earlier JSON or a CSV trajectory
-        with open(guess, "r", encoding="utf-8") as handle:
-            return handle.read()
+    if isinstance(guess, (str, _os.PathLike)):  # a file: earlier JSON or a CSV trajectory
+        # Read by the CLI's reader: regular files of bounded size only (ValueError otherwise).
+        data = _nauplius.read_input_file(_os.fspath(guess), "guess file")
+        return data.decode("utf-8", errors="replace")
     raise ValueError("guess: expected an Extremal, a shoot JSON dict or a file name")
 
 
@@ -178,14 +195,17 @@ def flow(q0, p0, T=2 * _math.pi, sensitivities=False, samples=200,
     """The normal flow from (q0, p0) over [0, T], as `nauplius flow`: a dict with qT, pT, H0,
     H_drift, energy, energy_quadrature, trajectory ((samples+1, 14): t, q, p, u1, u2, H) and
     with sensitivities the state-transition matrix stm (10, 10), row i = dz_i(T)/dz_j(0)."""
+    samples = _count(samples, "samples", 1, 10_000_000)
     return _nauplius.flow(_np.asarray(q0, dtype=float), _np.asarray(p0, dtype=float),
-                          float(T), bool(sensitivities), int(samples), rtol, atol, method)
+                          float(T), bool(sensitivities), samples, rtol, atol, method)
 
 
 def brackets(state):
     """F1..F10, det[F1..F5], the small growth vector and the singular set at
     state = (phi, theta1, theta2) (x = y = 0), as `nauplius brackets`."""
     values = [float(v) for v in state]
+    if not all(_math.isfinite(v) for v in values):
+        raise ValueError(f"brackets: state values must be finite, got {values!r}")
     if len(values) != 3:
         raise ValueError("brackets: state must be (phi, theta1, theta2)")
     return _nauplius.brackets(*values)
