@@ -9,6 +9,7 @@ foreach(name
     BoxSearchTest.RotationWithTheBoxFromAColdStart
     BoxSweepTest.RotationSweepWithTheBoxCoversTheGridWithStructureEvents
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/DisplacedRotation
-    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle)
+    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle
+    GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()

@@ -87,7 +87,6 @@ struct DirectCandidate {
 // along a nearly flat valley of near-degenerate extremals, where shooting crawls).
 constexpr int kRefinedIntervals = 120;
 
-
 struct Start {
   Nodes nodes;
   SearchOrigin origin;
@@ -105,7 +104,8 @@ bool LegsPeriodic(const BoundaryConditions& bc) {
 
 // A random costate start: q(0) from the BC (free angles random in the box), p(0) random with
 // the transversality conditions at t = 0 imposed.
-Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng, const core::StopToken& stop) {
+Nodes RandomCostateStart(const ShootingProblem& problem, std::mt19937& rng,
+                         const core::StopToken& stop) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::Matrix<double, 10, 1> z0 = Eigen::Matrix<double, 10, 1>::Zero();
@@ -154,8 +154,8 @@ class GlobalSearch {
 
     extremal_options_.shooting.progress = nullptr;
     const bool box = options.extremal.verification.require_box;
-    motions_ = CandidateLegMotions(problem, options.starts, options.seed, kSearchDirectIntervals, box,
-                                   stop_);
+    motions_ = CandidateLegMotions(problem, options.starts, options.seed, kSearchDirectIntervals,
+                                   box, stop_);
     tier0_ = std::min<int>(CandidateTierSize(problem, 0, box), int(motions_.size()));
     direct_.resize(motions_.size());
   }
@@ -197,8 +197,8 @@ class GlobalSearch {
     const int patience = options_.extremal.verification.require_box ? kNoImprovementCandidates / 2
                                                                     : kNoImprovementCandidates;
     if (result_.candidates - last_improvement_ < patience) return false;
-    result_.stop_reason =
-        fmt::format("no lower extremal in the last {} candidates", result_.candidates - last_improvement_);
+    result_.stop_reason = fmt::format("no lower extremal in the last {} candidates",
+                                      result_.candidates - last_improvement_);
     return true;
   }
 
@@ -208,8 +208,9 @@ class GlobalSearch {
         last - first, options_.threads,
         [&](int j) {
           const int i = first + j;
-          const DirectSolution solution = SolveDirect(
-              problem_, motions_[i].theta, Eigen::Vector3d(0.0, 0.0, motions_[i].phi0), direct_options_);
+          const DirectSolution solution =
+              SolveDirect(problem_, motions_[i].theta, Eigen::Vector3d(0.0, 0.0, motions_[i].phi0),
+                          direct_options_);
           DirectCandidate& c = direct_[i];
           c.solved = true;
           c.energy = solution.energy;
@@ -254,9 +255,7 @@ class GlobalSearch {
       });
       if (seen) continue;
       shot_energies_.push_back(e);
-      starts.push_back({direct_[i].nodes,
-                        {"direct", i, motions_[i].tier, motions_[i].label},
-                        e});
+      starts.push_back({direct_[i].nodes, {"direct", i, motions_[i].tier, motions_[i].label}, e});
     }
     return starts;
   }
@@ -301,9 +300,11 @@ class GlobalSearch {
       starts.push_back({fmt::format("box loop, {} laps", laps), BoxLoop(laps), std::abs(laps) > 2});
     }
     for (double sense : {1.0, -1.0}) {
-      starts.push_back({fmt::format("box diagonal, {}", sense > 0 ? "up" : "down"), BoxDiagonal(sense), true});
+      starts.push_back(
+          {fmt::format("box diagonal, {}", sense > 0 ? "up" : "down"), BoxDiagonal(sense), true});
     }
-    std::stable_partition(starts.begin(), starts.end(), [](const BoxStart& s) { return !s.fallback; });
+    std::stable_partition(starts.begin(), starts.end(),
+                          [](const BoxStart& s) { return !s.fallback; });
     return starts;
   }
 
@@ -335,8 +336,9 @@ class GlobalSearch {
   void BoxStage() {
     if (!BoxStageNeeded()) return;
     auto solved = BoxDirectSolutions();
-    std::stable_sort(solved.begin(), solved.end(),
-                     [](const auto& a, const auto& b) { return a.second.energy < b.second.energy; });
+    std::stable_sort(solved.begin(), solved.end(), [](const auto& a, const auto& b) {
+      return a.second.energy < b.second.energy;
+    });
     std::vector<double> seen;
     for (std::size_t i = 0; i < solved.size() && !Stopped(); ++i) {
       const auto& [label, path] = solved[i];
@@ -347,10 +349,12 @@ class GlobalSearch {
         continue;
       }
       seen.push_back(e);
-      const int segments = options_.auto_segments ? SegmentsForEnergy(e, problem_.horizon, problem_.segments)
-                                                  : problem_.segments;
+      const int segments = options_.auto_segments
+                               ? SegmentsForEnergy(e, problem_.horizon, problem_.segments)
+                               : problem_.segments;
       BoxExtremal found = SolveBoxExtremal(problem_, path, segments, extremal_options_);
-      for (const BoxSolveAttempt& a : found.attempts) Trace("box shoot " + a.structure + " -> " + a.outcome);
+      for (const BoxSolveAttempt& a : found.attempts)
+        Trace("box shoot " + a.structure + " -> " + a.outcome);
       Record(std::move(found.extremal), {"box", int(i), -1, label});
     }
   }
@@ -442,7 +446,8 @@ class GlobalSearch {
     Eigen::Matrix<double, 10, 1> origin = samples.front().second;
     double phi0 = origin[2];
     for (const auto& eq : problem_.bc.equations()) {
-      if (eq.component == 2 && eq.at_start != 0.0 && eq.at_end == 0.0) phi0 = eq.value / eq.at_start;
+      if (eq.component == 2 && eq.at_start != 0.0 && eq.at_end == 0.0)
+        phi0 = eq.value / eq.at_start;
     }
     const double c = phi0 - origin[2];
     for (const auto& [t, z] : samples) {
@@ -468,20 +473,26 @@ class GlobalSearch {
   // (σ_min/σ_max ≈ 1e-6), which the continuation's minimum-norm corrector tolerates.
   void FollowTargetHomotopy() {
     const std::optional<Eigen::Vector2d> target = TargetDisplacementOf(problem_.bc);
-    if (!target || target->norm() <= kFarTarget || options_.extremal.verification.require_box) return;
+    if (!target || target->norm() <= kFarTarget || options_.extremal.verification.require_box)
+      return;
     std::vector<SweptEquation> swept;
     for (std::size_t j = 0; j < problem_.bc.equations().size(); ++j) {
       const auto& e = problem_.bc.equations()[j];
-      if (e.component <= 1 && e.at_end != 0.0 && e.at_start == 0.0) swept.push_back({int(j), e.value / e.at_end});
+      if (e.component <= 1 && e.at_end != 0.0 && e.at_start == 0.0)
+        swept.push_back({int(j), e.value / e.at_end});
     }
     if (swept.size() != 2) return;
     const double lambda0 = kEasyTargetSize / target->norm();
     ShootingProblem easy_problem = problem_;
-    for (const SweptEquation& s : swept) easy_problem.bc.SetValue(s.equation, s.coefficient * lambda0);
+    for (const SweptEquation& s : swept)
+      easy_problem.bc.SetValue(s.equation, s.coefficient * lambda0);
     const GlobalSearchResult easy = FindExtremals(easy_problem, options_);
     for (std::size_t e = 0; e < easy.extremals.size() && e < 2 && !Stopped(); ++e) {
-      std::optional<Extremal> arrived = FollowScaledTarget(easy_problem, swept, lambda0, easy.extremals[e]);
-      if (arrived) Record(std::move(*arrived), {"target homotopy", int(e), -1, "continuation from a scaled target"});
+      std::optional<Extremal> arrived =
+          FollowScaledTarget(easy_problem, swept, lambda0, easy.extremals[e]);
+      if (arrived)
+        Record(std::move(*arrived),
+               {"target homotopy", int(e), -1, "continuation from a scaled target"});
     }
   }
 
@@ -497,7 +508,8 @@ class GlobalSearch {
   // The continuation from λ0 to 1 in pieces of growth kTargetGrowth; at the start of each
   // piece the extremal is resampled to the segments its coming energy needs (energy grows like
   // λ², segments like √E: long segments make the corrector fail).
-  std::optional<Extremal> FollowScaledTarget(const ShootingProblem& easy, const std::vector<SweptEquation>& swept,
+  std::optional<Extremal> FollowScaledTarget(const ShootingProblem& easy,
+                                             const std::vector<SweptEquation>& swept,
                                              double lambda0, const Extremal& start) {
     ContinuationOptions c;
     c.steps = 4;
@@ -508,7 +520,8 @@ class GlobalSearch {
     // |d| = kFarTarget. Measured along the elastica's ray: s = 2 and 3 arrive in 1–5 s,
     // s = 4 (E ≈ 770) needs about 15 s.
     const double far = TargetDisplacementOf(problem_.bc)->norm() / kFarTarget;
-    c.flow.integrator.stop = stop_.WithDeadline(std::min(kHomotopySeconds * far * far, kHomotopyMaxSeconds));
+    c.flow.integrator.stop =
+        stop_.WithDeadline(std::min(kHomotopySeconds * far * far, kHomotopyMaxSeconds));
     c.verification = extremal_options_.verification;
     c.verify_every_point = false;
     Extremal current = start;
@@ -545,8 +558,8 @@ class GlobalSearch {
       lambda = next;
     }
     Extremal arrived = SolveExtremal(problem_, current.structure, current.nodes, extremal_options_);
-    Trace(fmt::format("target homotopy arrived: {} (E {:.10g})", arrived.converged() ? "converged" : "not converged",
-                      arrived.energy()));
+    Trace(fmt::format("target homotopy arrived: {} (E {:.10g})",
+                      arrived.converged() ? "converged" : "not converged", arrived.energy()));
     if (!arrived.converged()) return std::nullopt;
     arrived.solve.message = "reached by continuation of a scaled target";
     return arrived;
@@ -560,7 +573,8 @@ class GlobalSearch {
     std::vector<Start> starts;
     for (int r = 0; r < count && !Stopped(); ++r) {
       try {
-        starts.push_back({RandomCostateStart(problem_, rng, stop_), {"random costate", r, -1, ""}, 0.0});
+        starts.push_back(
+            {RandomCostateStart(problem_, rng, stop_), {"random costate", r, -1, ""}, 0.0});
       } catch (const core::NumericalError&) {
         // The flow from this costate blew up before T: not a usable start.
       }
@@ -587,8 +601,8 @@ class GlobalSearch {
         [&] { return stop_.stop_requested(); });
     for (std::size_t i = 0; i < starts.size(); ++i) {
       if (!attempted[i]) continue;
-      Trace(fmt::format("shoot  {} {:3d} (direct E {:.5f}, K {}) -> {} E {:.8f} {}", starts[i].origin.stage,
-                        starts[i].origin.candidate, starts[i].direct_energy,
+      Trace(fmt::format("shoot  {} {:3d} (direct E {:.5f}, K {}) -> {} E {:.8f} {}",
+                        starts[i].origin.stage, starts[i].origin.candidate, starts[i].direct_energy,
                         attempts[i].structure.total_segments(),
                         attempts[i].converged() ? "converged" : "failed", attempts[i].energy(),
                         attempts[i].converged() ? "" : attempts[i].solve.message));
@@ -603,8 +617,9 @@ class GlobalSearch {
     DirectOptions fine = direct_options_;
     fine.intervals = kRefinedIntervals;
     fine.abandon_after = 0;
-    const DirectSolution refined = SolveDirect(problem_, ResampleLegPath(c.path.q.bottomRows(2), kRefinedIntervals),
-                                               c.path.q.col(0).head<3>(), fine);
+    const DirectSolution refined =
+        SolveDirect(problem_, ResampleLegPath(c.path.q.bottomRows(2), kRefinedIntervals),
+                    c.path.q.col(0).head<3>(), fine);
     if (!refined.feasible) return start.nodes;
     double fit = 0.0;
     Nodes nodes = EstimateShootingNodes(problem_, refined, &fit);
@@ -668,8 +683,9 @@ class GlobalSearch {
     ++result_.shooting_runs;
     if (attempt.converged()) {
       ++result_.converged_runs;
-      const bool duplicate = std::any_of(extremals_.begin(), extremals_.end(),
-                                         [&](const Extremal& e) { return SameExtremal(e, attempt); });
+      const bool duplicate =
+          std::any_of(extremals_.begin(), extremals_.end(),
+                      [&](const Extremal& e) { return SameExtremal(e, attempt); });
       if (attempt.energy() < best_energy_ * (1.0 - kSameEnergy)) {
         best_energy_ = attempt.energy();
         result_.best_origin = origin;
@@ -679,8 +695,9 @@ class GlobalSearch {
       return;
     }
     if (attempt.verification.only_box_unmet()) {
-      const bool duplicate = std::any_of(result_.outside_box.begin(), result_.outside_box.end(),
-                                         [&](const Extremal& e) { return SameExtremal(e, attempt); });
+      const bool duplicate =
+          std::any_of(result_.outside_box.begin(), result_.outside_box.end(),
+                      [&](const Extremal& e) { return SameExtremal(e, attempt); });
       if (!duplicate) result_.outside_box.push_back(std::move(attempt));
       return;
     }
@@ -776,10 +793,84 @@ int SegmentsForEnergy(double energy, double horizon, int minimum) {
   return std::clamp(wanted, minimum, std::max(minimum, kMaxAutoSegments));
 }
 
+namespace {
+
+// The canonical frame of a problem that rotations of the plane map onto itself but for its
+// target (docs/methods.md §M6, "Equivalent problems"): x(0) = y(0) = 0, x(T) and y(T) fixed, φ
+// only coupled (φ(T) = φ(0) + c) or free — then R^α (φ += α, (x, y) and (p_x, p_y) rotated by
+// α) maps the extremals of the target rotated onto the positive x axis to those of the
+// problem. Returns α and the canonical problem.
+struct CanonicalFrame {
+  double angle = 0.0;
+  ShootingProblem problem;
+};
+
+std::optional<CanonicalFrame> CanonicalFrameOf(const ShootingProblem& problem) {
+  int end_x = -1, end_y = -1;
+  double x = 0.0, y = 0.0;
+  for (std::size_t j = 0; j < problem.bc.equations().size(); ++j) {
+    const BoundaryEquation& e = problem.bc.equations()[j];
+    const bool start_only = e.at_start != 0.0 && e.at_end == 0.0;
+    const bool end_only = e.at_end != 0.0 && e.at_start == 0.0;
+    if (e.component == 2 && !(e.at_start == -e.at_end)) return std::nullopt;  // φ fixed
+    if (e.component > 1) continue;
+    if (start_only && e.value == 0.0) continue;  // x(0) = 0, y(0) = 0
+    if (!end_only) return std::nullopt;
+    (e.component == 0 ? end_x : end_y) = static_cast<int>(j);
+    (e.component == 0 ? x : y) = e.value / e.at_end;
+  }
+  if (end_x < 0 || end_y < 0 || (x == 0.0 && y == 0.0)) return std::nullopt;
+  // The distance to 10 significant digits: images computed in floating point (a rotated
+  // target differs in its last bits) get the same canonical problem, so the same search.
+  const double distance = std::stod(fmt::format("{:.10g}", std::hypot(x, y)));
+  CanonicalFrame frame{std::atan2(y, x), problem};
+  const BoundaryEquation& ex = problem.bc.equations()[std::size_t(end_x)];
+  const BoundaryEquation& ey = problem.bc.equations()[std::size_t(end_y)];
+  frame.problem.bc.SetValue(end_x, distance * ex.at_end);
+  frame.problem.bc.SetValue(end_y, 0.0 * ey.at_end);
+  return frame;
+}
+
+// An extremal of the canonical problem moved by R^α, then solved locally on the problem itself
+// (the canonical distance is rounded) and verified there: its guarantees are the problem's.
+Extremal Rotated(const Extremal& e, double angle, const ShootingProblem& problem,
+                 const ExtremalOptions& options) {
+  if (e.nodes.cols() == 0) return e;
+  Nodes nodes = e.nodes;
+  ApplySymmetry(Symmetry{0.0, 1.0}, angle, nodes);
+  ShootingProblem sized = problem;
+  sized.segments = e.structure.total_segments();
+  Extremal polished = SolveExtremal(sized, e.structure, nodes, options);
+  if (polished.converged() || !e.converged()) return polished;
+  // Not reached again (it should be, from 1e-10 away): report it verified where it is.
+  Extremal out = VerifyNodes(sized, e.structure, nodes, options);
+  out.solve = e.solve;
+  return out;
+}
+
+GlobalSearchResult InCanonicalFrame(const ShootingProblem& problem, const CanonicalFrame& frame,
+                                    const GlobalSearchOptions& options) {
+  GlobalSearch search(frame.problem, options);
+  GlobalSearchResult result = search.Run();
+  ExtremalOptions verify = options.extremal;
+  verify.set_stop(core::StopToken{});  // the re-verification is part of the answer
+  for (auto* list : {&result.extremals, &result.outside_box}) {
+    for (Extremal& e : *list) e = Rotated(e, frame.angle, problem, verify);
+  }
+  if (result.any_attempt)
+    result.best_failed = Rotated(result.best_failed, frame.angle, problem, verify);
+  return result;
+}
+
+}  // namespace
+
 GlobalSearchResult FindExtremals(const ShootingProblem& problem,
                                  const GlobalSearchOptions& options) {
   problem.Validate();
   options.Validate();
+  if (const std::optional<CanonicalFrame> frame = CanonicalFrameOf(problem)) {
+    return InCanonicalFrame(problem, *frame, options);
+  }
   GlobalSearch search(problem, options);
   return search.Run();
 }

@@ -262,7 +262,9 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
   const double better_laps = !two.converged || (one.converged && one.energy < two.energy) ? 1 : 2;
   const DirectSolution fine = InteriorPoint(problem, 200, better_laps);
   for (const DirectSolution* d : {&one, &two, &fine}) {
-    if (d->converged) EXPECT_LE(best.energy(), d->energy * (1 + 1e-9));
+    if (d->converged) {
+      EXPECT_LE(best.energy(), d->energy * (1 + 1e-9));
+    }
   }
 }
 

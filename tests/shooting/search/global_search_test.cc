@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <fmt/format.h>
 #include <numbers>
+#include <random>
 
 #include "nauplius/shooting/search/direct_transcription.h"
 
@@ -143,6 +146,37 @@ TEST(GlobalSearchTest, TimeLimitStopsCleanly) {
   EXPECT_TRUE(r.time_limited);
   options.starts = 0;
   EXPECT_THROW(FindExtremals(problem, options), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace nauplius::shooting
+
+namespace nauplius::shooting {
+namespace {
+
+TEST(GlobalSearchSymmetryTest, RotatedAndMirroredTargetsGiveTheSameEnergy) {
+  // docs/methods.md §M6, "Equivalent problems": with φ(0) free, φ(T) = φ(0) and a stroke, a
+  // rotation of the plane maps the problem for target d to the one for R d, so the optimal
+  // energy depends on |d| only. Targets from a fixed random draw, each turned by random
+  // angles (in floating point: the images differ in their last bits) and mirrored.
+  std::mt19937 rng(20261217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 2; ++trial) {
+    const double r = 0.3 + 0.6 * unit(rng), a = 2 * kPi * unit(rng);
+    std::vector<Eigen::Vector2d> images = {{r * std::cos(a), r * std::sin(a)}};
+    images.push_back({-images[0].x(), images[0].y()});
+    const double turn = 2 * kPi * unit(rng);
+    images.push_back(Eigen::Rotation2Dd(turn).toRotationMatrix() * images[0]);
+    std::vector<double> energies;
+    for (const Eigen::Vector2d& d : images) {
+      const GlobalSearchResult found = Search(
+          fmt::format("x(T)={:.17g}, y(T)={:.17g}, phi(T)=phi(0), stroke", d.x(), d.y()), false);
+      ASSERT_FALSE(found.extremals.empty()) << d.transpose();
+      EXPECT_TRUE(found.extremals.front().converged());
+      energies.push_back(found.extremals.front().energy());
+    }
+    for (double e : energies) EXPECT_NEAR(e, energies.front(), 1e-10 * energies.front()) << trial;
+  }
 }
 
 }  // namespace
