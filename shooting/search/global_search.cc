@@ -799,7 +799,8 @@ namespace {
 // target (docs/methods.md §M6, "Equivalent problems"): x(0) = y(0) = 0, x(T) and y(T) fixed, φ
 // only coupled (φ(T) = φ(0) + c) or free — then R^α (φ += α, (x, y) and (p_x, p_y) rotated by
 // α) maps the extremals of the target rotated onto the positive x axis to those of the
-// problem. Returns α and the canonical problem.
+// problem. Returns α and the canonical problem (the exact distance: images that are exact in
+// floating point, mirror images and sign changes, get the same canonical problem bit for bit).
 struct CanonicalFrame {
   double angle = 0.0;
   ShootingProblem problem;
@@ -820,31 +821,32 @@ std::optional<CanonicalFrame> CanonicalFrameOf(const ShootingProblem& problem) {
     (e.component == 0 ? x : y) = e.value / e.at_end;
   }
   if (end_x < 0 || end_y < 0 || (x == 0.0 && y == 0.0)) return std::nullopt;
-  // The distance to 10 significant digits: images computed in floating point (a rotated
-  // target differs in its last bits) get the same canonical problem, so the same search.
-  const double distance = std::stod(fmt::format("{:.10g}", std::hypot(x, y)));
   CanonicalFrame frame{std::atan2(y, x), problem};
   const BoundaryEquation& ex = problem.bc.equations()[std::size_t(end_x)];
   const BoundaryEquation& ey = problem.bc.equations()[std::size_t(end_y)];
-  frame.problem.bc.SetValue(end_x, distance * ex.at_end);
+  frame.problem.bc.SetValue(end_x, std::hypot(x, y) * ex.at_end);
   frame.problem.bc.SetValue(end_y, 0.0 * ey.at_end);
   return frame;
 }
 
-// An extremal of the canonical problem moved by R^α, then solved locally on the problem itself
-// (the canonical distance is rounded) and verified there: its guarantees are the problem's.
+// An extremal of the canonical problem moved by R^α (an exact symmetry: nodes and the
+// verification's trajectory alike), then verified again on the problem itself — unless the
+// run was cut short, when the moved verification stands (the deadline is the user's).
 Extremal Rotated(const Extremal& e, double angle, const ShootingProblem& problem,
-                 const ExtremalOptions& options) {
+                 const VerificationOptions& verification, bool cut_short) {
   if (e.nodes.cols() == 0) return e;
-  Nodes nodes = e.nodes;
-  ApplySymmetry(Symmetry{0.0, 1.0}, angle, nodes);
+  Extremal out = e;
+  const Symmetry rotation{0.0, 1.0};
+  ApplySymmetry(rotation, angle, out.nodes);
+  for (auto& state : out.verification.states) {
+    Nodes one = state;
+    ApplySymmetry(rotation, angle, one);
+    state = one.col(0);
+  }
+  if (cut_short) return out;
   ShootingProblem sized = problem;
   sized.segments = e.structure.total_segments();
-  Extremal polished = SolveExtremal(sized, e.structure, nodes, options);
-  if (polished.converged() || !e.converged()) return polished;
-  // Not reached again (it should be, from 1e-10 away): report it verified where it is.
-  Extremal out = VerifyNodes(sized, e.structure, nodes, options);
-  out.solve = e.solve;
+  out.verification = VerifyExtremal(sized, e.structure, out.nodes, verification);
   return out;
 }
 
@@ -852,13 +854,15 @@ GlobalSearchResult InCanonicalFrame(const ShootingProblem& problem, const Canoni
                                     const GlobalSearchOptions& options) {
   GlobalSearch search(frame.problem, options);
   GlobalSearchResult result = search.Run();
-  ExtremalOptions verify = options.extremal;
-  verify.set_stop(core::StopToken{});  // the re-verification is part of the answer
+  VerificationOptions verification = options.extremal.verification;
+  verification.stop = options.stop;
+  const bool cut_short = result.time_limited;
   for (auto* list : {&result.extremals, &result.outside_box}) {
-    for (Extremal& e : *list) e = Rotated(e, frame.angle, problem, verify);
+    for (Extremal& e : *list) e = Rotated(e, frame.angle, problem, verification, cut_short);
   }
-  if (result.any_attempt)
-    result.best_failed = Rotated(result.best_failed, frame.angle, problem, verify);
+  if (result.any_attempt) {
+    result.best_failed = Rotated(result.best_failed, frame.angle, problem, verification, cut_short);
+  }
   return result;
 }
 
