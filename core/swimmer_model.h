@@ -12,7 +12,8 @@
 namespace nauplius::core {
 
 // Largest number of legs the fixed-capacity buffers below support.
-inline constexpr int kMaxLegs = 8;
+// The one limit on legs for the whole program (docs/guarantees.md, "Limits": legs 1..6).
+inline constexpr int kMaxLegs = 6;
 inline constexpr int kMaxStateDim = 3 + kMaxLegs;
 
 // State indices (docs/model.md §1).

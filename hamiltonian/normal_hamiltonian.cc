@@ -184,8 +184,8 @@ auto DispatchLegs(int legs, Kernel&& kernel) {
 NormalHamiltonian::NormalHamiltonian(const core::SwimmerModel& model, unsigned active_legs)
     : model_(model) {
   core::ValidateModel(model);
-  if (model.legs > kMaxLegs) {
-    throw core::InputError("the Hamiltonian flows support 1.." + std::to_string(kMaxLegs) +
+  if (model.legs > core::kMaxLegs) {
+    throw core::InputError("the Hamiltonian flows support 1.." + std::to_string(core::kMaxLegs) +
                            " legs, got " + std::to_string(model.legs));
   }
   active_legs_ = active_legs & ((1u << model.legs) - 1u);

@@ -51,9 +51,6 @@ class NormalHamiltonian {
   // Allocation-free.
   void VectorFieldAndJacobian(const double* z, double* f, double* jacobian) const;
 
-  // Largest number of legs supported by the Hamiltonian kernels.
-  static constexpr int kMaxLegs = 6;
-
  private:
   core::SwimmerModel model_;
   unsigned active_legs_ = kAllLegs;

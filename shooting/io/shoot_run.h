@@ -26,7 +26,13 @@ struct ShootSettings {
 };
 
 // The result owns what its report points to, so it is neither copied nor moved.
+// The report points into `found` or `local`: a run stays where RunShoot made it.
 struct ShootRun {
+  ShootRun() = default;
+  ShootRun(const ShootRun&) = delete;
+  ShootRun& operator=(const ShootRun&) = delete;
+  ShootRun(ShootRun&&) = delete;
+  ShootRun& operator=(ShootRun&&) = delete;
   std::optional<GlobalSearchResult> found;  // the global search (no guess)
   std::optional<Extremal> local;            // the local solve (guess)
   ShootReport report;
