@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages nauplius builds against (as root, or through sudo).
+# Installs the Debian 12 packages nauplius builds against (as root, or through sudo); clang and
+# its runtime for the fuzzers (scripts/fuzz.sh).
 set -euo pipefail
 packages=(
   build-essential cmake
@@ -7,6 +8,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox
+  clang libclang-rt-14-dev
   python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
 )
 if [ "$(id -u)" -eq 0 ]; then as_root=(); else as_root=(sudo); fi
