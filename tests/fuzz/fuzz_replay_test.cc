@@ -33,6 +33,8 @@ TEST(FuzzReplayTest, CorpusAndRegressionsAreHandled) {
       Replay(target, entry.path());
       ++replayed;
     }
+    // The folder is in git (its README keeps it there); a missing one would hide regressions.
+    ASSERT_TRUE(std::filesystem::is_directory(root / "regressions"));
     for (const auto& entry : std::filesystem::directory_iterator(root / "regressions")) {
       if (entry.path().filename().string().rfind(std::string(target.name) + "-", 0) == 0) {
         Replay(target, entry.path());
