@@ -10,6 +10,7 @@ nauplius_add_benchmark(shooting_benchmark shooting_benchmark.cc nauplius::shooti
 nauplius_add_benchmark(global_search_benchmark global_search_benchmark.cc nauplius::shooting_io)
 nauplius_add_benchmark(sweep_benchmark sweep_benchmark.cc nauplius::shooting_io)
 nauplius_add_benchmark(box_benchmark box_benchmark.cc nauplius::shooting_search)
+nauplius_add_benchmark(second_order_benchmark second_order_benchmark.cc nauplius::shooting_search)
 add_executable(search_quality_benchmark search_quality_benchmark.cc)
 target_link_libraries(search_quality_benchmark PRIVATE nauplius::shooting_search
                       nlohmann_json::nlohmann_json fmt::fmt)

@@ -1,6 +1,7 @@
 add_executable(nauplius
   main.cc
   abnormal_command.cc
+  analyze_command.cc
   brackets_command.cc
   command_support.cc
   extremal_report.cc

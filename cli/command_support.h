@@ -72,5 +72,6 @@ void RegisterShootCommand(CLI::App& app, int& exit_status);
 void RegisterAbnormalCommand(CLI::App& app, int& exit_status);
 void RegisterPaperCommand(CLI::App& app, int& exit_status);
 void RegisterSweepCommand(CLI::App& app, int& exit_status);
+void RegisterAnalyzeCommand(CLI::App& app, int& exit_status);
 
 }  // namespace nauplius::cli

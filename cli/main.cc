@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
   RegisterAbnormalCommand(app, exit_status);
   RegisterPaperCommand(app, exit_status);
   RegisterSweepCommand(app, exit_status);
+  RegisterAnalyzeCommand(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -32,6 +32,9 @@ struct ShootOptions {
   // A documented default budget (docs/cli.md): a run never goes on unbounded by accident.
   double max_seconds = kDefaultShootSeconds;
   bool trace = false;
+  bool require_local_min = false;
+  bool no_second_order = false;
+  double conjugate_horizon = 0.0;
 };
 
 // Every output path is checked before any computation.
@@ -58,6 +61,11 @@ int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
     EmitJson(options.output, shooting::ShootJson(spec, report));
   } else if (report.best) {
     PrintExtremal(std::cout, spec, *report.best);
+    if (const shooting::SecondOrder* so = report.SecondOrderOf(report.best)) {
+      std::cout << fmt::format("second order ({} test): {} — {}\n",
+                               shooting::SecondOrderTestName(so->test),
+                               shooting::SecondOrderVerdictName(so->verdict), so->reason);
+    }
     if (report.extremals.size() > 1) {
       std::cout << fmt::format("{} distinct converged extremals (energy):", report.extremals.size());
       for (const shooting::Extremal* e : report.extremals) std::cout << fmt::format(" {:.10g}", e->energy());
@@ -68,7 +76,8 @@ int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
     std::cerr << "nauplius: interrupted: " << report.reason << '\n';
     return kExitInterrupted;
   }
-  if (!report.best || !report.best->converged()) {
+  if (!report.best || !report.best->converged() ||
+      report.status == shooting::ShootStatus::kNoLocalMin) {
     std::cerr << "nauplius: " << report.reason << '\n';
     return kExitNotConverged;
   }
@@ -105,6 +114,16 @@ int RunShoot(const ShootOptions& options) {
   settings.max_iterations = options.max_iterations;
   settings.segments_given = options.problem.segments_given;
   settings.stop = stop;
+  settings.second_order = !options.no_second_order;
+  settings.require_local_min = options.require_local_min;
+  settings.conjugate_scan_horizon = options.conjugate_horizon;
+  if (settings.require_local_min && !settings.second_order) {
+    throw core::InputError("--require-local-min needs the second-order test (drop --no-second-order)");
+  }
+  if (!(options.conjugate_horizon >= 0.0) || options.conjugate_horizon > shooting::kMaxHorizon) {
+    throw core::InputError(fmt::format("--conjugate-horizon must be in [0, {:g}]",
+                                       shooting::kMaxHorizon));
+  }
   if (isatty(STDERR_FILENO)) settings.lm_progress = PrintLmProgress;
   std::optional<std::string> guess_text;
   if (options.guess) guess_text = shooting::ReadInputFile(*options.guess, "guess file");
@@ -155,6 +174,15 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
       ->add_option("--max-iterations", options->max_iterations,
                    "Levenberg-Marquardt iterations per local solve")
       ->default_val(100);
+  command->add_flag("--require-local-min", options->require_local_min,
+                    "Report the lowest extremal certified a local minimum (second-order test); "
+                    "status no_local_min if none is");
+  command->add_flag("--no-second-order", options->no_second_order,
+                    "Skip the second-order verdicts (docs/methods.md §M8)");
+  command
+      ->add_option("--conjugate-horizon", options->conjugate_horizon,
+                   "List conjugate times up to this time (default: T); verdicts use (0, T]")
+      ->default_val(0.0);
   command->add_option("--csv", options->csv, "Write the trajectory t,q,p,u to FILE")
       ->type_name("FILE");
   command->add_option("--plot", options->plot, "Plot the extremal (FILE.png or FILE.svg)")

@@ -39,6 +39,7 @@ nauplius_add_test(shooting_tests
           shooting/solver/multiple_shooting_test.cc
           shooting/search/direct_transcription_test.cc shooting/search/box_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
           shooting/continuation/continuation_test.cc
+          shooting/analysis/second_order_test.cc
   LIBS nauplius::shooting_io)
 
 nauplius_add_test(fuzz_replay_tests

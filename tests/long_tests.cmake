@@ -10,6 +10,9 @@ foreach(name
     BoxSweepTest.RotationSweepWithTheBoxCoversTheGridWithStructureEvents
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/DisplacedRotation
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle
-    GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy)
+    GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy
+    SecondOrderTest.FixedEndpointVerdictChangesAtTheConjugateTime
+    SecondOrderTest.ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees
+    SecondOrderTest.SaddleExtremalsOfTwoFamiliesAreNotMinima)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()

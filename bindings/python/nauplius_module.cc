@@ -24,6 +24,7 @@
 #include "nauplius/core/errors.h"
 #include "nauplius/core/growth_vector.h"
 #include "nauplius/core/lie_brackets.h"
+#include "nauplius/shooting/io/analyze_run.h"
 #include "nauplius/shooting/io/files.h"
 #include "nauplius/hamiltonian/flow_run.h"
 #include "nauplius/shooting/io/guess_file.h"
@@ -138,9 +139,19 @@ py::tuple Shoot(const std::optional<std::string>& bc, const std::optional<std::s
                 unsigned seed, int threads, int shoot_best, double energy_window,
                 int random_starts, double max_seconds, int max_iterations, double rtol,
                 double atol, const std::string& method, long max_steps,
-                const std::string& examples) {
+                const std::string& examples, bool second_order, bool require_local_min,
+                double conjugate_horizon) {
   const shooting::ProblemSpec spec = Problem(bc, case_name, horizon, box, nodes, examples);
   shooting::ShootSettings settings;
+  if (require_local_min && !second_order) {
+    throw core::InputError("require_local_min needs the second-order test (second_order=True)");
+  }
+  if (!(conjugate_horizon >= 0.0) || conjugate_horizon > shooting::kMaxHorizon) {
+    throw core::InputError("conjugate_horizon must be in [0, 10000]");
+  }
+  settings.second_order = second_order;
+  settings.require_local_min = require_local_min;
+  settings.conjugate_scan_horizon = conjugate_horizon;
   settings.integrator = Integrator(rtol, atol, method, max_steps);
   settings.search.starts = starts;
   settings.search.seed = seed;
@@ -284,7 +295,19 @@ PYBIND11_MODULE(_nauplius, m) {
         py::arg("threads"), py::arg("shoot_best"), py::arg("energy_window"),
         py::arg("random_starts"), py::arg("max_seconds"), py::arg("max_iterations"),
         py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"),
-        py::arg("examples"));
+        py::arg("examples"), py::arg("second_order"), py::arg("require_local_min"),
+        py::arg("conjugate_horizon"));
+  m.def(
+      "analyze",
+      [](const std::string& text, double conjugate_horizon, double max_seconds) {
+        return RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
+          shooting::AnalyzeSettings settings;
+          settings.scan_horizon = conjugate_horizon;
+          settings.stop = stop;
+          return shooting::AnalyzeShootJson(text, "extremal", settings).document.dump();
+        });
+      },
+      py::arg("text"), py::arg("conjugate_horizon"), py::arg("max_seconds"));
   m.def("sweep", &Sweep, py::arg("bc"), py::arg("case_name"), py::arg("T"), py::arg("box"),
         py::arg("nodes"), py::arg("vary"), py::arg("from_"), py::arg("to"), py::arg("steps"),
         py::arg("probe_every"), py::arg("method"), py::arg("max_points"), py::arg("seed"),

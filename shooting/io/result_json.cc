@@ -111,7 +111,30 @@ nlohmann::json EndFacesJson(const Extremal& extremal) {
   return faces;
 }
 
-nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, bool with_nodes) {
+nlohmann::json SecondOrderJson(const SecondOrder& so) {
+  nlohmann::json doc = {{"test", SecondOrderTestName(so.test)},
+                        {"verdict", SecondOrderVerdictName(so.verdict)},
+                        {"reason", so.reason},
+                        {"conjugate_times", so.scan.times},
+                        {"variations", so.variations},
+                        {"quotiented", so.quotiented},
+                        {"symmetries", so.symmetries},
+                        {"corank", so.scan.trivial},
+                        {"sigma_min_at_T", so.scan.sigma_min_at_end},
+                        {"asymmetry", so.asymmetry}};
+  doc["first_conjugate_time"] =
+      so.first_conjugate_time ? nlohmann::json(*so.first_conjugate_time) : nlohmann::json(nullptr);
+  doc["margin"] = so.margin ? nlohmann::json(*so.margin) : nlohmann::json(nullptr);
+  return doc;
+}
+
+const SecondOrder* ShootReport::SecondOrderOf(const Extremal* extremal) const {
+  const auto found = second_order.find(extremal);
+  return found == second_order.end() ? nullptr : &found->second;
+}
+
+nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, bool with_nodes,
+                            const SecondOrder* second_order) {
   const auto& v = extremal.verification;
   const auto& nodes = extremal.nodes;
   nlohmann::json doc;
@@ -133,12 +156,16 @@ nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, b
   if (with_nodes) doc["nodes"] = NodesJson(extremal, spec.problem.horizon);
   doc["verification"] = VerificationJson(spec, v);
   doc["solve"] = SolveJson(extremal);
+  doc["second_order"] = second_order ? SecondOrderJson(*second_order) : nlohmann::json(nullptr);
   return doc;
 }
 
-nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extremal) {
+nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extremal,
+                                   const SecondOrder* second_order) {
   const auto& v = extremal.verification;
-  return {{"converged", v.converged},
+  return {{"second_order",
+           second_order ? SecondOrderJson(*second_order) : nlohmann::json(nullptr)},
+          {"converged", v.converged},
           {"energy", v.energy},
           {"residual", v.residual},
           {"box_violation", v.box_violation},
@@ -150,7 +177,7 @@ nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extr
 nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
   nlohmann::json doc;
   if (report.best) {
-    doc = ExtremalJson(spec, *report.best, true);
+    doc = ExtremalJson(spec, *report.best, true, report.SecondOrderOf(report.best));
   } else {
     doc["converged"] = false;
     doc["energy"] = nullptr;
@@ -161,7 +188,9 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
   doc["cut_short"] = report.cut_short;
   doc["reason"] = report.reason;
   doc["extremals"] = nlohmann::json::array();
-  for (const Extremal* e : report.extremals) doc["extremals"].push_back(ExtremalSummaryJson(spec, *e));
+  for (const Extremal* e : report.extremals) {
+    doc["extremals"].push_back(ExtremalSummaryJson(spec, *e, report.SecondOrderOf(e)));
+  }
   if (!spec.name.empty()) doc["case"] = spec.name;
   if (spec.paper_energy) doc["paper_energy"] = *spec.paper_energy;
   if (spec.peer_energy) doc["peer_energy"] = *spec.peer_energy;
@@ -264,6 +293,8 @@ const char* ShootStatusName(ShootStatus status) {
       return "no_start";
     case ShootStatus::kStopped:
       return "stopped";
+    case ShootStatus::kNoLocalMin:
+      return "no_local_min";
   }
   return "unknown";
 }

@@ -3,10 +3,12 @@
 // builds its output from these, so the command line and the Python module agree to the digit.
 #pragma once
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "nauplius/shooting/analysis/second_order.h"
 #include "nauplius/shooting/continuation/continuation.h"
 #include "nauplius/shooting/io/problem_spec.h"
 #include "nauplius/shooting/search/global_search.h"
@@ -15,11 +17,18 @@
 namespace nauplius::shooting {
 
 // One extremal: {"converged", "energy", "residual", "H_drift", "box_violation", "q0", "qT",
-// "p0", "T", "bc", "arcs", "multipliers", "nodes"?, "verification", "solve"}.
-nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, bool with_nodes);
+// "p0", "T", "bc", "arcs", "multipliers", "nodes"?, "verification", "solve", "second_order"}
+// ("second_order" null when not computed).
+nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, bool with_nodes,
+                            const SecondOrder* second_order = nullptr);
 // The short form listed in "extremals": {"energy", "residual", "box_violation", "q0", "p0",
-// "converged", "arcs"}.
-nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extremal);
+// "converged", "arcs", "second_order"}.
+nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extremal,
+                                   const SecondOrder* second_order = nullptr);
+// The verdict of docs/methods.md §M8: {"test", "verdict", "reason", "first_conjugate_time",
+// "conjugate_times", "margin", "variations", "quotiented", "symmetries", "corank",
+// "sigma_min_at_T", "asymmetry"}.
+nlohmann::json SecondOrderJson(const SecondOrder& second_order);
 
 // The arcs of an extremal: [{"kind", "face"?, "t0", "t1"}, ...].
 nlohmann::json ArcsJson(const Extremal& extremal, double horizon);
@@ -34,6 +43,7 @@ enum class ShootStatus {
   kOutsideBox,    // verified extremals, none inside the box (with --box)
   kNoStart,       // the global search found no usable start
   kStopped,       // the deadline or a signal ended the run before any verified extremal
+  kNoLocalMin,    // with --require-local-min: verified extremals, none certified a local minimum
 };
 const char* ShootStatusName(ShootStatus status);  // "converged", "not_converged", ...
 
@@ -45,6 +55,9 @@ struct ShootReport {
   ShootStatus status = ShootStatus::kNotConverged;
   bool cut_short = false;  // the deadline or a signal ended the run (whatever its status)
   std::string reason;      // one line
+  // Second-order verdicts (docs/methods.md §M8) of `best` and of each of `extremals`.
+  std::map<const Extremal*, SecondOrder> second_order;
+  const SecondOrder* SecondOrderOf(const Extremal* extremal) const;
 };
 nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report);
 

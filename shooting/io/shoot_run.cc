@@ -1,5 +1,9 @@
 #include "nauplius/shooting/io/shoot_run.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
+
 #include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/guess_file.h"
 
@@ -16,6 +20,40 @@ ExtremalOptions ShootExtremalOptions(const ShootSettings& settings, bool box) {
   extremal.Validate();
   return extremal;
 }
+
+namespace {
+
+// The verdicts of docs/methods.md §M8 and, with require_local_min, the choice of the best.
+void AddSecondOrder(const ProblemSpec& spec, const ShootSettings& settings, ShootReport& report) {
+  if (!settings.second_order) return;
+  SecondOrderOptions options;
+  options.stop = settings.stop;
+  options.scan_horizon = settings.conjugate_scan_horizon;
+  std::vector<const Extremal*> analyzed = report.extremals;
+  if (report.best && report.best->converged() &&
+      std::find(analyzed.begin(), analyzed.end(), report.best) == analyzed.end()) {
+    analyzed.push_back(report.best);
+  }
+  for (const Extremal* e : analyzed) {
+    report.second_order.emplace(e, AnalyzeSecondOrder(spec.problem, *e, options));
+  }
+  if (!settings.require_local_min || report.status != ShootStatus::kConverged) return;
+  for (const Extremal* e : report.extremals) {
+    if (report.SecondOrderOf(e)->verdict != SecondOrderVerdict::kLocalMin) continue;
+    if (e != report.best) {
+      report.reason += fmt::format("; best: the lowest certified local minimum (E = {:.10g})",
+                                   e->energy());
+      report.best = e;
+    }
+    return;
+  }
+  report.status = ShootStatus::kNoLocalMin;
+  report.reason = fmt::format("none of the {} verified extremals is certified a local minimum "
+                              "(lowest: {})", report.extremals.size(),
+                              report.SecondOrderOf(report.extremals.front())->reason);
+}
+
+}  // namespace
 
 std::unique_ptr<ShootRun> RunShoot(const ProblemSpec& spec, const ShootSettings& settings,
                                    const std::optional<std::string>& guess_text,
@@ -40,10 +78,12 @@ std::unique_ptr<ShootRun> RunShoot(const ProblemSpec& spec, const ShootSettings&
     }
     run->local = SolveExtremal(spec.problem, guess.structure, guess.nodes, extremal);
     run->report = LocalSolveReport(*run->local);
+    AddSecondOrder(spec, settings, run->report);
     return run;
   }
   run->found = FindExtremals(spec.problem, search);
   run->report = SearchReport(*run->found, settings.search.seed);
+  AddSecondOrder(spec, settings, run->report);
   return run;
 }
 

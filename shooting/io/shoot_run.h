@@ -23,6 +23,11 @@ struct ShootSettings {
   bool segments_given = false;   // the user fixed K: no automatic or adaptive segments
   core::StopToken stop;          // deadline and cancellation for the whole run
   std::function<void(int iteration, double residual)> lm_progress;  // local solves only
+  // Second-order verdicts (docs/methods.md §M8) on the best and every listed extremal.
+  bool second_order = true;
+  // Report as best the lowest extremal certified a local minimum (status no_local_min if none).
+  bool require_local_min = false;
+  double conjugate_scan_horizon = 0.0;  // conjugate times listed up to this (default T)
 };
 
 // The result owns what its report points to, so it is neither copied nor moved.

@@ -16,6 +16,9 @@ import time
 import pytest
 
 CLI = os.environ.get("NAUPLIUS_CLI", "nauplius")
+# A shoot JSON (row j, written by `nauplius shoot --case j --json`): the input of `analyze`.
+SHOOT_JSON = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data",
+                          "second_order", "row_j_shoot.json")
 
 # Values that are wrong for (nearly) every option: empty, blanks, not numbers, non-finite,
 # overflowing, nested, embedded spaces and separators, control characters, huge.
@@ -40,6 +43,7 @@ SUBCOMMANDS = {
     "simulate": (["--example", "triangle"],
                  ["--legs", "--example", "--q0", "--samples", "--rtol", "--csv", "--json"]),
     "brackets": (["--at", "0,1,4"], ["--at", "--json"]),
+    "analyze": ([SHOOT_JSON, "--conjugate-horizon", "7"], ["--conjugate-horizon", "--json"]),
     "abnormal": (["flow", "--q0", "0,0,0,1,4", "--p0", "0,0,1,0.1,0.2", "--T", "1"],
                  ["--q0", "--p0", "--T", "--json"]),
 }
@@ -139,6 +143,33 @@ def test_bad_input_is_one_line_and_exit_2_before_any_work(arguments, message, tm
     assert len(lines) == 1 and message in lines[0], result.stderr
     assert seconds < 5.0  # rejected before the search (a search takes ~0.3 s or more)
     assert not os.listdir(tmp_path)
+
+
+def test_analyze_rejects_files_that_are_not_shoot_results(tmp_path):
+    # docs/cli.md "analyze": a missing file, a JSON without "bc"/"T", one without nodes, and
+    # a negative horizon are bad input (exit 2, one line), before any integration.
+    no_nodes = tmp_path / "no_nodes.json"
+    no_nodes.write_text(json.dumps({"bc": "x(T)=0, y(T)=0.5", "T": 6.28, "q0": [0] * 5}))
+    not_shoot = tmp_path / "other.json"
+    not_shoot.write_text(json.dumps({"fields": {}}))
+    for arguments, message in [(["analyze", str(tmp_path / "missing.json")], "missing.json"),
+                               (["analyze", str(not_shoot)], "not a shoot JSON"),
+                               (["analyze", str(no_nodes)], "nodes"),
+                               (["analyze", SHOOT_JSON, "--conjugate-horizon", "-1"],
+                                "--conjugate-horizon")]:
+        result, _ = run(arguments, tmp_path)
+        assert result.returncode == 2, (arguments, result.stderr)
+        lines = result.stderr.strip().split("\n")
+        assert len(lines) == 1 and message in lines[0], result.stderr
+
+
+def test_analyze_of_a_shoot_json_names_its_verdict(tmp_path):
+    result, _ = run(["analyze", SHOOT_JSON, "--json", "-"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    doc = json.loads(result.stdout)
+    assert doc["converged"] and doc["second_order"]["verdict"] in (
+        "local_min", "not_min", "degenerate", "not_analyzed")
+    assert doc["elastica_fit"]["fitted"]
 
 
 def test_guess_with_wrong_length_p0_is_bad_input(tmp_path):

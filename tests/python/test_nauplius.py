@@ -42,6 +42,27 @@ def test_shoot_matches_cli_to_the_last_digit(row_a):
     assert [e["energy"] for e in row_a.extremals] == [e["energy"] for e in doc["extremals"]]
 
 
+def test_second_order_verdict_matches_cli(row_a, tmp_path):
+    # The verdict of docs/methods.md §M8 is in the Python result, in shoot's JSON and in
+    # `analyze` of that JSON, from both front ends, with the same numbers.
+    doc, _ = cli_json("shoot", "--bc", ROW_A)
+    assert row_a.second_order == doc["second_order"]
+    assert row_a.second_order["verdict"] == "local_min"
+    path = tmp_path / "a.json"
+    path.write_text(row_a.to_json())
+    from_python = nauplius.analyze(row_a)
+    from_file = nauplius.analyze(str(path))
+    from_cli, status = cli_json("analyze", str(path))
+    assert status == 0
+    assert from_python["second_order"] == from_cli["second_order"] == from_file["second_order"]
+    assert from_python["elastica_fit"] == from_cli["elastica_fit"]
+
+
+def test_require_local_min_needs_the_second_order_test():
+    with pytest.raises(ValueError, match="second_order"):
+        nauplius.shoot(ROW_A, second_order=False, require_local_min=True)
+
+
 def test_row_a_against_the_independent_value(row_a):
     # docs/model.md §8: three independent methods agree on 3.86826.
     assert abs(row_a.energy - 3.86826) < 1e-5

@@ -26,7 +26,7 @@ __version__ = _nauplius.__version__
 from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
 from ._plot import plot, plot_sweep  # noqa: F401
 
-__all__ = ["shoot", "sweep", "flow", "brackets", "abnormal", "plot", "plot_sweep",
+__all__ = ["shoot", "analyze", "sweep", "flow", "brackets", "abnormal", "plot", "plot_sweep",
            "Extremal", "SweepResult", "bc_text"]
 
 import os as _os
@@ -76,7 +76,10 @@ class Extremal:
     q0, qT, p0 (NumPy arrays of 5), T, bc, arcs, multipliers, unmet (list of messages),
     t (n,), q (n, 5), p (n, 5), u (n, 2) on the verification's dense samples,
     nodes ((K+1, 11): t and z at the shooting nodes), extremals (every distinct converged
-    extremal, lowest first, as dicts), json (the full document)."""
+    extremal, lowest first, as dicts, each with its "second_order"), second_order (the
+    verdict of docs/methods.md §M8 as a dict: test, verdict "local_min" | "not_min" |
+    "degenerate" | "not_analyzed", first_conjugate_time, margin, ...; None when not
+    computed), json (the full document)."""
 
     def __init__(self, document, trajectory, columns):
         self.json = document
@@ -95,6 +98,7 @@ class Extremal:
         self.arcs = document.get("arcs", [])
         self.multipliers = document.get("multipliers", {})
         self.extremals = document.get("extremals", [])
+        self.second_order = document.get("second_order")
         self.unmet = document.get("verification", {}).get("unmet", [])
         self.nodes = _np.array(document.get("nodes", []), dtype=float).reshape(-1, 11)
         self.columns = list(columns)
@@ -163,16 +167,33 @@ def shoot(bc=None, *, case=None, targets=None, T=None, box=None, nodes=None, gue
           energy_window=_nauplius.default_energy_window, random_starts=-1, max_seconds=0.0,
           max_iterations=100, rtol=_nauplius.default_shoot_rtol,
           atol=_nauplius.default_shoot_atol, method="adams",
-          max_steps=_nauplius.default_max_steps, examples=_EXAMPLES):
+          max_steps=_nauplius.default_max_steps, examples=_EXAMPLES, second_order=True,
+          require_local_min=False, conjugate_horizon=0.0):
     """Verified normal extremals, as `nauplius shoot`: the global search, or a local solve
-    from `guess` (an Extremal, a shoot JSON dict, or a guess file). Returns an Extremal."""
+    from `guess` (an Extremal, a shoot JSON dict, or a guess file). Returns an Extremal.
+    second_order: the verdicts of docs/methods.md §M8 on every extremal; require_local_min:
+    the best is the lowest certified local minimum (status "no_local_min" if none);
+    conjugate_horizon: list conjugate times up to this time (default T)."""
     text = bc_text(bc, targets)
     horizon = None if T is None else _value_text(T, "T")
     document, trajectory, columns = _nauplius.shoot(
         text, case, horizon, box, nodes, _guess_text(guess), starts, seed, threads, shoot_best,
         energy_window, random_starts, max_seconds, max_iterations, rtol, atol, method,
-        max_steps, examples)
+        max_steps, examples, bool(second_order), bool(require_local_min),
+        float(conjugate_horizon))
     return Extremal(_json.loads(document), trajectory, columns)
+
+
+def analyze(extremal, *, conjugate_horizon=0.0, max_seconds=0.0):
+    """The second-order verdict and the Euler-elastica fit of an extremal, as
+    `nauplius analyze`: `extremal` is an Extremal, a shoot JSON dict or a shoot JSON file.
+    Returns a dict {"converged", "energy", "second_order", "elastica_fit", ...}."""
+    if isinstance(extremal, (str, _os.PathLike)):
+        text = _nauplius.read_input_file(_os.fspath(extremal), "shoot JSON").decode(
+            "utf-8", errors="replace")
+    else:
+        text = _guess_text(extremal)
+    return _json.loads(_nauplius.analyze(text, float(conjugate_horizon), float(max_seconds)))
 
 
 def sweep(bc=None, *, vary, from_, to, case=None, targets=None, steps=20, T=None, box=None,

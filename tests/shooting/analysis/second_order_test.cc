@@ -1,0 +1,318 @@
+// Second-order verdicts (docs/methods.md §M8) against independent computations: conjugate
+// times against finite-difference Jacobians of the plain flow, the reduced second variation
+// against second differences of re-solved energies, and every verdict against descent of the
+// direct transcription started from the extremal perturbed by 1e-2.
+#include "nauplius/shooting/analysis/second_order.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <random>
+#include <string>
+
+#include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/shooting/analysis/elastica_fit.h"
+#include "nauplius/shooting/problem/node_guesses.h"
+#include "nauplius/shooting/search/direct_transcription.h"
+#include "tests/shooting/reference_extremals.h"
+
+namespace nauplius::shooting {
+namespace {
+
+using Vector10 = Eigen::Matrix<double, 10, 1>;
+
+Extremal SolveReference(const std::string& name) {
+  const auto reference = testing::FindReference(name);
+  ShootingProblem problem{BoundaryConditions::Parse(reference.bc)};
+  return SolveExtremal(problem, NodesFromTrajectory(problem, reference.times, reference.states, true));
+}
+
+// All of q(0) and q(T) fixed at the values of the flow from z0 over [0, horizon].
+std::string FixedEndpointText(const Vector10& z0, const Vector10& zT) {
+  std::string text;
+  for (int c = 0; c < 5; ++c) {
+    text += fmt::format("{}(0)={:.17g}, {}(T)={:.17g}, ", ComponentName(c), z0[c], ComponentName(c), zT[c]);
+  }
+  return text.substr(0, text.size() - 2);
+}
+
+// z(t1) from z(t0) (t1 < t0 allowed) at rtol 1e-13.
+Vector10 Flow(const Vector10& z0, double t1, double t0 = 0.0) {
+  hamiltonian::FlowOptions options;
+  options.integrator.rtol = 1e-13;
+  options.integrator.atol = 1e-15;
+  hamiltonian::NormalFlow flow(core::SwimmerModel{2}, options);
+  Eigen::VectorXd z = z0;
+  EXPECT_TRUE(flow.Propagate(t0, t1, z).ok());
+  return z;
+}
+
+// det ∂q(t)/∂p(0) by central differences of the plain flow (no variational equations).
+double FiniteDifferenceDeterminant(const Vector10& z0, double t) {
+  Eigen::Matrix<double, 5, 5> x;
+  for (int j = 0; j < 5; ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(z0[5 + j]));
+    Vector10 plus = z0, minus = z0;
+    plus[5 + j] += h;
+    minus[5 + j] -= h;
+    x.col(j) = (Flow(plus, t).head<5>() - Flow(minus, t).head<5>()) / (2 * h);
+  }
+  return x.determinant();
+}
+
+double BisectDeterminant(const Vector10& z0, double lo, double hi) {
+  double f_lo = FiniteDifferenceDeterminant(z0, lo);
+  EXPECT_LT(f_lo * FiniteDifferenceDeterminant(z0, hi), 0.0) << "no sign change in the bracket";
+  for (int i = 0; i < 30; ++i) {
+    const double mid = 0.5 * (lo + hi), f_mid = FiniteDifferenceDeterminant(z0, mid);
+    if ((f_mid < 0) == (f_lo < 0)) {
+      lo = mid;
+      f_lo = f_mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+// The extremal's leg angles on the direct grid, plus a smooth perturbation of size 1e-2.
+Eigen::MatrixXd PerturbedLegPath(const Extremal& extremal, double horizon, int intervals,
+                                 unsigned seed) {
+  const auto& times = extremal.verification.times;
+  const auto& states = extremal.verification.states;
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  double c[2][3];
+  for (auto& leg : c) for (double& v : leg) v = normal(rng);
+  Eigen::MatrixXd theta(2, intervals + 1);
+  std::size_t j = 0;
+  for (int k = 0; k <= intervals; ++k) {
+    const double t = horizon * k / intervals;
+    while (j + 2 < times.size() && times[j + 1] < t) ++j;
+    const double w = times[j + 1] > times[j] ? (t - times[j]) / (times[j + 1] - times[j]) : 0.0;
+    for (int leg = 0; leg < 2; ++leg) {
+      double bump = 0.0;
+      for (int m = 0; m < 3; ++m) bump += c[leg][m] * std::sin((m + 1) * std::numbers::pi * t / horizon);
+      theta(leg, k) = (1 - w) * states[j][3 + leg] + w * states[j + 1][3 + leg] + 1e-2 * bump;
+    }
+  }
+  return theta;
+}
+
+// The lowest direct energy (N = 200) reached from three perturbed copies of the extremal.
+double DescentEnergy(const ShootingProblem& problem, const Extremal& extremal) {
+  DirectOptions options;
+  options.intervals = 200;
+  options.max_iterations = 200;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const DirectSolution direct =
+        SolveDirect(problem, PerturbedLegPath(extremal, problem.horizon, options.intervals, seed),
+                    extremal.nodes.col(0).head<3>(), options);
+    if (direct.feasible) lowest = std::min(lowest, direct.energy);
+  }
+  return lowest;
+}
+
+// Independent classification: a saddle lets the direct method descend clearly below the
+// extremal's energy; from a minimum it comes back to it (within its discretization error).
+void ExpectDescentAgrees(const ShootingProblem& problem, const Extremal& extremal,
+                         SecondOrderVerdict verdict, const std::string& what) {
+  const double descended = DescentEnergy(problem, extremal);
+  ASSERT_TRUE(std::isfinite(descended)) << what << ": no feasible direct solution";
+  const double relative = (descended - extremal.energy()) / extremal.energy();
+  if (verdict == SecondOrderVerdict::kNotMin) {
+    EXPECT_LT(relative, -1e-2) << what << ": the direct method did not descend";
+  } else {
+    EXPECT_GT(relative, -2e-3) << what << ": the direct method descended below a local minimum";
+  }
+}
+
+TEST(SecondOrderTest, ConjugateTimeAgreesWithFiniteDifferenceJacobian) {
+  // Row (a)'s extremal followed past T: its first conjugate time against the sign change of
+  // det ∂q(t)/∂p(0) computed from the plain flow by finite differences.
+  const Extremal a = SolveReference("a");
+  ASSERT_TRUE(a.converged());
+  ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  SecondOrderOptions options;
+  options.scan_horizon = 3 * problem.horizon;
+  const SecondOrder so = AnalyzeSecondOrder(problem, a, options);
+  ASSERT_TRUE(so.first_conjugate_time.has_value());
+  const double t_c = *so.first_conjugate_time;
+  EXPECT_GT(t_c, problem.horizon);
+  const double independent = BisectDeterminant(a.nodes.col(0), 0.97 * t_c, 1.03 * t_c);
+  EXPECT_NEAR(t_c, independent, 1e-4 * independent);
+}
+
+TEST(SecondOrderTest, FixedEndpointVerdictChangesAtTheConjugateTime) {
+  // The same extremal as a fixed-endpoint problem on [0, 0.9 t_c] (a local minimum) and on
+  // [0, 1.1 t_c] (not one); the direct method classifies both independently.
+  const Extremal a = SolveReference("a");
+  ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  SecondOrderOptions scan_options;
+  scan_options.scan_horizon = 3 * row_a.horizon;
+  const double t_c = *AnalyzeSecondOrder(row_a, a, scan_options).first_conjugate_time;
+  const Vector10 z0 = a.nodes.col(0);
+  for (const double factor : {0.9, 1.1}) {
+    const double horizon = factor * t_c;
+    ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(z0, Flow(z0, horizon))),
+                          horizon, 40};
+    const Extremal extremal = SolveExtremal(fixed, NodesFromInitialState(fixed, z0));
+    ASSERT_TRUE(extremal.converged()) << factor;
+    EXPECT_NEAR(extremal.nodes.col(0)[5], z0[5], 1e-6 * std::max(1.0, std::abs(z0[5])));
+    const SecondOrder so = AnalyzeSecondOrder(fixed, extremal);
+    EXPECT_EQ(so.test, SecondOrderTest::kConjugate);
+    const SecondOrderVerdict expected =
+        factor < 1 ? SecondOrderVerdict::kLocalMin : SecondOrderVerdict::kNotMin;
+    EXPECT_EQ(so.verdict, expected) << factor << ": " << so.reason;
+    ExpectDescentAgrees(fixed, extremal, so.verdict, fmt::format("T = {} t_c", factor));
+  }
+}
+
+TEST(SecondOrderTest, SecondVariationMatchesEnergiesOfPerturbedEndpoints) {
+  // Q(a, b) of (M8.3) on the elastica against second differences of the energies of the
+  // fixed-endpoint problems through q(0) + εa, q(T) + εb, each solved by shooting; and the
+  // first differences against (M8.1).
+  const Extremal elastica = SolveReference("elastica");
+  ASSERT_TRUE(elastica.converged());
+  ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.5, phi(T)=phi(0), stroke")};
+  const SecondOrder so = AnalyzeSecondOrder(problem, elastica);
+  ASSERT_EQ(so.scan.trivial, 0);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Vector10 z0 = elastica.nodes.col(0), zT = elastica.nodes.col(elastica.nodes.cols() - 1);
+  for (int trial = 0; trial < 2; ++trial) {
+    Vector10 ends;
+    for (double& v : ends) v = normal(rng);
+    ends.normalize();
+    const double predicted =
+        ends.dot(SecondVariationResponse(so.scan.segment_stms, so.scan.trivial_start, ends).col(0));
+    const double gradient = 2 * (zT.tail<5>().dot(ends.tail<5>()) - z0.tail<5>().dot(ends.head<5>()));
+    const double eps = 1e-2;
+    double energy[3];
+    for (int s = -1; s <= 1; ++s) {
+      Vector10 start = z0, end = zT;
+      start.head<5>() += s * eps * ends.head<5>();
+      end.head<5>() += s * eps * ends.tail<5>();
+      ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(start, end))};
+      const Extremal e = SolveExtremal(fixed, elastica.nodes);
+      ASSERT_TRUE(e.converged()) << trial << " " << s;
+      energy[s + 1] = e.energy();
+    }
+    const double second = (energy[2] - 2 * energy[1] + energy[0]) / (eps * eps);
+    const double first = (energy[2] - energy[0]) / (2 * eps);
+    EXPECT_NEAR(second, predicted, 2e-3 * std::abs(predicted) + 1e-3) << trial;
+    EXPECT_NEAR(first, gradient, 1e-3 * std::abs(gradient) + 1e-6) << trial;
+  }
+}
+
+TEST(SecondOrderTest, ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees) {
+  // docs/model.md §8: every reference extremal gets a verdict; all of them are local minima,
+  // four of them also abnormal (corank 1), and descent from 1e-2 returns to them.
+  for (const auto& reference : testing::LoadReferenceExtremals()) {
+    ShootingProblem problem{BoundaryConditions::Parse(reference.bc)};
+    const Extremal extremal = SolveReference(reference.name);
+    ASSERT_TRUE(extremal.converged()) << reference.name;
+    const SecondOrder so = AnalyzeSecondOrder(problem, extremal);
+    EXPECT_EQ(so.verdict, SecondOrderVerdict::kLocalMin) << reference.name << ": " << so.reason;
+    EXPECT_LT(so.asymmetry, 1e-8) << reference.name;
+    EXPECT_LT(so.scan.trivial_drift, kTrivialFieldDrift) << reference.name;
+    ExpectDescentAgrees(problem, extremal, so.verdict, reference.name);
+  }
+}
+
+TEST(SecondOrderTest, TrivialJacobiFieldsAreAbnormalCovectors) {
+  // The corank-1 extremals: the trivial field's p-part at 0 annihilates F1 and F2 at q(0)
+  // (docs/model.md (5.1)): an abnormal covector, found independently of the scan.
+  const Extremal d = SolveReference("d");
+  ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.8, y(T)=0.8, phi(T)=phi(0)")};
+  const SecondOrder so = AnalyzeSecondOrder(problem, d);
+  ASSERT_EQ(so.scan.trivial, 1);
+  const Eigen::Matrix<double, 5, 2> fields = core::ControlFields(core::SwimmerModel{2}, d.nodes.col(0).head<5>());
+  const Eigen::Matrix<double, 5, 1> lambda = so.scan.trivial_start.col(0);
+  EXPECT_LT(std::abs(lambda.dot(fields.col(0))), 1e-8);
+  EXPECT_LT(std::abs(lambda.dot(fields.col(1))), 1e-8);
+}
+
+TEST(SecondOrderTest, SaddleExtremalsOfTwoFamiliesAreNotMinima) {
+  // Higher extremals the global search lists with a wide energy window (starting points in
+  // tests/data/second_order/saddles.json are only guesses: each is solved again here), whose
+  // verdict "not_min" the direct method confirms by descending below them.
+  std::ifstream in(std::string(NAUPLIUS_TEST_DATA_DIR) + "/second_order/saddles.json");
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  int saddles = 0;
+  for (const auto& entry : doc["saddles"]) {
+    ShootingProblem problem{BoundaryConditions::Parse(entry["bc"].get<std::string>())};
+    Vector10 z0;
+    z0 << testing::ToVector(entry["q0"]), testing::ToVector(entry["p0"]);
+    const Extremal extremal = SolveExtremal(problem, NodesFromInitialState(problem, z0));
+    ASSERT_TRUE(extremal.converged()) << entry["bc"];
+    const SecondOrder so = AnalyzeSecondOrder(problem, extremal);
+    EXPECT_EQ(so.verdict, SecondOrderVerdict::kNotMin) << entry["bc"] << ": " << so.reason;
+    ExpectDescentAgrees(problem, extremal, SecondOrderVerdict::kNotMin, entry["bc"]);
+    saddles += so.verdict == SecondOrderVerdict::kNotMin;
+  }
+  EXPECT_GE(saddles, 2);
+}
+
+// A plane curve by RK4 in arc length: (x, y)' = (cos α, sin α), α' = κ(s, x, y).
+template <typename Curvature>
+std::vector<PathPoint> CurveByArcLength(Curvature curvature, double length, int steps) {
+  const double h = length / steps;
+  Eigen::Vector3d u(0.0, 0.0, 0.3);  // x, y, α
+  auto rhs = [&](double s, const Eigen::Vector3d& v) {
+    return Eigen::Vector3d(std::cos(v[2]), std::sin(v[2]), curvature(s, v[0], v[1]));
+  };
+  std::vector<PathPoint> path;
+  for (int i = 0; i <= steps; ++i) {
+    const double s = i * h;
+    path.push_back({u[0], u[1], 1.0, curvature(s, u[0], u[1]), (i == 0 || i == steps) ? h / 2 : h});
+    const Eigen::Vector3d k1 = rhs(s, u), k2 = rhs(s + h / 2, u + h / 2 * k1),
+                          k3 = rhs(s + h / 2, u + h / 2 * k2), k4 = rhs(s + h, u + h * k3);
+    u += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  return path;
+}
+
+TEST(ElasticaFitTest, RecoversAnEulerElasticaAndRejectsAnotherCurve) {
+  // κ = 2x − 3y + 0.5 exactly: the fit returns those coefficients with zero residual; a curve
+  // with κ = 1 + sin 3s is no elastica.
+  const EulerElasticaFit elastica =
+      FitCurvature(CurveByArcLength([](double, double x, double y) { return 2 * x - 3 * y + 0.5; },
+                                    2.0, 2000));
+  ASSERT_TRUE(elastica.fitted);
+  EXPECT_NEAR(elastica.a, 2.0, 1e-9);
+  EXPECT_NEAR(elastica.b, -3.0, 1e-9);
+  EXPECT_NEAR(elastica.c, 0.5, 1e-9);
+  EXPECT_LT(elastica.relative_residual, 1e-10);
+  EXPECT_TRUE(elastica.is_elastica());
+  const EulerElasticaFit other = FitCurvature(
+      CurveByArcLength([](double s, double, double) { return 1 + std::sin(3 * s); }, 6.0, 2000));
+  ASSERT_TRUE(other.fitted);
+  EXPECT_GT(other.relative_residual, 1e-2);
+  EXPECT_FALSE(other.is_elastica());
+}
+
+TEST(ElasticaFitTest, ExtremalCurvatureMatchesFiniteDifferencesOfThePath) {
+  // κ of ExtremalPath (exact velocity and acceleration) against central differences of the
+  // positions of the flow, integrated a step ±h from one point (separate integrations from
+  // t = 0 would carry the flow's amplification, 1e7 over a period, into the differences).
+  const Extremal elastica = SolveReference("elastica");
+  const Vector10 z0 = elastica.nodes.col(0);
+  for (double t : {0.7, 2.1, 4.4}) {
+    const double h = 1e-3;
+    const Vector10 z = Flow(z0, t), zm = Flow(z, t - h, t), zp = Flow(z, t + h, t);
+    const Eigen::Vector2d v = (zp.head<2>() - zm.head<2>()) / (2 * h);
+    const Eigen::Vector2d acc = (zp.head<2>() - 2 * z.head<2>() + zm.head<2>()) / (h * h);
+    const double kappa = (v[0] * acc[1] - v[1] * acc[0]) / std::pow(v.norm(), 3);
+    const std::vector<PathPoint> path = ExtremalPath({t - h, t, t + h}, {zm, z, zp});
+    EXPECT_NEAR(path[1].curvature, kappa, 1e-4 * std::max(1.0, std::abs(kappa))) << t;
+  }
+}
+
+}  // namespace
+}  // namespace nauplius::shooting
