@@ -196,7 +196,7 @@ int RunSweep(const SweepOptions& options) {
   if (outcome.started && options.csv) WriteGridCsv(*options.csv, r);
   if (outcome.started && options.plot && !interrupted) PlotSweep(*options.plot, options.vary, r);
   if (!options.output.text()) {
-    nlohmann::json doc = shooting::SweepJson(spec, options.vary, options.method, r, options.probe_every);
+    nlohmann::json doc = shooting::SweepJson(spec, options.vary, options.method, outcome, options.probe_every);
     if (!outcome.started) {
       doc["status"] = "no_start";
       doc["reason"] = outcome.reason;

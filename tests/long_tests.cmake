@@ -13,6 +13,7 @@ foreach(name
     GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy
     SecondOrderTest.FixedEndpointVerdictChangesAtTheConjugateTime
     SecondOrderTest.ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees
-    SecondOrderTest.SaddleExtremalsOfTwoFamiliesAreNotMinima)
+    SecondOrderTest.SaddleExtremalsOfTwoFamiliesAreNotMinima
+    SecondOrderTest.SymmetryDirectionsAreQuotientedOnStrokeTargets)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()

@@ -217,7 +217,7 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
     c.Validate();
     request.search.stop = stop;
     const shooting::SweepOutcome outcome = shooting::RunSweep(spec.problem, request);
-    nlohmann::json doc = shooting::SweepJson(spec, vary, method, outcome.result, probe_every);
+    nlohmann::json doc = shooting::SweepJson(spec, vary, method, outcome, probe_every);
     if (!outcome.started) {
       doc["status"] = "no_start";
       doc["reason"] = outcome.reason;

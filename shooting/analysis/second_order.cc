@@ -187,13 +187,16 @@ SecondOrderTest TestFor(const Eigen::MatrixXd& rows) {
   return SecondOrderTest::kFocal;
 }
 
-// An orthonormal basis of the null space of `m` (columns).
-Eigen::MatrixXd NullSpace(const Eigen::MatrixXd& m, int dim) {
+// An orthonormal basis of the null space of `m` (columns), singular values below
+// `tolerance` × the largest counted as zero.
+Eigen::MatrixXd NullSpace(const Eigen::MatrixXd& m, int dim, double tolerance = 1e-10) {
   if (m.rows() == 0) return Eigen::MatrixXd::Identity(dim, dim);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeFullV);
   const double scale = std::max(1.0, svd.singularValues().size() ? svd.singularValues()(0) : 0.0);
   int rank = 0;
-  for (int i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()(i) > 1e-10 * scale;
+  for (int i = 0; i < svd.singularValues().size(); ++i) {
+    rank += svd.singularValues()(i) > tolerance * scale;
+  }
   return svd.matrixV().rightCols(dim - rank);
 }
 
@@ -244,13 +247,16 @@ Generators SymmetryGenerators(const Nodes& nodes) {
 Eigen::MatrixXd ZeroModes(const Eigen::MatrixXd& q_v, const Eigen::MatrixXd& rows,
                           const Eigen::MatrixXd& tangent, double scale, const Generators& g,
                           std::vector<std::string>& used) {
-  const Eigen::MatrixXd combos =
-      NullSpace(Eigen::MatrixXd(rows * g.columns), static_cast<int>(g.columns.cols()));
+  // The time-shift generator satisfies the boundary rows only to the accuracy of the nodes
+  // (~1e-9): combinations are taken to 1e-7, and the kernel test below decides.
+  const Eigen::MatrixXd combos = NullSpace(Eigen::MatrixXd(rows * g.columns),
+                                           static_cast<int>(g.columns.cols()), kGeneratorInV);
   const Eigen::MatrixXd candidates = Orthonormal(g.columns * combos);
   Eigen::MatrixXd modes(tangent.cols(), 0);
   for (int c = 0; c < candidates.cols(); ++c) {
-    const Eigen::VectorXd in_v = tangent.transpose() * candidates.col(c);
-    if ((tangent * in_v - candidates.col(c)).norm() > 1e-8) continue;  // not in V
+    Eigen::VectorXd in_v = tangent.transpose() * candidates.col(c);
+    if ((tangent * in_v - candidates.col(c)).norm() > kGeneratorInV) continue;  // not in V
+    in_v.normalize();
     if ((q_v * in_v).norm() > kZeroModeTolerance * scale) continue;  // not a zero mode: kept
     modes.conservativeResize(Eigen::NoChange, modes.cols() + 1);
     modes.col(modes.cols() - 1) = in_v;
@@ -328,9 +334,11 @@ void DecideVerdict(double horizon, SecondOrder& result) {
                                                "endpoint variation is a symmetry";
     } else {
       const double margin = *result.margin;
-      result.verdict = margin > kMarginTolerance    ? SecondOrderVerdict::kLocalMin
-                       : margin < -kMarginTolerance ? SecondOrderVerdict::kNotMin
-                                                    : SecondOrderVerdict::kDegenerate;
+      const double tolerance = std::max(kMarginTolerance, kMarginErrorFactor * result.asymmetry);
+      result.margin_tolerance = tolerance;
+      result.verdict = margin > tolerance    ? SecondOrderVerdict::kLocalMin
+                       : margin < -tolerance ? SecondOrderVerdict::kNotMin
+                                             : SecondOrderVerdict::kDegenerate;
       result.reason = fmt::format("no conjugate time in (0, T]; smallest eigenvalue of the second "
                                   "variation on the admissible endpoint variations {:.3e} "
                                   "(relative)", margin);

@@ -27,12 +27,16 @@ enum class SecondOrderVerdict { kLocalMin, kNotMin, kDegenerate, kNotAnalyzed };
 const char* SecondOrderTestName(SecondOrderTest test);           // "conjugate", "focal", ...
 const char* SecondOrderVerdictName(SecondOrderVerdict verdict);  // "local_min", "not_min", ...
 
-inline constexpr double kMarginTolerance = 1e-7;         // (M8.5), relative
+// (M8.5): |margin| within max(this, kMarginErrorFactor × asymmetry) is `degenerate`. The
+// asymmetry of Q measures its numerical error (exactly symmetric in exact arithmetic).
+inline constexpr double kMarginTolerance = 1e-9;
+inline constexpr double kMarginErrorFactor = 100.0;
 inline constexpr double kDoubleConjugateSigma = 1e-6;    // σ_min dip without a sign change
 // σ_min of the orthonormal q-block below this is rounding (the basis is accurate to ~1e-12):
 // sign changes of f are counted only once σ_min has risen above it after t = 0.
 inline constexpr double kResolvedSigma = 1e-9;
 inline constexpr double kZeroModeTolerance = 1e-6;       // a symmetry direction in ker Q
+inline constexpr double kGeneratorInV = 1e-7;            // a symmetry generator satisfies (M8.4)
 // A direction of δp(0) is a trivial-field candidate when σ of ∂q(t)/∂p(0) over one time unit is
 // below this (relative); it is confirmed when the field's δq stays below kTrivialFieldDrift.
 inline constexpr double kTrivialFieldSigma = 1e-13;
@@ -74,6 +78,7 @@ struct SecondOrder {
   int quotiented = 0;        // symmetry directions removed from V
   std::vector<std::string> symmetries;  // generators taking part in them
   std::optional<double> margin;         // (M8.5) when V minus symmetries is not {0}
+  double margin_tolerance = kMarginTolerance;  // what |margin| must exceed for a sign
   double asymmetry = 0.0;    // |Q − Qᵀ| / |Q| on the ends Jacobi fields join
   bool form_computed = false;
   Eigen::MatrixXd basis;     // orthonormal basis of V (10 × variations), (a, b) per column

@@ -109,7 +109,11 @@ Guess FromJson(const std::string& text, const std::string& where, const Shooting
       throw core::InputError(where + ": needs 'q0' and 'p0' (or 'nodes')");
     }
     Vector10 z0;
-    z0 << Numbers(doc["q0"], 5, where + ": q0"), Numbers(doc["p0"], 5, where + ": p0");
+    // Both read before the comma initializer: a throw inside it would unwind through its
+    // destructor, which asserts that every coefficient was given (found by the fuzzer).
+    const Eigen::VectorXd q0 = Numbers(doc["q0"], 5, where + ": q0");
+    const Eigen::VectorXd p0 = Numbers(doc["p0"], 5, where + ": p0");
+    z0 << q0, p0;
     guess.nodes = NodesFromInitialState(problem, z0);
     guess.kind = "json q0/p0";
     return guess;

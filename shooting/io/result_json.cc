@@ -125,6 +125,7 @@ nlohmann::json SecondOrderJson(const SecondOrder& so) {
   doc["first_conjugate_time"] =
       so.first_conjugate_time ? nlohmann::json(*so.first_conjugate_time) : nlohmann::json(nullptr);
   doc["margin"] = so.margin ? nlohmann::json(*so.margin) : nlohmann::json(nullptr);
+  doc["margin_tolerance"] = so.margin_tolerance;
   return doc;
 }
 
@@ -222,8 +223,9 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
 }
 
 nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
-                         const std::string& method, const ContinuationResult& result,
+                         const std::string& method, const SweepOutcome& outcome,
                          int probe_every) {
+  const ContinuationResult& result = outcome.result;
   nlohmann::json doc;
   doc["vary"] = vary;
   doc["bc"] = spec.bc_text;
@@ -232,7 +234,20 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
   for (const auto& p : result.points) doc["points"].push_back(ContinuationPointJson(spec, p));
   // The requested grid: one (lowest converged) point per value reached, on whichever branch.
   doc["grid"] = nlohmann::json::array();
-  for (const auto& p : result.grid) doc["grid"].push_back(ContinuationPointJson(spec, p));
+  for (std::size_t i = 0; i < result.grid.size(); ++i) {
+    nlohmann::json point = ContinuationPointJson(spec, result.grid[i]);
+    if (i < outcome.grid_second_order.size()) {
+      point["second_order"] = SecondOrderJson(outcome.grid_second_order[i]);
+    }
+    doc["grid"].push_back(point);
+  }
+  doc["verdict_events"] = nlohmann::json::array();
+  for (const VerdictEvent& e : outcome.verdict_events) {
+    doc["verdict_events"].push_back({{"from_value", e.from_value},
+                                     {"to_value", e.to_value},
+                                     {"before", SecondOrderVerdictName(e.before)},
+                                     {"after", SecondOrderVerdictName(e.after)}});
+  }
   doc["folds"] = TurningJson(result.folds);
   doc["branch_points"] = TurningJson(result.branch_points);
   doc["jumps"] = nlohmann::json::array();

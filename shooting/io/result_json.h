@@ -12,6 +12,7 @@
 #include "nauplius/shooting/continuation/continuation.h"
 #include "nauplius/shooting/io/problem_spec.h"
 #include "nauplius/shooting/search/global_search.h"
+#include "nauplius/shooting/search/sweep.h"
 #include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::shooting {
@@ -69,8 +70,9 @@ ShootReport LocalSolveReport(const Extremal& extremal);
 
 // A sweep: {"vary", "bc", "method", "points", "folds", "branch_points", "jumps", "completed",
 // "status", "reason", ...}.
+// Grid points carry their "second_order" verdict and the document the "verdict_events".
 nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
-                         const std::string& method, const ContinuationResult& result,
+                         const std::string& method, const SweepOutcome& outcome,
                          int probe_every);
 
 // The verification's samples, one row per distinct time: t, z (10 values), u1, u2, arc.

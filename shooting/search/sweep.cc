@@ -142,6 +142,28 @@ class BoxSweep {
 
 }  // namespace
 
+namespace {
+
+// The verdict at every grid point, on the problem at that point's value, and where it changes.
+void AddSecondOrder(const ShootingProblem& problem, const SweepRequest& request,
+                    SweepOutcome& outcome) {
+  SecondOrderOptions options;
+  options.stop = request.continuation.flow.integrator.stop;
+  for (const ContinuationPoint& point : outcome.result.grid) {
+    ShootingProblem at = problem;
+    at.bc.SetValue(request.equation, point.value);
+    outcome.grid_second_order.push_back(AnalyzeSecondOrder(at, point.extremal, options));
+  }
+  const auto& verdicts = outcome.grid_second_order;
+  for (std::size_t i = 1; i < verdicts.size(); ++i) {
+    if (verdicts[i].verdict == verdicts[i - 1].verdict) continue;
+    outcome.verdict_events.push_back({outcome.result.grid[i - 1].value, outcome.result.grid[i].value,
+                                      verdicts[i - 1].verdict, verdicts[i].verdict});
+  }
+}
+
+}  // namespace
+
 SweepOutcome RunSweep(const ShootingProblem& problem, const SweepRequest& request) {
   request.continuation.Validate();
   ShootingProblem at_start = problem;
@@ -181,6 +203,7 @@ SweepOutcome RunSweep(const ShootingProblem& problem, const SweepRequest& reques
   } else {
     outcome.result = Continue(at_start, request.equation, outcome.start, c);
   }
+  if (request.second_order) AddSecondOrder(problem, request, outcome);
   return outcome;
 }
 

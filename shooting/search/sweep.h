@@ -5,6 +5,8 @@
 // `nauplius.sweep()` are this function.
 #pragma once
 
+#include "nauplius/shooting/analysis/second_order.h"
+
 #include <optional>
 #include <string>
 
@@ -20,6 +22,15 @@ struct SweepRequest {
   std::optional<Nodes> start;   // a guess at `from` instead of the global search
   std::optional<ArcStructure> start_structure;
   bool box = false;             // impose the leg box on every point
+  bool second_order = true;     // verdicts (docs/methods.md §M8) at every grid point
+};
+
+// Where the second-order verdict changes between consecutive grid points (a conjugate time
+// reaching T, the margin crossing zero): an event like a fold.
+struct VerdictEvent {
+  double from_value = 0.0, to_value = 0.0;
+  SecondOrderVerdict before = SecondOrderVerdict::kNotAnalyzed;
+  SecondOrderVerdict after = SecondOrderVerdict::kNotAnalyzed;
 };
 
 struct SweepOutcome {
@@ -27,6 +38,8 @@ struct SweepOutcome {
   std::string reason;     // why not, when !started
   Extremal start;
   ContinuationResult result;
+  std::vector<SecondOrder> grid_second_order;  // one per result.grid point (if requested)
+  std::vector<VerdictEvent> verdict_events;
   bool all_converged() const;
 };
 

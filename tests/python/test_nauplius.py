@@ -141,6 +141,10 @@ def test_rotation_sweep_follows_the_closed_form():
     doc, _ = cli_json("sweep", "--bc", "phi(0)=0, phi(T)=0.5", "--vary", "phi(T)",
                       "--from", "0.5", "--to", "1.5", "--steps", "4")
     assert [g["energy"] for g in doc["grid"]] == [g["energy"] for g in result.grid]
+    # The diagonal rotation is a minimum for every Δφ (the closed form is the global one):
+    # every grid point certified, no verdict change, in both front ends.
+    assert all(g["second_order"]["verdict"] == "local_min" for g in result.grid)
+    assert result.verdict_events == [] and doc["verdict_events"] == []
 
 
 def test_flow_matches_cli_and_its_own_energy_identity():

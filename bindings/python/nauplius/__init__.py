@@ -121,7 +121,8 @@ class Extremal:
 class SweepResult:
     """A sweep as `nauplius sweep` reports it: `grid` (one dict per requested value),
     `points` (in the order followed), `values` and `energies` (NumPy arrays over the grid,
-    NaN where no converged point), `folds`, `branch_points`, `jumps`, `structure_events` (with the box), `status`, `json`."""
+    NaN where no converged point), `folds`, `branch_points`, `jumps`, `structure_events` (with the box), `verdict_events`
+    (second-order verdict changes), `status`, `json`; each grid point has "second_order"."""
 
     def __init__(self, document):
         self.json = document
@@ -136,6 +137,8 @@ class SweepResult:
         self.jumps = document.get("jumps", [])
         # With box=True: where the arc structure changes between grid points (docs/box.md).
         self.structure_events = document.get("structure_events", [])
+        # Where the second-order verdict changes between grid points (docs/methods.md §M8).
+        self.verdict_events = document.get("verdict_events", [])
         self.values = _np.array([g["value"] for g in self.grid], dtype=float)
         self.energies = _np.array([g["energy"] if g.get("converged") else _math.nan
                                    for g in self.grid], dtype=float)

@@ -18,6 +18,7 @@
 #include "nauplius/shooting/analysis/elastica_fit.h"
 #include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/direct_transcription.h"
+#include "nauplius/shooting/search/global_search.h"
 #include "tests/shooting/reference_extremals.h"
 
 namespace nauplius::shooting {
@@ -222,6 +223,25 @@ TEST(SecondOrderTest, ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees) {
     EXPECT_LT(so.asymmetry, 1e-8) << reference.name;
     EXPECT_LT(so.scan.trivial_drift, kTrivialFieldDrift) << reference.name;
     ExpectDescentAgrees(problem, extremal, so.verdict, reference.name);
+  }
+}
+
+TEST(SecondOrderTest, SymmetryDirectionsAreQuotientedOnStrokeTargets) {
+  // Periodic strokes with φ periodic keep the body-label shift and the time shift (composed
+  // with a translation): two exact zero modes of Q on V, removed; what is left has a clear
+  // sign. Three targets of the family (the 0.9 one once kept the time shift: its generator
+  // met the boundary rows only to the nodes' 1e-9).
+  for (const char* target : {"x(T)=0.1, y(T)=0.5", "x(T)=0.1, y(T)=0.9", "x(T)=-0.2, y(T)=0.3"}) {
+    ShootingProblem problem{BoundaryConditions::Parse(std::string(target) + ", phi(T)=phi(0), stroke")};
+    GlobalSearchOptions search;
+    search.threads = 1;
+    const GlobalSearchResult found = FindExtremals(problem, search);
+    ASSERT_FALSE(found.extremals.empty()) << target;
+    const SecondOrder so = AnalyzeSecondOrder(problem, found.extremals.front());
+    EXPECT_EQ(so.variations, 3) << target;
+    EXPECT_EQ(so.quotiented, 2) << target;
+    ASSERT_TRUE(so.margin.has_value()) << target;
+    EXPECT_GT(std::abs(*so.margin), 1e-4) << target << ": " << so.reason;
   }
 }
 
