@@ -207,9 +207,10 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
                             {"seconds", found.seconds},
                             {"direct_seconds", found.direct_seconds},
                             {"time_limited", found.time_limited},
-                            {"stop_reason", found.stop_reason},
+                            {"stop", SearchStopName(found.stop)},
+                            {"stop_reason", found.stop_message},
                             {"best_origin",
-                             {{"stage", found.best_origin.stage},
+                             {{"stage", SearchStageName(found.best_origin.stage)},
                               {"candidate", found.best_origin.candidate},
                               {"tier", found.best_origin.tier},
                               {"label", found.best_origin.label}}}};
@@ -320,7 +321,7 @@ ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
   report.seed = seed;
   for (const auto& e : found.extremals) report.extremals.push_back(&e);
   // What cut the search short, in its own words ("stopped: deadline", "stopped: interrupted").
-  const std::string limited = found.time_limited ? " (" + found.stop_reason + ")" : "";
+  const std::string limited = found.time_limited ? " (" + found.stop_message + ")" : "";
   report.cut_short = found.time_limited;
   if (!found.extremals.empty()) {
     report.best = &found.extremals.front();

@@ -174,18 +174,23 @@ class GlobalSearch {
     }
     if (!Stopped()) BoxStage();
     // A deadline during candidate generation leaves fewer motions than asked: time-limited.
-    if (result_.stop_reason.empty()) Stopped();
-    if (result_.stop_reason.empty()) result_.stop_reason = "candidate budget spent";
+    if (result_.stop_message.empty()) Stopped();
+    if (result_.stop_message.empty()) SetStop(SearchStop::kBudgetSpent, "candidate budget spent");
     return Finish();
   }
 
  private:
   double Elapsed() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
 
+  void SetStop(SearchStop stop, std::string message) {
+    result_.stop = stop;
+    result_.stop_message = std::move(message);
+  }
+
   bool Stopped() {
     if (!stop_.stop_requested()) return false;
     result_.time_limited = true;
-    result_.stop_reason = std::string("stopped: ") + stop_.reason();
+    SetStop(SearchStop::kStopped, std::string("stopped: ") + stop_.reason());
     return true;
   }
 
@@ -197,8 +202,8 @@ class GlobalSearch {
     const int patience = options_.extremal.verification.require_box ? kNoImprovementCandidates / 2
                                                                     : kNoImprovementCandidates;
     if (result_.candidates - last_improvement_ < patience) return false;
-    result_.stop_reason = fmt::format("no lower extremal in the last {} candidates",
-                                      result_.candidates - last_improvement_);
+    SetStop(SearchStop::kNoImprovement, fmt::format("no lower extremal in the last {} candidates",
+                                                    result_.candidates - last_improvement_));
     return true;
   }
 
@@ -255,7 +260,7 @@ class GlobalSearch {
       });
       if (seen) continue;
       shot_energies_.push_back(e);
-      starts.push_back({direct_[i].nodes, {"direct", i, motions_[i].tier, motions_[i].label}, e});
+      starts.push_back({direct_[i].nodes, {SearchStage::kDirect, i, motions_[i].tier, motions_[i].label}, e});
     }
     return starts;
   }
@@ -281,7 +286,7 @@ class GlobalSearch {
   bool BoxActiveAfterTierZero() {
     if (!options_.extremal.verification.require_box || result_.candidates < tier0_) return false;
     if (!extremals_.empty() || result_.outside_box.empty()) return false;
-    result_.stop_reason = "the unconstrained extremals leave the box: box stage";
+    SetStop(SearchStop::kBoxActive, "the unconstrained extremals leave the box: box stage");
     return true;
   }
 
@@ -355,7 +360,7 @@ class GlobalSearch {
       BoxExtremal found = SolveBoxExtremal(problem_, path, segments, extremal_options_);
       for (const BoxSolveAttempt& a : found.attempts)
         Trace("box shoot " + a.structure + " -> " + a.outcome);
-      Record(std::move(found.extremal), {"box", int(i), -1, label});
+      Record(std::move(found.extremal), {SearchStage::kBox, int(i), -1, label});
     }
   }
 
@@ -402,7 +407,7 @@ class GlobalSearch {
       for (double delta : ExtremePhases(found.extremals[e])) {
         try {
           starts.push_back({ShiftedFamilyMember(found.extremals[e], delta),
-                            {"near-symmetric", int(e), -1, fmt::format("phase {:.4g}", delta)},
+                            {SearchStage::kNearSymmetric, int(e), -1, fmt::format("phase {:.4g}", delta)},
                             found.extremals[e].energy()});
         } catch (const core::NumericalError&) {
           // The shifted trajectory cannot be integrated: not a usable start.
@@ -492,7 +497,7 @@ class GlobalSearch {
           FollowScaledTarget(easy_problem, swept, lambda0, easy.extremals[e]);
       if (arrived)
         Record(std::move(*arrived),
-               {"target homotopy", int(e), -1, "continuation from a scaled target"});
+               {SearchStage::kTargetHomotopy, int(e), -1, "continuation from a scaled target"});
     }
   }
 
@@ -574,7 +579,7 @@ class GlobalSearch {
     for (int r = 0; r < count && !Stopped(); ++r) {
       try {
         starts.push_back(
-            {RandomCostateStart(problem_, rng, stop_), {"random costate", r, -1, ""}, 0.0});
+            {RandomCostateStart(problem_, rng, stop_), {SearchStage::kRandomCostate, r, -1, ""}, 0.0});
       } catch (const core::NumericalError&) {
         // The flow from this costate blew up before T: not a usable start.
       }
@@ -602,7 +607,8 @@ class GlobalSearch {
     for (std::size_t i = 0; i < starts.size(); ++i) {
       if (!attempted[i]) continue;
       Trace(fmt::format("shoot  {} {:3d} (direct E {:.5f}, K {}) -> {} E {:.8f} {}",
-                        starts[i].origin.stage, starts[i].origin.candidate, starts[i].direct_energy,
+                        SearchStageName(starts[i].origin.stage), starts[i].origin.candidate,
+                        starts[i].direct_energy,
                         attempts[i].structure.total_segments(),
                         attempts[i].converged() ? "converged" : "failed", attempts[i].energy(),
                         attempts[i].converged() ? "" : attempts[i].solve.message));
@@ -612,7 +618,7 @@ class GlobalSearch {
 
   // The start's nodes from the refined direct path (when it solves), else the coarse ones.
   Nodes RefinedNodes(const Start& start) const {
-    if (start.origin.stage != "direct") return start.nodes;
+    if (start.origin.stage != SearchStage::kDirect) return start.nodes;
     const DirectCandidate& c = direct_[start.origin.candidate];
     DirectOptions fine = direct_options_;
     fine.intervals = kRefinedIntervals;
@@ -647,7 +653,7 @@ class GlobalSearch {
         problem.segments = problem_.segments;  // keep the fitted nodes as they are
       }
     }
-    if (start.origin.stage == "near-symmetric" && options_.near_symmetric_homotopy) {
+    if (start.origin.stage == SearchStage::kNearSymmetric && options_.near_symmetric_homotopy) {
       return ShootByHomotopy(problem, std::move(guess), extremal);
     }
     return SolveExtremal(problem, std::move(guess), extremal);
@@ -779,6 +785,27 @@ void GlobalSearchOptions::Validate() const {
     throw core::InputError(fmt::format("--threads must be between 1 and {}", core::kMaxThreads));
   }
   extremal.Validate();
+}
+
+const char* SearchStageName(SearchStage stage) {
+  switch (stage) {
+    case SearchStage::kDirect: return "direct";
+    case SearchStage::kRandomCostate: return "random costate";
+    case SearchStage::kNearSymmetric: return "near-symmetric";
+    case SearchStage::kTargetHomotopy: return "target homotopy";
+    case SearchStage::kBox: return "box";
+  }
+  return "direct";
+}
+
+const char* SearchStopName(SearchStop stop) {
+  switch (stop) {
+    case SearchStop::kBudgetSpent: return "budget_spent";
+    case SearchStop::kNoImprovement: return "no_improvement";
+    case SearchStop::kBoxActive: return "box_active";
+    case SearchStop::kStopped: return "stopped";
+  }
+  return "budget_spent";
 }
 
 bool SameExtremal(const Extremal& a, const Extremal& b) {

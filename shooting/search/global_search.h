@@ -64,9 +64,28 @@ struct GlobalSearchOptions {
   void Validate() const;
 };
 
+// The stage of the search a start came from (docs/methods.md §M6).
+enum class SearchStage {
+  kDirect,          // a candidate leg motion through the direct stage
+  kRandomCostate,   // a random initial costate
+  kNearSymmetric,   // a start from the nearest time-shift-symmetric problem
+  kTargetHomotopy,  // continuation from a scaled target (far targets)
+  kBox,             // the box stage (interior-point direct solution and its arc structure)
+};
+const char* SearchStageName(SearchStage stage);  // "direct", "random costate", ...
+
+// Why the search stopped.
+enum class SearchStop {
+  kBudgetSpent,    // every candidate of the budget was tried
+  kNoImprovement,  // the stopping rule: no lower extremal in the last N candidates
+  kBoxActive,      // with the box: unconstrained extremals leave it, the box stage decides
+  kStopped,        // the deadline or a cancellation
+};
+const char* SearchStopName(SearchStop stop);  // "budget_spent", "no_improvement", ...
+
 // Where the best extremal came from.
 struct SearchOrigin {
-  std::string stage;  // "direct" (a candidate leg motion) or "random costate"
+  SearchStage stage = SearchStage::kDirect;
   int candidate = -1;  // index in candidate order (direct) or of the random start
   int tier = -1;
   std::string label;
@@ -79,7 +98,8 @@ struct GlobalSearchResult {
   bool any_attempt = false;
   SearchOrigin best_origin;
   int candidates = 0, direct_converged = 0, shooting_runs = 0, converged_runs = 0;
-  std::string stop_reason;  // "no lower extremal in the last N candidates", "budget", ...
+  SearchStop stop = SearchStop::kBudgetSpent;
+  std::string stop_message;  // the stop in words ("no lower extremal in the last 24 candidates")
   double seconds = 0.0, direct_seconds = 0.0;  // total, and of the direct stage
   bool time_limited = false;
 };

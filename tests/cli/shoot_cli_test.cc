@@ -184,6 +184,9 @@ TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
   EXPECT_TRUE(stop.find("no lower extremal") != std::string::npos ||
               stop.find("budget") != std::string::npos)
       << stop;
+  // The typed stop (docs/json.md "search"): the same outcome as the message.
+  const std::string kind = doc["search"]["stop"].get<std::string>();
+  EXPECT_EQ(kind, stop.find("budget") != std::string::npos ? "budget_spent" : "no_improvement");
   const std::string stage = doc["search"]["best_origin"]["stage"].get<std::string>();
   EXPECT_TRUE(stage == "direct" || stage == "random costate" || stage == "near-symmetric" ||
               stage == "target homotopy" || stage == "box")

@@ -130,7 +130,7 @@ TEST(BoxSearchTest, RotationWithTheBoxFromAColdStart) {
   GlobalSearchOptions options;
   options.extremal.verification.require_box = true;
   const GlobalSearchResult r = FindExtremals(problem, options);
-  ASSERT_FALSE(r.extremals.empty()) << r.stop_reason;
+  ASSERT_FALSE(r.extremals.empty()) << r.stop_message;
   const Extremal& best = r.extremals.front();
   const Verification& v = best.verification;
   EXPECT_LE(best.energy(), 73.47);
@@ -251,7 +251,7 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
   GlobalSearchOptions options;
   options.extremal.verification.require_box = true;
   const GlobalSearchResult r = FindExtremals(problem, options);
-  ASSERT_FALSE(r.extremals.empty()) << r.stop_reason;
+  ASSERT_FALSE(r.extremals.empty()) << r.stop_message;
   const Extremal& best = r.extremals.front();
   EXPECT_LE(best.verification.box_violation, kBoxTolerance);
   for (const ArcMultiplier& m : best.verification.arc_multipliers) EXPECT_GE(m.eta_min, 0.0);
