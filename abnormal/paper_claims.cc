@@ -46,7 +46,10 @@ void FieldClaims(std::mt19937& rng, ClaimList& claims) {
   std::uniform_real_distribution<double> angle(-kPi, 3 * kPi);
   double worst = 0.0;
   for (int i = 0; i < 1000; ++i) {
-    const Eigen::VectorXd q = State(angle(rng), angle(rng), angle(rng));
+    // Sequenced draws (arguments of one call are evaluated in a compiler-dependent order;
+    // gcc's, right to left, is kept).
+    const double theta2 = angle(rng), theta1 = angle(rng), phi = angle(rng);
+    const Eigen::VectorXd q = State(phi, theta1, theta2);
     worst = std::max(
         worst,
         (core::ControlFields(model, q) - core::ClosedFormTwoLegFields(q)).cwiseAbs().maxCoeff());

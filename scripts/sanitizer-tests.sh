@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
-# The sanitizer job (run by scripts/test.sh): the whole C++ test suite built with
-# AddressSanitizer and UndefinedBehaviorSanitizer (NAUPLIUS_SANITIZE) in build-sanitize/, then
-# the thread pool's tests with ThreadSanitizer in build-tsan/.
+# The sanitizer job (run by scripts/test.sh): the whole C++ test suite built with clang,
+# AddressSanitizer and UndefinedBehaviorSanitizer (NAUPLIUS_SANITIZE) in build-sanitize/ (the
+# build scripts/fuzz.sh reuses, scripts/configure-sanitize.sh), then the thread pool's tests
+# with ThreadSanitizer in build-tsan/.
 # Leaks, invalid accesses and undefined behaviour fail the test that hit them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build-sanitize -DCMAKE_BUILD_TYPE=None -DNAUPLIUS_SANITIZE=ON \
-      -DNAUPLIUS_BUILD_BENCHMARKS=OFF -DNAUPLIUS_BUILD_PYTHON=OFF > /dev/null
+./scripts/configure-sanitize.sh
 cmake --build build-sanitize -j2
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

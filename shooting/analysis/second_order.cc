@@ -276,9 +276,12 @@ Eigen::VectorXd SymmetricEigenvalues(const Eigen::MatrixXd& m) {
 void MarginOnTangentSpace(const Nodes& nodes, const Eigen::MatrixXd& rows, SecondOrder& result) {
   const ConjugateScan& scan = result.scan;
   Eigen::MatrixXd joinable_rows(scan.trivial, 10);  // ⟨λ(T), b⟩ − ⟨λ(0), a⟩ = 0
-  joinable_rows << -scan.trivial_start.transpose(), scan.trivial_end.transpose();
-  Eigen::MatrixXd all_rows(rows.rows() + scan.trivial, 10);
-  all_rows << rows, joinable_rows;
+  Eigen::MatrixXd all_rows = rows;
+  if (scan.trivial > 0) {  // (blocks of empty matrices are undefined behaviour)
+    joinable_rows << -scan.trivial_start.transpose(), scan.trivial_end.transpose();
+    all_rows.conservativeResize(rows.rows() + scan.trivial, Eigen::NoChange);
+    all_rows.bottomRows(scan.trivial) = joinable_rows;
+  }
   const Eigen::MatrixXd joinable = NullSpace(joinable_rows, 10);
   const Eigen::MatrixXd q_joinable = joinable.transpose() *
       SecondVariationResponse(scan.segment_stms, scan.trivial_start, joinable);
@@ -295,8 +298,9 @@ void MarginOnTangentSpace(const Nodes& nodes, const Eigen::MatrixXd& rows, Secon
   const Eigen::MatrixXd modes = ZeroModes(result.form, all_rows, tangent, scale,
                                           SymmetryGenerators(nodes), result.symmetries);
   result.quotiented = static_cast<int>(modes.cols());
-  const Eigen::MatrixXd kept = Orthonormal(
-      (Eigen::MatrixXd::Identity(tangent.cols(), tangent.cols()) - modes * modes.transpose()));
+  const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(tangent.cols(), tangent.cols());
+  const Eigen::MatrixXd kept =
+      modes.cols() == 0 ? identity : Orthonormal(identity - modes * modes.transpose());
   if (kept.cols() == 0) return;
   result.margin = SymmetricEigenvalues(kept.transpose() * result.form * kept)(0) / scale;
 }
@@ -410,7 +414,7 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const Nodes& nodes,
     if (resolved && (f0 < 0.0) != (f1 < 0.0)) scan.times.push_back(LocateRoot(flow, state, at.t1));
     if (at.inside_horizon) {
       segment_stm = stm * segment_stm;
-      trivial_fields = stm * trivial_fields;
+      if (basis.trivial > 0) trivial_fields = stm * trivial_fields;
       if (at.ends_segment) {
         scan.segment_stms.push_back(segment_stm);
         segment_stm.setIdentity();
@@ -421,7 +425,8 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const Nodes& nodes,
     state.z = z;
     RecordSample(state, problem.horizon, scan);
   }
-  scan.trivial_end = trivial_fields.bottomRows<5>();
+  // Blocks of an empty matrix offset a null pointer (undefined behaviour, clang's UBSan).
+  if (basis.trivial > 0) scan.trivial_end = trivial_fields.bottomRows<5>();
   scan.double_suspects = DoubleSuspects(scan);
   scan.integrated = true;
   return scan;

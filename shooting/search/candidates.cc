@@ -372,8 +372,16 @@ Motion RandomMotion(const Setting& s, std::mt19937& rng) {
   Motion m;
   m.tier = 2;
   const double psi = s.box ? uniform(-kPi - 0.5, -kPi + 0.5) : uniform(-kPi, kPi);
-  m.centre = s.box ? Eigen::Vector2d(kBoxCenter + Eigen::Vector2d(uniform(-0.4, 0.4), uniform(-0.4, 0.4)))
-                   : Eigen::Vector2d(uniform(0.0, 2 * kPi), 0.0);
+  // The draws are sequenced: two in one argument list are evaluated in an unspecified order
+  // (gcc right to left, clang left to right), which gave the two compilers different
+  // candidates. The order kept is gcc's (the second coordinate first).
+  if (s.box) {
+    const double dy = uniform(-0.4, 0.4);
+    const double dx = uniform(-0.4, 0.4);
+    m.centre = kBoxCenter + Eigen::Vector2d(dx, dy);
+  } else {
+    m.centre = Eigen::Vector2d(uniform(0.0, 2 * kPi), 0.0);
+  }
   if (!s.box) m.centre[1] = m.centre[0] - psi;
   m.orientation = uniform(0.0, kPi);
   m.sense = unit(rng) < 0.5 ? 1.0 : -1.0;
