@@ -11,9 +11,15 @@
 namespace nauplius::shooting {
 
 namespace {
+// Steps allowed per node when a guess is flowed to the node times.
+constexpr long kGuessFlowMaxSteps = 20000;
+
 hamiltonian::NormalFlow GuessFlow(const core::StopToken& stop) {
   hamiltonian::FlowOptions options;
   options.integrator.rtol = 1e-10;
+  // A usable guess flows to each node in a few thousand steps; a costate of absurd size (a
+  // typo, 1e74) would otherwise spend the default budget at every node before failing.
+  options.integrator.max_steps = kGuessFlowMaxSteps;
   options.integrator.stop = stop;
   return hamiltonian::NormalFlow(core::SwimmerModel{2}, options);
 }

@@ -97,12 +97,9 @@ void StepIncrement(double h, const S& phi, const S* ta, const S* tb, S* delta) {
   for (int r = 0; r < 3; ++r) delta[r] = (h / 6.0) * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r]);
 }
 
-// Increment with its first and second derivatives in l = (φ_k, θ_k, θ_{k+1}).
-struct StepDerivatives {
-  double delta[3];
-  double jacobian[3][5];
-  double hessian[3][5][5];
-};
+}  // namespace
+
+namespace direct_internal {
 
 void StepWithDerivatives(double h, double phi, const double* ta, const double* tb,
                          StepDerivatives& out) {
@@ -123,7 +120,19 @@ void StepWithDerivatives(double h, double phi, const double* ta, const double* t
   }
 }
 
+Eigen::Vector3d StepIncrementValue(double h, double phi, const double* ta, const double* tb) {
+  double delta[3];
+  StepIncrement(h, phi, ta, tb, delta);
+  return Eigen::Vector3d(delta[0], delta[1], delta[2]);
+}
+
+}  // namespace direct_internal
+
+namespace {
+
 using direct_internal::Layout;
+using direct_internal::StepDerivatives;
+using direct_internal::StepWithDerivatives;
 
 Eigen::Vector3d FinalPoseOnly(const Layout& layout, double h, const Eigen::VectorXd& v) {
   Eigen::Vector3d s(v[layout.pose(0)], v[layout.pose(1)], v[layout.pose(2)]);
@@ -786,30 +795,6 @@ Nodes NodesAlong(const ShootingProblem& problem, const ArcStructure& structure,
 }  // namespace
 
 namespace direct_internal {
-
-struct FinalPoseEvaluator::Workspace {
-  DerivativeWorkspace derivatives;
-};
-
-FinalPoseEvaluator::FinalPoseEvaluator(double horizon)
-    : horizon_(horizon), work_(std::make_unique<Workspace>()) {}
-FinalPoseEvaluator::~FinalPoseEvaluator() = default;
-
-const FinalPoseDerivatives& FinalPoseEvaluator::At(const Eigen::VectorXd& v) {
-  if (!forward_done_ || v.size() != v_.size() || v != v_) {
-    ForwardPass(v, horizon_, work_->derivatives, out_);
-    v_ = v;
-    forward_done_ = true;
-  }
-  return out_;
-}
-
-const Eigen::MatrixXd& FinalPoseEvaluator::Hessian(const Eigen::VectorXd& v,
-                                                   const Eigen::Vector3d& nu) {
-  At(v);
-  BackwardPass(nu, work_->derivatives, out_);
-  return out_.hessian;
-}
 
 Eigen::VectorXd InitialUnknowns(const ShootingProblem& problem, const Layout& layout,
                                 const Eigen::MatrixXd& theta_guess,

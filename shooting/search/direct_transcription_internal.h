@@ -52,28 +52,17 @@ Eigen::MatrixXd EnergyHessian(const Layout& layout, double h);
 void FillPath(const ShootingProblem& problem, const Layout& layout, const Eigen::VectorXd& v,
               DirectSolution& result);
 
-// The final pose s_N(v) with its Jacobian and, on demand, ∇²(νᵀ s_N) (the second-order adjoint
-// of FinalPoseWithDerivatives). The forward pass — the costly second-order jets of every RK4
-// step — is kept for the last v, so a Jacobian and a Hessian at the same point (Ipopt asks for
-// both every iteration) compute it once.
-class FinalPoseEvaluator {
- public:
-  explicit FinalPoseEvaluator(double horizon);
-  ~FinalPoseEvaluator();
-  FinalPoseEvaluator(const FinalPoseEvaluator&) = delete;
-  FinalPoseEvaluator& operator=(const FinalPoseEvaluator&) = delete;
-  // Pose and Jacobian at v (the hessian member is not meaningful here).
-  const FinalPoseDerivatives& At(const Eigen::VectorXd& v);
-  const Eigen::MatrixXd& Hessian(const Eigen::VectorXd& v, const Eigen::Vector3d& nu);
-
- private:
-  struct Workspace;
-  double horizon_;
-  std::unique_ptr<Workspace> work_;
-  Eigen::VectorXd v_;
-  bool forward_done_ = false;
-  FinalPoseDerivatives out_;
+// The pose increment Δ_k = s_{k+1} − s_k over one interval of length h with θ linear from ta to
+// tb (one RK4 step of d(x, y, φ)/dt = Σ u_i w_i(φ, θ(t)); only φ enters the right-hand side),
+// and its first and second derivatives in l = (φ_k, θ_k, θ_{k+1}).
+struct StepDerivatives {
+  double delta[3];
+  double jacobian[3][5];
+  double hessian[3][5][5];
 };
+void StepWithDerivatives(double h, double phi, const double* ta, const double* tb,
+                         StepDerivatives& out);
+Eigen::Vector3d StepIncrementValue(double h, double phi, const double* ta, const double* tb);
 
 // The transcription solved by Ipopt's interior-point method (interior_point_direct.cc); sizes
 // already checked by SolveDirect.

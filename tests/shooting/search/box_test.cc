@@ -5,6 +5,7 @@
 // extremal's leg angles by the prescribed-stroke integrator (hamiltonian/prescribed_stroke.h).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "nauplius/core/swimmer_model.h"
@@ -40,6 +41,33 @@ DirectSolution InteriorPoint(const ShootingProblem& problem, int intervals, doub
   return SolveDirect(problem, Loop(intervals, laps), Eigen::Vector3d::Zero(), options);
 }
 
+// The lowest converged solution from the box stage's four loop starts (±1, ±2 laps).
+DirectSolution LowestOfLoopStarts(const ShootingProblem& problem, int intervals) {
+  DirectSolution best;
+  for (double laps : {1.0, -1.0, 2.0, -2.0}) {
+    DirectSolution d = InteriorPoint(problem, intervals, laps);
+    if (d.converged && (!best.converged || d.energy < best.energy)) best = std::move(d);
+  }
+  return best;
+}
+
+// The interior-point transcription on the grid twice as fine, started from `coarse` (its angles
+// at the old nodes, their means at the new midpoints): the same local solution, refined.
+DirectSolution Refined(const ShootingProblem& problem, const DirectSolution& coarse) {
+  const int n = 2 * static_cast<int>(coarse.q.cols() - 1);
+  Eigen::MatrixXd theta(2, n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::Vector2d left = coarse.q.block<2, 1>(3, k / 2);
+    theta.col(k) = k % 2 == 0 ? left : Eigen::Vector2d(0.5 * (left + coarse.q.block<2, 1>(3, k / 2 + 1)));
+  }
+  DirectOptions options;
+  options.method = DirectMethod::kInteriorPoint;
+  options.box = true;
+  options.intervals = n;
+  options.max_iterations = 1000;
+  return SolveDirect(problem, theta, coarse.q.block<3, 1>(0, 0), options);
+}
+
 TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
   // docs/box.md eq. B9: the 2-lap loop start reaches a solution strictly within the box whose
   // active bounds form boundary arcs (the leg box has to be active: the unconstrained optimum,
@@ -59,11 +87,11 @@ TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
 }
 
 TEST(BoxStructureTest, MultiArcSolveFromTheInteriorPointSolution) {
-  // docs/box.md eq. B9 end to end from one direct solution (the box stage without the search):
-  // verified, inside the box, below the direct value (an upper bound up to O(h⁴)), at or below
-  // a peer's 73.46 (examples/rotation.json).
+  // docs/box.md eq. B9 end to end from the lowest of the box stage's direct solutions (the box
+  // stage without the search): verified, inside the box, below the direct value (an upper
+  // bound up to O(h²)), at or below a peer's 73.46 (examples/rotation.json).
   const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
-  const DirectSolution d = InteriorPoint(problem, 100, 2);
+  const DirectSolution d = LowestOfLoopStarts(problem, 100);
   ASSERT_TRUE(d.converged);
   ExtremalOptions options;
   options.verification.require_box = true;
@@ -121,11 +149,11 @@ TEST(BoxStructureTest, MultiArcJacobianMatchesFiniteDifferences) {
 TEST(BoxSearchTest, RotationWithTheBoxFromAColdStart) {
   // docs/model.md §8, rotation row with the box: the paper's Bocop value 107.735 and a peer's
   // 73.46 (examples/rotation.json). Independent checks: (1) the interior-point transcription
-  // at N = 100 and 200 gives feasible piecewise-linear strokes inside the box, so (up to its
-  // O(h⁴) pose error) upper bounds that decrease towards the exact value; their Richardson
-  // extrapolation (order 2) agrees to 1e-4 relative (junctions fall between grid points, so
-  // the order is not clean); (2) the extremal's own leg angles, re-simulated by the prescribed-
-  // stroke integrator, turn the body by π with the energy reported.
+  // at N = 200, 400 and 800 gives feasible piecewise-linear strokes inside the box, upper
+  // bounds (up to the RK4 pose error) that decrease towards the exact value; their Richardson
+  // extrapolation with the observed order agrees to 1e-5 relative; (2) the extremal's own leg
+  // angles, re-simulated by the prescribed-stroke integrator, turn the body by π with the
+  // energy reported.
   ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
   GlobalSearchOptions options;
   options.extremal.verification.require_box = true;
@@ -140,13 +168,24 @@ TEST(BoxSearchTest, RotationWithTheBoxFromAColdStart) {
   for (const EndpointMultiplier& m : v.endpoint_multipliers)
     EXPECT_GE(m.value, 0.0) << m.face.name();
 
-  const DirectSolution coarse = InteriorPoint(problem, 100, 2),
-                       fine = InteriorPoint(problem, 200, 2);
-  ASSERT_TRUE(coarse.converged && fine.converged);
-  EXPECT_LE(best.energy(), fine.energy);
-  EXPECT_LE(fine.energy, coarse.energy);
-  const double extrapolated = fine.energy + (fine.energy - coarse.energy) / 3.0;
-  EXPECT_NEAR(extrapolated, best.energy(), 1e-4 * best.energy());
+  // Richardson: N = 200 from the lowest loop start, refined to 400 and 800; the observed order
+  // p from the three values, the limit E_800 − (E_400 − E_800)/(2^p − 1).
+  const DirectSolution d200 = LowestOfLoopStarts(problem, 200);
+  ASSERT_TRUE(d200.converged);
+  const DirectSolution d400 = Refined(problem, d200);
+  ASSERT_TRUE(d400.converged);
+  const DirectSolution d800 = Refined(problem, d400);
+  ASSERT_TRUE(d800.converged);
+  EXPECT_LE(best.energy(), d800.energy);
+  EXPECT_LT(d800.energy, d400.energy);
+  EXPECT_LT(d400.energy, d200.energy);
+  const double order = std::log2((d200.energy - d400.energy) / (d400.energy - d800.energy));
+  EXPECT_GT(order, 1.5);
+  EXPECT_LT(order, 3.0);
+  const double extrapolated = d800.energy - (d400.energy - d800.energy) / (std::exp2(order) - 1);
+  EXPECT_NEAR(extrapolated, best.energy(), 1e-5 * best.energy())
+      << "E200 " << d200.energy << " E400 " << d400.energy << " E800 " << d800.energy
+      << " order " << order;
 
   hamiltonian::LegPath legs;
   legs.times.resize(Eigen::Index(v.times.size()));
