@@ -4,7 +4,7 @@
 # scripts/configure-sanitize.sh), each target of tests/fuzz/fuzz_entries.h started from its
 # corpus (tests/fuzz/corpus/<target>) for a fixed time. A crash stops the job; its input is
 # written to build-sanitize/crashes/ — copy it to tests/fuzz/regressions/<target>-<name> and
-# the replay test runs it in every build.
+# the replay test runs it in every build. A fixed seed makes a CI run repeatable here.
 #
 #   ./scripts/fuzz.sh            30 s per target
 #   ./scripts/fuzz.sh 600        longer (seconds per target)
@@ -23,7 +23,7 @@ for target in "${targets[@]}"; do
   rm -rf "$work" && cp -r "tests/fuzz/corpus/$target" "$work"  # grown copy; the seeds stay
   log=build-sanitize/fuzz-$target.log
   if ! ./build-sanitize/tests/fuzz/fuzz_$target "$work" -max_total_time="$seconds" -max_len=4096 \
-       -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-sanitize/crashes/$target-" > "$log" 2>&1; then
+       -seed=1 -timeout=10 -rss_limit_mb=2048 -artifact_prefix="build-sanitize/crashes/$target-" > "$log" 2>&1; then
     tail -40 "$log"
     echo "fuzz: $target failed; the input is in build-sanitize/crashes/" >&2
     exit 1

@@ -36,7 +36,7 @@ nauplius_add_test(allocation_tests
 nauplius_add_test(shooting_tests
   SOURCES shooting/problem/boundary_conditions_test.cc shooting/problem/value_expression_test.cc
           shooting/problem/symmetries_test.cc shooting/search/candidates_test.cc
-          shooting/solver/multiple_shooting_test.cc
+          shooting/solver/multiple_shooting_test.cc shooting/solver/constructed_multi_arc_test.cc
           shooting/search/direct_transcription_test.cc shooting/search/box_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
           shooting/continuation/continuation_test.cc
           shooting/analysis/second_order_test.cc

@@ -183,9 +183,9 @@ class Transcription : public Ipopt::TNLP {
     for (int k = 0; k < intervals(); ++k) {
       for (int r = 0; r < 3; ++r) {
         const auto& jac = steps[k].jacobian[r];
-        *out++ = 1.0;                      // s_{k+1,r}
-        if (r < 2) *out++ = -1.0;          // s_{k,r}
-        *out++ = -jac[0] - (r == 2);       // φ_k
+        *out++ = 1.0;                 // s_{k+1,r}
+        if (r < 2) *out++ = -1.0;     // s_{k,r}
+        *out++ = -jac[0] - (r == 2);  // φ_k
         for (int c = 1; c < 5; ++c) *out++ = -jac[c];
       }
     }

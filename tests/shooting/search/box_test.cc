@@ -58,7 +58,8 @@ DirectSolution Refined(const ShootingProblem& problem, const DirectSolution& coa
   Eigen::MatrixXd theta(2, n + 1);
   for (int k = 0; k <= n; ++k) {
     const Eigen::Vector2d left = coarse.q.block<2, 1>(3, k / 2);
-    theta.col(k) = k % 2 == 0 ? left : Eigen::Vector2d(0.5 * (left + coarse.q.block<2, 1>(3, k / 2 + 1)));
+    theta.col(k) =
+        k % 2 == 0 ? left : Eigen::Vector2d(0.5 * (left + coarse.q.block<2, 1>(3, k / 2 + 1)));
   }
   DirectOptions options;
   options.method = DirectMethod::kInteriorPoint;
@@ -184,8 +185,8 @@ TEST(BoxSearchTest, RotationWithTheBoxFromAColdStart) {
   EXPECT_LT(order, 3.0);
   const double extrapolated = d800.energy - (d400.energy - d800.energy) / (std::exp2(order) - 1);
   EXPECT_NEAR(extrapolated, best.energy(), 1e-5 * best.energy())
-      << "E200 " << d200.energy << " E400 " << d400.energy << " E800 " << d800.energy
-      << " order " << order;
+      << "E200 " << d200.energy << " E400 " << d400.energy << " E800 " << d800.energy << " order "
+      << order;
 
   hamiltonian::LegPath legs;
   legs.times.resize(Eigen::Index(v.times.size()));
