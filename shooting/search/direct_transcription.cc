@@ -594,6 +594,20 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
   return sqp.Run();
 }
 
+DirectSolution RefineDirect(const ShootingProblem& problem, const DirectSolution& coarse,
+                            DirectOptions options) {
+  const int n = 2 * static_cast<int>(coarse.q.cols() - 1);
+  if (n < 2) throw core::InputError("refining a direct solution needs one with nodes");
+  Eigen::MatrixXd theta(2, n + 1);
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::Vector2d left = coarse.q.block<2, 1>(3, k / 2);
+    theta.col(k) =
+        k % 2 == 0 ? left : Eigen::Vector2d(0.5 * (left + coarse.q.block<2, 1>(3, k / 2 + 1)));
+  }
+  options.intervals = n;
+  return SolveDirect(problem, theta, coarse.q.block<3, 1>(0, 0), options);
+}
+
 namespace {
 
 // The costate propagator along a direct path: dp/dt = −A(t)ᵀ p with A = Σ u_i ∂F_i/∂q is

@@ -102,6 +102,13 @@ struct DirectSolution {
 DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd& theta_guess,
                            const Eigen::Vector3d& pose_guess, const DirectOptions& options = {});
 
+// The same transcription on a grid twice as fine (options.intervals = 2N), started from
+// `coarse` (its angles at the old nodes, their means at the new midpoints, its start pose): the
+// same local solution, resolved better — short boundary arcs of one or two intervals become
+// readable, and the energies of successive refinements converge with order 2 (docs/box.md B8).
+DirectSolution RefineDirect(const ShootingProblem& problem, const DirectSolution& coarse,
+                            DirectOptions options);
+
 // The direct path's pose (x, y, φ) integrated from pose0 for the given θ nodes (RK4 per
 // interval): 3 × (N+1). Exposed for tests.
 Eigen::MatrixXd IntegratePose(const Eigen::MatrixXd& theta, const Eigen::Vector3d& pose0,

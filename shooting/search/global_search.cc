@@ -260,7 +260,8 @@ class GlobalSearch {
       });
       if (seen) continue;
       shot_energies_.push_back(e);
-      starts.push_back({direct_[i].nodes, {SearchStage::kDirect, i, motions_[i].tier, motions_[i].label}, e});
+      starts.push_back(
+          {direct_[i].nodes, {SearchStage::kDirect, i, motions_[i].tier, motions_[i].label}, e});
     }
     return starts;
   }
@@ -313,13 +314,18 @@ class GlobalSearch {
     return starts;
   }
 
-  std::vector<std::pair<std::string, DirectSolution>> BoxDirectSolutions() {
+  DirectOptions BoxDirectOptions() const {
     DirectOptions direct = direct_options_;
     direct.method = DirectMethod::kInteriorPoint;
     direct.box = true;
     direct.intervals = kBoxDirectIntervals;
     direct.max_iterations = kBoxDirectIterations;
     direct.phase_gauge_below = 0.0;
+    return direct;
+  }
+
+  std::vector<std::pair<std::string, DirectSolution>> BoxDirectSolutions() {
+    const DirectOptions direct = BoxDirectOptions();
     std::vector<std::pair<std::string, DirectSolution>> solved;
     const std::vector<BoxStart> starts = BoxStarts();
     for (const BoxStart& start : starts) {
@@ -354,14 +360,37 @@ class GlobalSearch {
         continue;
       }
       seen.push_back(e);
-      const int segments = options_.auto_segments
-                               ? SegmentsForEnergy(e, problem_.horizon, problem_.segments)
-                               : problem_.segments;
-      BoxExtremal found = SolveBoxExtremal(problem_, path, segments, extremal_options_);
-      for (const BoxSolveAttempt& a : found.attempts)
-        Trace("box shoot " + a.structure + " -> " + a.outcome);
-      Record(std::move(found.extremal), {SearchStage::kBox, int(i), -1, label});
+      Record(ShootFromDirect(path), {SearchStage::kBox, int(i), -1, label});
     }
+  }
+
+  // The multi-arc extremal from one direct solution (docs/box.md B9); when every repair of its
+  // structure fails, once more from the direct solution refined to 2N intervals: on N = 100
+  // a path hugging a corner shows boundary arcs of one or two intervals that the repairs cannot
+  // place (measured: `x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4` fails from N = 100 and
+  // converges without repair from N = 200).
+  Extremal ShootFromDirect(const DirectSolution& path) {
+    const int segments = options_.auto_segments
+                             ? SegmentsForEnergy(path.energy, problem_.horizon, problem_.segments)
+                             : problem_.segments;
+    BoxExtremal found = SolveBoxExtremal(problem_, path, segments, extremal_options_);
+    TraceAttempts(found);
+    if (found.converged() || Stopped()) return std::move(found.extremal);
+    const auto started = Clock::now();
+    const DirectSolution refined = RefineDirect(problem_, path, BoxDirectOptions());
+    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
+    Trace(fmt::format("box direct refined to N = {:<9} E {:10.5f} {} ({} iterations)",
+                      refined.q.cols() - 1, refined.energy,
+                      DirectTerminationName(refined.termination), refined.iterations));
+    if (!refined.converged || Stopped()) return std::move(found.extremal);
+    BoxExtremal again = SolveBoxExtremal(problem_, refined, segments, extremal_options_);
+    TraceAttempts(again);
+    return std::move(again.converged() ? again.extremal : found.extremal);
+  }
+
+  void TraceAttempts(const BoxExtremal& found) {
+    for (const BoxSolveAttempt& a : found.attempts)
+      Trace("box shoot " + a.structure + " -> " + a.outcome);
   }
 
   // A loop about the box centre (θ1, θ2) = (π/2, 3π/2), `laps` turns (clockwise when negative).
@@ -406,9 +435,10 @@ class GlobalSearch {
     for (std::size_t e = 0; e < found.extremals.size() && e < 2; ++e) {
       for (double delta : ExtremePhases(found.extremals[e])) {
         try {
-          starts.push_back({ShiftedFamilyMember(found.extremals[e], delta),
-                            {SearchStage::kNearSymmetric, int(e), -1, fmt::format("phase {:.4g}", delta)},
-                            found.extremals[e].energy()});
+          starts.push_back(
+              {ShiftedFamilyMember(found.extremals[e], delta),
+               {SearchStage::kNearSymmetric, int(e), -1, fmt::format("phase {:.4g}", delta)},
+               found.extremals[e].energy()});
         } catch (const core::NumericalError&) {
           // The shifted trajectory cannot be integrated: not a usable start.
         }
@@ -578,8 +608,9 @@ class GlobalSearch {
     std::vector<Start> starts;
     for (int r = 0; r < count && !Stopped(); ++r) {
       try {
-        starts.push_back(
-            {RandomCostateStart(problem_, rng, stop_), {SearchStage::kRandomCostate, r, -1, ""}, 0.0});
+        starts.push_back({RandomCostateStart(problem_, rng, stop_),
+                          {SearchStage::kRandomCostate, r, -1, ""},
+                          0.0});
       } catch (const core::NumericalError&) {
         // The flow from this costate blew up before T: not a usable start.
       }
@@ -608,8 +639,7 @@ class GlobalSearch {
       if (!attempted[i]) continue;
       Trace(fmt::format("shoot  {} {:3d} (direct E {:.5f}, K {}) -> {} E {:.8f} {}",
                         SearchStageName(starts[i].origin.stage), starts[i].origin.candidate,
-                        starts[i].direct_energy,
-                        attempts[i].structure.total_segments(),
+                        starts[i].direct_energy, attempts[i].structure.total_segments(),
                         attempts[i].converged() ? "converged" : "failed", attempts[i].energy(),
                         attempts[i].converged() ? "" : attempts[i].solve.message));
       Record(std::move(attempts[i]), starts[i].origin);
@@ -789,21 +819,30 @@ void GlobalSearchOptions::Validate() const {
 
 const char* SearchStageName(SearchStage stage) {
   switch (stage) {
-    case SearchStage::kDirect: return "direct";
-    case SearchStage::kRandomCostate: return "random costate";
-    case SearchStage::kNearSymmetric: return "near-symmetric";
-    case SearchStage::kTargetHomotopy: return "target homotopy";
-    case SearchStage::kBox: return "box";
+    case SearchStage::kDirect:
+      return "direct";
+    case SearchStage::kRandomCostate:
+      return "random costate";
+    case SearchStage::kNearSymmetric:
+      return "near-symmetric";
+    case SearchStage::kTargetHomotopy:
+      return "target homotopy";
+    case SearchStage::kBox:
+      return "box";
   }
   return "direct";
 }
 
 const char* SearchStopName(SearchStop stop) {
   switch (stop) {
-    case SearchStop::kBudgetSpent: return "budget_spent";
-    case SearchStop::kNoImprovement: return "no_improvement";
-    case SearchStop::kBoxActive: return "box_active";
-    case SearchStop::kStopped: return "stopped";
+    case SearchStop::kBudgetSpent:
+      return "budget_spent";
+    case SearchStop::kNoImprovement:
+      return "no_improvement";
+    case SearchStop::kBoxActive:
+      return "box_active";
+    case SearchStop::kStopped:
+      return "stopped";
   }
   return "budget_spent";
 }

@@ -51,22 +51,12 @@ DirectSolution LowestOfLoopStarts(const ShootingProblem& problem, int intervals)
   return best;
 }
 
-// The interior-point transcription on the grid twice as fine, started from `coarse` (its angles
-// at the old nodes, their means at the new midpoints): the same local solution, refined.
 DirectSolution Refined(const ShootingProblem& problem, const DirectSolution& coarse) {
-  const int n = 2 * static_cast<int>(coarse.q.cols() - 1);
-  Eigen::MatrixXd theta(2, n + 1);
-  for (int k = 0; k <= n; ++k) {
-    const Eigen::Vector2d left = coarse.q.block<2, 1>(3, k / 2);
-    theta.col(k) =
-        k % 2 == 0 ? left : Eigen::Vector2d(0.5 * (left + coarse.q.block<2, 1>(3, k / 2 + 1)));
-  }
   DirectOptions options;
   options.method = DirectMethod::kInteriorPoint;
   options.box = true;
-  options.intervals = n;
   options.max_iterations = 1000;
-  return SolveDirect(problem, theta, coarse.q.block<3, 1>(0, 0), options);
+  return RefineDirect(problem, coarse, options);
 }
 
 TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
@@ -285,8 +275,8 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
   // Other BC families whose unconstrained optimum leaves the box (φ fixed at both ends with a
   // displacement; a fixed leg angle): the cold start converges to a verified multi-arc
   // extremal with the right multiplier signs, at or below the interior-point transcription at
-  // N = 100 from two loop starts and at N = 200 from the better one (feasible strokes inside
-  // the box, up to the transcription's O(h⁴) pose error).
+  // N = 100 from two loop starts and refined to N = 200 and 400 from the better one (feasible
+  // strokes inside the box, up to the RK4 pose error).
   ShootingProblem problem{BoundaryConditions::Parse(GetParam().bc)};
   GlobalSearchOptions options;
   options.extremal.verification.require_box = true;
@@ -299,9 +289,14 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
     EXPECT_GE(m.value, 0.0);
   const DirectSolution one = InteriorPoint(problem, 100, 1), two = InteriorPoint(problem, 100, 2);
   ASSERT_TRUE(one.converged || two.converged);
-  const double better_laps = !two.converged || (one.converged && one.energy < two.energy) ? 1 : 2;
-  const DirectSolution fine = InteriorPoint(problem, 200, better_laps);
-  for (const DirectSolution* d : {&one, &two, &fine}) {
+  const DirectSolution& better = !two.converged || (one.converged && one.energy < two.energy)
+                                     ? one
+                                     : two;
+  const DirectSolution n200 = Refined(problem, better);
+  ASSERT_TRUE(n200.converged);
+  const DirectSolution n400 = Refined(problem, n200);
+  ASSERT_TRUE(n400.converged);
+  for (const DirectSolution* d : {&one, &two, &n200, &n400}) {
     if (d->converged) {
       EXPECT_LE(best.energy(), d->energy * (1 + 1e-9));
     }
@@ -311,7 +306,8 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
 INSTANTIATE_TEST_SUITE_P(
     Families, BoxFamilyTest,
     ::testing::Values(BoxFamily{"DisplacedRotation", "x(T)=0.3, y(T)=0, phi(0)=0, phi(T)=2.6"},
-                      BoxFamily{"FixedLegAngle", "phi(0)=0, phi(T)=2.8, theta1(0)=1"}),
+                      BoxFamily{"FixedLegAngle", "phi(0)=0, phi(T)=2.8, theta1(0)=1"},
+                      BoxFamily{"CornerStroke", "x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4"}),
     [](const ::testing::TestParamInfo<BoxFamily>& info) { return info.param.name; });
 
 }  // namespace
