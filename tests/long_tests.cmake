@@ -11,6 +11,7 @@ foreach(name
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/DisplacedRotation
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/CornerStroke
+    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/OpenLegs
     GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy
     SecondOrderTest.FixedEndpointVerdictChangesAtTheConjugateTime
     SecondOrderTest.ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees

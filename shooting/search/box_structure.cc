@@ -161,8 +161,6 @@ std::optional<ArcStructure> Repaired(const ArcStructure& structure, const Extrem
   return WithoutArc(structure, shortest, horizon, segments);
 }
 
-constexpr int kMaxRepairs = 6;
-
 // Solved to its target, and failing only tolerances that shorter segments fix.
 bool WorthRefining(const Extremal& e) {
   if (e.converged() || !e.solve.solved() || e.verification.unmet.empty()) return false;
@@ -199,10 +197,11 @@ ArcStructure ArcStructureFromDirect(const ShootingProblem& problem, const Direct
 }
 
 BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolution& direct,
-                             int segments, const ExtremalOptions& options) {
+                             int segments, const ExtremalOptions& options, int max_repairs) {
   BoxExtremal out;
   ArcStructure structure = ArcStructureFromDirect(problem, direct, segments);
-  for (int attempt = 0; attempt <= kMaxRepairs; ++attempt) {
+  int repairs = 0;
+  for (int attempt = 0; attempt <= 2 * kMaxBoxRepairs; ++attempt) {
     double fit = 0.0;
     const Nodes guess = EstimateShootingNodes(problem, structure, direct, &fit);
     const std::string description = structure.Describe();
@@ -227,7 +226,7 @@ BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolutio
       next = structure;
       DistributeSegments(problem.horizon, segments, *next);
       what = fmt::format("refined to {} segments", next->total_segments());
-    } else {
+    } else if (repairs++ < std::min(max_repairs, kMaxBoxRepairs)) {
       next = Repaired(structure, out.extremal, problem.horizon, segments, what);
     }
     if (!next) return out;

@@ -32,9 +32,15 @@ struct BoxExtremal {
   bool converged() const { return extremal.converged(); }
 };
 
+// Structural repairs SolveBoxExtremal tries at most (docs/box.md B9, step 4).
+inline constexpr int kMaxBoxRepairs = 6;
+
 // The multi-arc extremal from a direct solution: structure, costate fit, multi-arc solve and
-// verification (options.verification.require_box should be set), with repairs as above.
+// verification (options.verification.require_box should be set), with up to `max_repairs`
+// repairs as above (0: the structure read off the direct solution only; refining the segments
+// of a solve that only missed the verification is not a repair).
 BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolution& direct,
-                             int segments, const ExtremalOptions& options);
+                             int segments, const ExtremalOptions& options,
+                             int max_repairs = kMaxBoxRepairs);
 
 }  // namespace nauplius::shooting

@@ -53,6 +53,12 @@ constexpr double kHomotopyMaxSeconds = 60.0;
 // radii, strictly inside the box.
 constexpr int kBoxDirectIntervals = 100;
 constexpr int kBoxDirectIterations = 500;
+// The finest grid a direct solution is refined to when no structure read off it converges.
+constexpr int kBoxRefinedIntervals = 400;
+// Shooting iterations before a solve from the finest refined direct solution, still above 1e-3,
+// is abandoned (the candidates' 25 elsewhere). Measured on an open-leg target at N = 400: 50 too
+// few, 100 enough; on coarser grids a stalled multi-arc solve cost up to 1.4 s per iteration.
+constexpr int kBoxFinestAbandonAfter = 100;
 constexpr double kBoxLoopLaps[] = {2, -2, 1, -1, 3, -3};
 constexpr double kBoxLoopRadius = 0.5;
 constexpr double kBoxDiagonalScale = 0.9;
@@ -364,28 +370,41 @@ class GlobalSearch {
     }
   }
 
-  // The multi-arc extremal from one direct solution (docs/box.md B9); when every repair of its
-  // structure fails, once more from the direct solution refined to 2N intervals: on N = 100
-  // a path hugging a corner shows boundary arcs of one or two intervals that the repairs cannot
-  // place (measured: `x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4` fails from N = 100 and
-  // converges without repair from N = 200).
-  Extremal ShootFromDirect(const DirectSolution& path) {
+  // The multi-arc extremal from one direct solution (docs/box.md B9). The structure read off
+  // it first; when that fails, off the direct solution refined to 2N, 4N, … intervals (up to
+  // kBoxRefinedIntervals, repairs only on the finest); last, the repairs on the first grid. A
+  // path hugging a corner shows boundary arcs of one or two intervals that repairs cannot place
+  // but a finer grid resolves (measured: `x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4`
+  // converges unrepaired from N = 200, an open-leg target from N = 400; repairs on N = 100
+  // failed for both, at 4–25 s each).
+  Extremal ShootFromDirect(const DirectSolution& first) {
     const int segments = options_.auto_segments
-                             ? SegmentsForEnergy(path.energy, problem_.horizon, problem_.segments)
+                             ? SegmentsForEnergy(first.energy, problem_.horizon, problem_.segments)
                              : problem_.segments;
-    BoxExtremal found = SolveBoxExtremal(problem_, path, segments, extremal_options_);
-    TraceAttempts(found);
-    if (found.converged() || Stopped()) return std::move(found.extremal);
-    const auto started = Clock::now();
-    const DirectSolution refined = RefineDirect(problem_, path, BoxDirectOptions());
-    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
-    Trace(fmt::format("box direct refined to N = {:<9} E {:10.5f} {} ({} iterations)",
-                      refined.q.cols() - 1, refined.energy,
-                      DirectTerminationName(refined.termination), refined.iterations));
-    if (!refined.converged || Stopped()) return std::move(found.extremal);
-    BoxExtremal again = SolveBoxExtremal(problem_, refined, segments, extremal_options_);
-    TraceAttempts(again);
-    return std::move(again.converged() ? again.extremal : found.extremal);
+    auto shoot = [&](const DirectSolution& path, int repairs, int abandon_after) {
+      ExtremalOptions options = extremal_options_;
+      options.shooting.abandon_after = abandon_after;
+      BoxExtremal found = SolveBoxExtremal(problem_, path, segments, options, repairs);
+      TraceAttempts(found);
+      return found;
+    };
+    const int abandon_after = extremal_options_.shooting.abandon_after;
+    BoxExtremal found = shoot(first, 0, abandon_after);
+    DirectSolution path = first;
+    while (!found.converged() && !Stopped() && 2 * (path.q.cols() - 1) <= kBoxRefinedIntervals) {
+      const auto started = Clock::now();
+      path = RefineDirect(problem_, path, BoxDirectOptions());
+      result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
+      Trace(fmt::format("box direct refined to N = {:<9} E {:10.5f} {} ({} iterations)",
+                        path.q.cols() - 1, path.energy, DirectTerminationName(path.termination),
+                        path.iterations));
+      if (!path.converged || Stopped()) break;
+      const bool finest = 2 * (path.q.cols() - 1) > kBoxRefinedIntervals;
+      found = finest ? shoot(path, kMaxBoxRepairs, kBoxFinestAbandonAfter)
+                     : shoot(path, 0, abandon_after);
+    }
+    if (!found.converged() && !Stopped()) found = shoot(first, kMaxBoxRepairs, abandon_after);
+    return std::move(found.extremal);
   }
 
   void TraceAttempts(const BoxExtremal& found) {

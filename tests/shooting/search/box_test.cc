@@ -273,10 +273,11 @@ class BoxFamilyTest : public ::testing::TestWithParam<BoxFamily> {};
 
 TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
   // Other BC families whose unconstrained optimum leaves the box (φ fixed at both ends with a
-  // displacement; a fixed leg angle): the cold start converges to a verified multi-arc
-  // extremal with the right multiplier signs, at or below the interior-point transcription at
-  // N = 100 from two loop starts and refined to N = 200 and 400 from the better one (feasible
-  // strokes inside the box, up to the RK4 pose error).
+  // displacement; a fixed leg angle; a stroke that hugs the corner (π, π); open legs — the last
+  // two only from direct solutions refined to N = 200 and 400): the cold start converges to a
+  // verified multi-arc extremal with the right multiplier signs, at or below the interior-point
+  // transcription at N = 100 from two loop starts and refined to N = 200 and 400 from the better
+  // one (feasible strokes inside the box, up to the RK4 pose error).
   ShootingProblem problem{BoundaryConditions::Parse(GetParam().bc)};
   GlobalSearchOptions options;
   options.extremal.verification.require_box = true;
@@ -289,9 +290,8 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
     EXPECT_GE(m.value, 0.0);
   const DirectSolution one = InteriorPoint(problem, 100, 1), two = InteriorPoint(problem, 100, 2);
   ASSERT_TRUE(one.converged || two.converged);
-  const DirectSolution& better = !two.converged || (one.converged && one.energy < two.energy)
-                                     ? one
-                                     : two;
+  const DirectSolution& better =
+      !two.converged || (one.converged && one.energy < two.energy) ? one : two;
   const DirectSolution n200 = Refined(problem, better);
   ASSERT_TRUE(n200.converged);
   const DirectSolution n400 = Refined(problem, n200);
@@ -307,7 +307,10 @@ INSTANTIATE_TEST_SUITE_P(
     Families, BoxFamilyTest,
     ::testing::Values(BoxFamily{"DisplacedRotation", "x(T)=0.3, y(T)=0, phi(0)=0, phi(T)=2.6"},
                       BoxFamily{"FixedLegAngle", "phi(0)=0, phi(T)=2.8, theta1(0)=1"},
-                      BoxFamily{"CornerStroke", "x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4"}),
+                      BoxFamily{"CornerStroke", "x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4"},
+                      BoxFamily{"OpenLegs",
+                                "x(T)=0.2, y(T)=0, phi(0)=0, phi(T)=0, theta1(0)=1, "
+                                "theta2(0)=5, theta1(T)=2, theta2(T)=4"}),
     [](const ::testing::TestParamInfo<BoxFamily>& info) { return info.param.name; });
 
 }  // namespace
