@@ -10,6 +10,7 @@ foreach(name
     BoxSweepTest.RotationSweepWithTheBoxCoversTheGridWithStructureEvents
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/DisplacedRotation
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle
+    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngles
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/CornerStroke
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/OpenLegs
     GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy

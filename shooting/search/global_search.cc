@@ -34,6 +34,11 @@ constexpr int kBatch = 8;
 constexpr double kUsableFit = 0.2;
 // Direct energies closer than this (relative) are taken as the same basin: one is shot.
 constexpr double kSameDirectEnergy = 5e-3;
+// The box stage's interior-point solutions converge tightly (the same local solution from two
+// starts agrees to ~1e-8), and different structures can lie within 0.5 % (measured: 275.53,
+// 276.25, 276.49 on `phi(0)=0, phi(T)=3, theta1(0)=0.5, theta2(0)=4`, whose refinements tend to
+// 270.16 and 269.88): only these are the same.
+constexpr double kSameBoxDirectEnergy = 1e-6;
 // Random costate starts for open legs (when automatic), tried after the first batch.
 constexpr int kRandomCostateStarts = 6;
 // A problem this close to the time-shift symmetry (in its φ offset) is started from the
@@ -59,6 +64,9 @@ constexpr int kBoxRefinedIntervals = 400;
 // is abandoned (the candidates' 25 elsewhere). Measured on an open-leg target at N = 400: 50 too
 // few, 100 enough; on coarser grids a stalled multi-arc solve cost up to 1.4 s per iteration.
 constexpr int kBoxFinestAbandonAfter = 100;
+// A converged box extremal counts as the direct solutions' limit when it lies at most this far
+// (relative) above their Richardson extrapolation from N and 2N intervals.
+constexpr double kBoxLimitSlack = 1e-4;
 constexpr double kBoxLoopLaps[] = {2, -2, 1, -1, 3, -3};
 constexpr double kBoxLoopRadius = 0.5;
 constexpr double kBoxDiagonalScale = 0.9;
@@ -362,7 +370,7 @@ class GlobalSearch {
       const double e = path.energy;
       if (e > (1.0 + options_.energy_window) * solved.front().second.energy) break;
       if (std::any_of(seen.begin(), seen.end(),
-                      [&](double s) { return std::abs(s - e) <= kSameDirectEnergy * s; })) {
+                      [&](double s) { return std::abs(s - e) <= kSameBoxDirectEnergy * s; })) {
         continue;
       }
       seen.push_back(e);
@@ -371,12 +379,14 @@ class GlobalSearch {
   }
 
   // The multi-arc extremal from one direct solution (docs/box.md B9). The structure read off
-  // it first; when that fails, off the direct solution refined to 2N, 4N, … intervals (up to
-  // kBoxRefinedIntervals, repairs only on the finest); last, the repairs on the first grid. A
-  // path hugging a corner shows boundary arcs of one or two intervals that repairs cannot place
-  // but a finer grid resolves (measured: `x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4`
-  // converges unrepaired from N = 200, an open-leg target from N = 400; repairs on N = 100
-  // failed for both, at 4–25 s each).
+  // it first; then off the direct solution refined to 2N, 4N, … intervals (up to
+  // kBoxRefinedIntervals; repairs only on the finest) while no extremal has converged or the
+  // lowest lies above the direct solutions' Richardson limit (order 2) — so a structure that
+  // converged to a higher extremal nearby is not the last word; last, without any converged
+  // extremal, the repairs on the first grid. Measured: `x(T)=0, y(T)=0.5, stroke,
+  // phi(T)=phi(0)+2.4` converges unrepaired from N = 200, an open-leg target from N = 400
+  // (repairs on N = 100 failed for both, at 4–25 s each); `phi(0)=0, phi(T)=3, theta1(0)=0.5,
+  // theta2(0)=4` converged from N = 100 to 270.164 while the direct solutions tend to 269.88.
   Extremal ShootFromDirect(const DirectSolution& first) {
     const int segments = options_.auto_segments
                              ? SegmentsForEnergy(first.energy, problem_.horizon, problem_.segments)
@@ -389,22 +399,34 @@ class GlobalSearch {
       return found;
     };
     const int abandon_after = extremal_options_.shooting.abandon_after;
-    BoxExtremal found = shoot(first, 0, abandon_after);
+    BoxExtremal best = shoot(first, 0, abandon_after);
     DirectSolution path = first;
-    while (!found.converged() && !Stopped() && 2 * (path.q.cols() - 1) <= kBoxRefinedIntervals) {
-      const auto started = Clock::now();
-      path = RefineDirect(problem_, path, BoxDirectOptions());
-      result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
-      Trace(fmt::format("box direct refined to N = {:<9} E {:10.5f} {} ({} iterations)",
-                        path.q.cols() - 1, path.energy, DirectTerminationName(path.termination),
-                        path.iterations));
-      if (!path.converged || Stopped()) break;
-      const bool finest = 2 * (path.q.cols() - 1) > kBoxRefinedIntervals;
-      found = finest ? shoot(path, kMaxBoxRepairs, kBoxFinestAbandonAfter)
-                     : shoot(path, 0, abandon_after);
+    while (!Stopped() && 2 * (path.q.cols() - 1) <= kBoxRefinedIntervals) {
+      DirectSolution finer = RefinedBoxDirect(path);
+      if (!finer.converged || Stopped()) break;
+      const double limit = finer.energy - (path.energy - finer.energy) / 3;
+      if (best.converged() && best.extremal.energy() <= limit * (1 + kBoxLimitSlack)) break;
+      const bool finest = 2 * (finer.q.cols() - 1) > kBoxRefinedIntervals;
+      BoxExtremal next = finest ? shoot(finer, kMaxBoxRepairs, kBoxFinestAbandonAfter)
+                                : shoot(finer, 0, abandon_after);
+      if (next.converged() &&
+          (!best.converged() || next.extremal.energy() < best.extremal.energy())) {
+        best = std::move(next);
+      }
+      path = std::move(finer);
     }
-    if (!found.converged() && !Stopped()) found = shoot(first, kMaxBoxRepairs, abandon_after);
-    return std::move(found.extremal);
+    if (!best.converged() && !Stopped()) best = shoot(first, kMaxBoxRepairs, abandon_after);
+    return std::move(best.extremal);
+  }
+
+  DirectSolution RefinedBoxDirect(const DirectSolution& path) {
+    const auto started = Clock::now();
+    DirectSolution finer = RefineDirect(problem_, path, BoxDirectOptions());
+    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
+    Trace(fmt::format("box direct refined to N = {:<9} E {:10.5f} {} ({} iterations)",
+                      finer.q.cols() - 1, finer.energy, DirectTerminationName(finer.termination),
+                      finer.iterations));
+    return finer;
   }
 
   void TraceAttempts(const BoxExtremal& found) {

@@ -206,6 +206,17 @@ def test_rotation_with_the_box_is_a_verified_multi_arc_extremal():
     assert any(arc["kind"] == "boundary" for arc in document["arcs"])
     assert all(m["eta_min"] >= 0 for m in document["multipliers"]["boundary_arcs"])
     assert all(m["value"] >= 0 for m in document["multipliers"]["endpoints"])
+    # The figure marks boundary arcs (red in the theta plane and the leg angles): the samples
+    # it marks are those with a leg on a face of the box.
+    from nauplius._plot import boundary_samples
+    resting = boundary_samples(e)
+    assert 0 < resting.sum() < len(e.t)
+    faces = np.array([0, np.pi, np.pi, 2 * np.pi])
+    legs = e.q[resting][:, [3, 3, 4, 4]]
+    assert np.abs(legs - faces).min(axis=1).max() <= 1e-8
+    figure = nauplius.plot(e)
+    red = [line for line in figure.axes[1].lines if line.get_color() == "red"]
+    assert len(red) == 1
 
 
 def test_numpy_numbers_are_numbers():

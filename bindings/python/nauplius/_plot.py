@@ -15,6 +15,16 @@ def _pyplot():
     return plt
 
 
+def boundary_samples(extremal):
+    """A boolean array over extremal.t: True on the samples inside a boundary arc."""
+    t = _np.asarray(extremal.t, dtype=float)
+    resting = _np.zeros(t.shape, dtype=bool)
+    for arc in getattr(extremal, "arcs", None) or []:
+        if arc.get("kind") == "boundary":
+            resting |= (t >= arc["t0"]) & (t <= arc["t1"])
+    return resting
+
+
 def plot(extremal, file=None):
     """Six panels: the body path (x, y), the legs (theta1, theta2), phi(t), the leg angles
     over time, the controls u(t) and the costates p(t). Returns the figure; with `file`,
@@ -27,12 +37,21 @@ def plot(extremal, file=None):
     a.set(xlabel="x", ylabel="y", title="body path", aspect="equal")
     b.plot(q[:, 3], q[:, 4])
     b.add_patch(plt.Rectangle((0, _np.pi), _np.pi, _np.pi, fill=False, ls="--", color="grey"))
-    b.set(xlabel="theta1", ylabel="theta2", title="legs (box dashed)")
     c.plot(t, q[:, 2])
     c.set(xlabel="t", ylabel="phi", title="orientation")
     d.plot(t, q[:, 3], label="theta1")
     d.plot(t, q[:, 4], label="theta2")
-    d.set(xlabel="t", title="leg angles")
+    # Boundary arcs (a leg resting on a face of the box, docs/box.md) in red, as in the
+    # command line's figure: the theta plane and the leg angles over time.
+    resting = boundary_samples(extremal)
+    if resting.any():
+        b.plot(_np.where(resting, q[:, 3], _np.nan), _np.where(resting, q[:, 4], _np.nan),
+               color="red", lw=2.5, label="boundary arcs")
+        for leg in (3, 4):
+            d.plot(t, _np.where(resting, q[:, leg], _np.nan), color="red", lw=2.5)
+        b.legend(fontsize="small")
+    b.set(xlabel="theta1", ylabel="theta2", title="legs (box dashed, boundary arcs red)")
+    d.set(xlabel="t", title="leg angles (boundary arcs red)")
     d.legend()
     e.plot(t, u[:, 0], label="u1")
     e.plot(t, u[:, 1], label="u2")

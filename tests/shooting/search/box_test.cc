@@ -273,11 +273,13 @@ class BoxFamilyTest : public ::testing::TestWithParam<BoxFamily> {};
 
 TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
   // Other BC families whose unconstrained optimum leaves the box (φ fixed at both ends with a
-  // displacement; a fixed leg angle; a stroke that hugs the corner (π, π); open legs — the last
-  // two only from direct solutions refined to N = 200 and 400): the cold start converges to a
-  // verified multi-arc extremal with the right multiplier signs, at or below the interior-point
-  // transcription at N = 100 from two loop starts and refined to N = 200 and 400 from the better
-  // one (feasible strokes inside the box, up to the RK4 pose error).
+  // displacement; fixed leg angles; a stroke that hugs the corner (π, π); open legs): the cold
+  // start converges to a verified multi-arc extremal with the right multiplier signs, at or
+  // below the interior-point transcription from two loop starts at N = 100, 200 and 400
+  // (feasible strokes inside the box, up to the RK4 pose error), and at or below each chain's
+  // Richardson limit from N = 200 and 400 (order 2), to 2e-4 — the limit's own error (measured
+  // ≤ 1e-4; on the rotation row 1.4e-6 from N = 400/800). The limit is what catches a search
+  // that stops at a higher extremal whose energy is still below every direct value.
   ShootingProblem problem{BoundaryConditions::Parse(GetParam().bc)};
   GlobalSearchOptions options;
   options.extremal.verification.require_box = true;
@@ -288,25 +290,29 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
   for (const ArcMultiplier& m : best.verification.arc_multipliers) EXPECT_GE(m.eta_min, 0.0);
   for (const EndpointMultiplier& m : best.verification.endpoint_multipliers)
     EXPECT_GE(m.value, 0.0);
-  const DirectSolution one = InteriorPoint(problem, 100, 1), two = InteriorPoint(problem, 100, 2);
-  ASSERT_TRUE(one.converged || two.converged);
-  const DirectSolution& better =
-      !two.converged || (one.converged && one.energy < two.energy) ? one : two;
-  const DirectSolution n200 = Refined(problem, better);
-  ASSERT_TRUE(n200.converged);
-  const DirectSolution n400 = Refined(problem, n200);
-  ASSERT_TRUE(n400.converged);
-  for (const DirectSolution* d : {&one, &two, &n200, &n400}) {
-    if (d->converged) {
-      EXPECT_LE(best.energy(), d->energy * (1 + 1e-9));
+  int chains = 0;
+  for (double laps : {1.0, 2.0}) {
+    const DirectSolution n100 = InteriorPoint(problem, 100, laps);
+    if (!n100.converged) continue;
+    const DirectSolution n200 = Refined(problem, n100);
+    const DirectSolution n400 = n200.converged ? Refined(problem, n200) : DirectSolution{};
+    for (const DirectSolution* d : {&n100, &n200, &n400}) {
+      if (d->converged) EXPECT_LE(best.energy(), d->energy * (1 + 1e-9)) << laps << " laps";
     }
+    if (!n400.converged) continue;
+    ++chains;
+    const double limit = n400.energy - (n200.energy - n400.energy) / 3;
+    EXPECT_LE(best.energy(), limit * (1 + 2e-4))
+        << laps << " laps: " << n100.energy << " " << n200.energy << " " << n400.energy;
   }
+  EXPECT_GE(chains, 1);
 }
 
 INSTANTIATE_TEST_SUITE_P(
     Families, BoxFamilyTest,
     ::testing::Values(BoxFamily{"DisplacedRotation", "x(T)=0.3, y(T)=0, phi(0)=0, phi(T)=2.6"},
                       BoxFamily{"FixedLegAngle", "phi(0)=0, phi(T)=2.8, theta1(0)=1"},
+                      BoxFamily{"FixedLegAngles", "phi(0)=0, phi(T)=3, theta1(0)=0.5, theta2(0)=4"},
                       BoxFamily{"CornerStroke", "x(T)=0, y(T)=0.5, stroke, phi(T)=phi(0)+2.4"},
                       BoxFamily{"OpenLegs",
                                 "x(T)=0.2, y(T)=0, phi(0)=0, phi(T)=0, theta1(0)=1, "
