@@ -18,6 +18,7 @@
 #include <mutex>
 #include <exception>
 #include <optional>
+#include <tuple>
 #include <thread>
 
 #include "nauplius/abnormal/abnormal_json.h"
@@ -308,6 +309,20 @@ PYBIND11_MODULE(_nauplius, m) {
         });
       },
       py::arg("text"), py::arg("conjugate_horizon"), py::arg("max_seconds"));
+  // (converged, energy, trajectory rows, their column names) of a saved shoot JSON's
+  // extremal, re-verified from its nodes as they are (nauplius.load).
+  m.def(
+      "reverify",
+      [](const std::string& text, double max_seconds) {
+        auto outcome = RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
+          const shooting::Extremal e = shooting::ReverifyShootJson(text, "result file", stop);
+          return std::make_tuple(e.converged(), e.energy(), shooting::Trajectory(e));
+        });
+        const auto& table = std::get<2>(outcome);
+        return py::make_tuple(std::get<0>(outcome), std::get<1>(outcome),
+                              Rows(table.rows, table.header.size()), table.header);
+      },
+      py::arg("text"), py::arg("max_seconds"));
   m.def("sweep", &Sweep, py::arg("bc"), py::arg("case_name"), py::arg("T"), py::arg("box"),
         py::arg("nodes"), py::arg("vary"), py::arg("from_"), py::arg("to"), py::arg("steps"),
         py::arg("probe_every"), py::arg("method"), py::arg("max_points"), py::arg("seed"),

@@ -46,22 +46,32 @@ nlohmann::json ElasticaJson(const EulerElasticaFit& fit) {
   return doc;
 }
 
+Extremal Reverified(const std::string& text, const std::string& where, const ProblemSpec& spec,
+                    const core::StopToken& stop) {
+  const Guess guess = ParseGuess(text, where, spec.problem);
+  hamiltonian::IntegratorOptions integrator;
+  integrator.rtol = kShootingRtol;
+  integrator.atol = kShootingAtol;
+  integrator.stop = stop;
+  const ExtremalOptions options = ExtremalOptions::ForIntegrator(integrator, spec.box);
+  return VerifyNodes(spec.problem, guess.structure, guess.nodes, options);
+}
+
 }  // namespace
+
+Extremal ReverifyShootJson(const std::string& text, const std::string& where,
+                           const core::StopToken& stop) {
+  const ProblemSpec spec = ProblemOfFile(ParseJsonInput(text, where), where);
+  return Reverified(text, where, spec, stop);
+}
 
 AnalyzeOutcome AnalyzeShootJson(const std::string& text, const std::string& where,
                                 const AnalyzeSettings& settings) {
   if (!(settings.scan_horizon >= 0.0) || settings.scan_horizon > kMaxHorizon) {
     throw core::InputError(fmt::format("--conjugate-horizon must be in [0, {:g}]", kMaxHorizon));
   }
-  const nlohmann::json doc = ParseJsonInput(text, where);
-  const ProblemSpec spec = ProblemOfFile(doc, where);
-  const Guess guess = ParseGuess(text, where, spec.problem);
-  hamiltonian::IntegratorOptions integrator;
-  integrator.rtol = kShootingRtol;
-  integrator.atol = kShootingAtol;
-  integrator.stop = settings.stop;
-  const ExtremalOptions options = ExtremalOptions::ForIntegrator(integrator, spec.box);
-  const Extremal extremal = VerifyNodes(spec.problem, guess.structure, guess.nodes, options);
+  const ProblemSpec spec = ProblemOfFile(ParseJsonInput(text, where), where);
+  const Extremal extremal = Reverified(text, where, spec, settings.stop);
   SecondOrderOptions so_options;
   so_options.scan_horizon = settings.scan_horizon;
   so_options.stop = settings.stop;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "nauplius/core/stop_token.h"
+#include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::shooting {
 
@@ -21,6 +22,12 @@ struct AnalyzeOutcome {
                             //  "elastica_fit", "unmet"}
   bool converged = false;   // the extremal re-verified
 };
+
+// The extremal of a shoot JSON re-verified on the problem the file names, from its saved nodes
+// and arc structure as they are (no solve), at the verification tolerance of a shoot. Throws
+// core::InputError for a file that is not a shoot JSON with nodes.
+Extremal ReverifyShootJson(const std::string& text, const std::string& where,
+                           const core::StopToken& stop);
 
 // text: the contents of a shoot JSON; where: how messages name it. Throws core::InputError for
 // a file that is not a shoot JSON with nodes, or bad settings.

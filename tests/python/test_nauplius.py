@@ -87,6 +87,46 @@ def test_to_json_round_trips(row_a):
     assert json.loads(row_a.to_json())["energy"] == row_a.energy
 
 
+def test_load_round_trips_a_saved_extremal(row_a, tmp_path):
+    # docs/python.md: load() gives the saved document back, with the trajectory integrated
+    # again from the saved nodes (independently of the run that wrote it).
+    path = tmp_path / "a.json"
+    path.write_text(row_a.to_json())
+    loaded = nauplius.load(path)
+    assert json.loads(loaded.to_json()) == json.loads(row_a.to_json())
+    assert loaded.energy == row_a.energy and loaded.converged
+    assert loaded.q.shape[1] == 5 and len(loaded.t) > 10
+    assert abs(loaded.t[-1] - row_a.T) <= 1e-12
+    assert np.abs(loaded.q[-1] - row_a.qT).max() <= 1e-8
+    assert nauplius.plot(loaded) is not None
+
+
+def test_load_reads_a_sweep_and_refuses_other_files(tmp_path):
+    result = nauplius.sweep(ROW_A, vary="x(T)", from_=0.1, to=0.12, steps=2)
+    path = tmp_path / "s.json"
+    path.write_text(result.to_json())
+    loaded = nauplius.load(str(path))
+    assert isinstance(loaded, nauplius.SweepResult)
+    assert json.loads(loaded.to_json()) == json.loads(result.to_json())
+    (tmp_path / "bad.json").write_text("[1, 2]")
+    with pytest.raises(ValueError, match="not a JSON result"):
+        nauplius.load(tmp_path / "bad.json")
+    (tmp_path / "other.json").write_text('{"x": 1}')
+    with pytest.raises(ValueError, match="neither a shoot nor a sweep"):
+        nauplius.load(tmp_path / "other.json")
+    with pytest.raises(ValueError):
+        nauplius.load(tmp_path / "missing.json")
+
+
+def test_load_refuses_an_extremal_that_does_not_reverify(row_a, tmp_path):
+    document = json.loads(row_a.to_json())
+    document["energy"] *= 1.001  # edited by hand: the nodes no longer give this energy
+    path = tmp_path / "edited.json"
+    path.write_text(json.dumps(document))
+    with pytest.raises(ValueError, match="does not re-verify"):
+        nauplius.load(path)
+
+
 def test_keyword_targets_build_the_same_problem():
     a = nauplius.bc_text("stroke", {"x(T)": 0.1, "y(T)": 0.1})
     assert a == "stroke, x(T)=0.1, y(T)=0.1"

@@ -26,7 +26,7 @@ __version__ = _nauplius.__version__
 from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
 from ._plot import plot, plot_sweep  # noqa: F401
 
-__all__ = ["shoot", "analyze", "sweep", "flow", "brackets", "abnormal", "plot", "plot_sweep",
+__all__ = ["shoot", "load", "analyze", "sweep", "flow", "brackets", "abnormal", "plot", "plot_sweep",
            "Extremal", "SweepResult", "bc_text"]
 
 import os as _os
@@ -185,6 +185,37 @@ def shoot(bc=None, *, case=None, targets=None, T=None, box=None, nodes=None, gue
         max_steps, examples, bool(second_order), bool(require_local_min),
         float(conjugate_horizon))
     return Extremal(_json.loads(document), trajectory, columns)
+
+
+def load(path, *, max_seconds=60.0):
+    """A saved result back: the JSON of `nauplius shoot --json` (or Extremal.to_json()) as an
+    Extremal, that of `nauplius sweep --json` as a SweepResult. Everything is the saved
+    document (load(f).to_json() is the file's JSON); an Extremal's dense trajectory (t, q, p,
+    u), which the JSON does not hold, is integrated again from the saved nodes as they are (no
+    solve) on the saved problem, and must verify with the saved energy to 1e-8 (ValueError if
+    not). A result that did not converge comes back without a trajectory (empty t, q, p, u)."""
+    text = _nauplius.read_input_file(_os.fspath(path), "result file").decode(
+        "utf-8", errors="replace")
+    try:
+        document = _json.loads(text)
+    except ValueError as error:
+        raise ValueError(f"{_os.fspath(path)}: not a JSON result ({error})") from None
+    if not isinstance(document, dict):
+        raise ValueError(f"{_os.fspath(path)}: not a JSON result (expected an object)")
+    if "grid" in document and "vary" in document:
+        return SweepResult(document)
+    if "bc" not in document or "nodes" not in document:
+        raise ValueError(f"{_os.fspath(path)}: neither a shoot nor a sweep result "
+                         "(no 'bc' and 'nodes', no 'grid' and 'vary')")
+    if not document.get("converged") or not document.get("nodes"):
+        return Extremal(document, [], [])
+    converged, energy, trajectory, columns = _nauplius.reverify(text, float(max_seconds))
+    saved = float(document.get("energy", _math.nan))
+    if not converged or not abs(energy - saved) <= 1e-8 * max(1.0, abs(saved)):
+        raise ValueError(f"{_os.fspath(path)}: the saved extremal does not re-verify "
+                         f"(energy {saved!r} saved, {energy!r} again"
+                         f"{'' if converged else ', not converged'})")
+    return Extremal(document, trajectory, columns)
 
 
 def analyze(extremal, *, conjugate_horizon=0.0, max_seconds=0.0):

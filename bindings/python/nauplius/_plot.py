@@ -63,18 +63,31 @@ def plot(extremal, file=None):
     f.legend(fontsize="small")
     fig.suptitle(f"{extremal.bc}: E = {extremal.energy:.10g} ({extremal.status})")
     fig.tight_layout()
+    return _saved(plt, fig, file)
+
+
+def _saved(plt, fig, file):
+    # Written to a file, the figure is closed (still returned: it can be saved again), so that
+    # plotting in a loop does not pile up open figures (matplotlib warns beyond 20).
     if file:
         fig.savefig(file)
+        plt.close(fig)
     return fig
 
 
 def plot_sweep(result, file=None):
-    """Energy against the swept value over the grid (converged points), folds marked."""
+    """Energy against the swept value over the grid (converged points); folds (triangles)
+    and branch points (squares) marked where the sweep found them."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.plot(result.values, result.energies, "o-", ms=3)
+    for points, marker, label in ((result.folds, "^", "folds"),
+                                  (result.branch_points, "s", "branch points")):
+        if points:
+            ax.plot([p["value"] for p in points], [p["energy"] for p in points], marker,
+                    ls="none", ms=8, mfc="none", color="black", label=label)
+    if result.folds or result.branch_points:
+        ax.legend(fontsize="small")
     ax.set(xlabel=result.vary, ylabel="energy", title=f"sweep of {result.vary} ({result.status})")
     fig.tight_layout()
-    if file:
-        fig.savefig(file)
-    return fig
+    return _saved(plt, fig, file)
