@@ -1,6 +1,7 @@
 #include "nauplius/cli/gnuplot.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -95,14 +96,18 @@ std::string GnuplotTerminal(const std::string& path, int width, int height) {
   const std::string size = std::to_string(width) + "," + std::to_string(height);
   if (extension == ".png") return "pngcairo size " + size + " font ',10'";
   if (extension == ".svg") return "svg size " + size + " font ',10'";
-  throw core::InputError("--plot FILE must end in .png or .svg, got '" + path + "'");
+  if (extension == ".pdf") {  // pdfcairo sizes are lengths: 100 pixels to the inch
+    return fmt::format("pdfcairo size {:g}in,{:g}in font ',10'", width / 100.0, height / 100.0);
+  }
+  throw core::InputError("--plot FILE must end in .png, .svg or .pdf, got '" + path + "'");
 }
 
 namespace {
 
 // gnuplot exits 0 when the disk fills mid-image: a PNG must end with its IEND chunk (the last
-// 12 bytes: length 0, "IEND", CRC), an SVG with </svg>. Checked before the rename.
-bool ImageComplete(const std::string& path, bool svg) {
+// 12 bytes: length 0, "IEND", CRC), an SVG with </svg>, a PDF with %%EOF. Checked before the
+// rename.
+bool ImageComplete(const std::string& path, const std::string& extension) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return false;
   const std::streamoff size = in.tellg();
@@ -111,7 +116,8 @@ bool ImageComplete(const std::string& path, bool svg) {
   std::string end(static_cast<std::size_t>(tail), '\0');
   in.seekg(size - tail);
   in.read(end.data(), tail);
-  if (svg) return end.find("</svg>") != std::string::npos;
+  if (extension == ".svg") return end.find("</svg>") != std::string::npos;
+  if (extension == ".pdf") return end.find("%%EOF") != std::string::npos;
   return end.compare(end.size() - 8, 4, "IEND") == 0;
 }
 
@@ -149,7 +155,7 @@ void RenderGnuplot(const std::string& output_path, const std::string& script,
     throw core::IoError("gnuplot failed for --plot '" + output_path +
                         "': " + FirstLine(run.output));
   }
-  if (!ImageComplete(image.path(), std::filesystem::path(output_path).extension() == ".svg")) {
+  if (!ImageComplete(image.path(), std::filesystem::path(output_path).extension().string())) {
     // Named by the user's path, never the internal temporary file.
     throw core::IoError("--plot '" + output_path + "' could not be written whole (disk full?)");
   }

@@ -41,7 +41,7 @@ struct ShootOptions {
 void ValidateOutputs(const ShootOptions& options) {
   options.output.Validate();
   if (options.csv) shooting::ValidateOutputPath(*options.csv, "--csv");
-  if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg"});
+  if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg", ".pdf"});
 }
 
 void PrintLmProgress(int iteration, double residual) {
@@ -185,7 +185,7 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
       ->default_val(0.0);
   command->add_option("--csv", options->csv, "Write the trajectory t,q,p,u to FILE")
       ->type_name("FILE");
-  command->add_option("--plot", options->plot, "Plot the extremal (FILE.png or FILE.svg)")
+  command->add_option("--plot", options->plot, "Plot the extremal (FILE.png, FILE.svg or FILE.pdf)")
       ->type_name("FILE");
   AddIntegrationOptions(*command, options->integration);
   AddOutputOptions(*command, options->output);

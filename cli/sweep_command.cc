@@ -36,7 +36,7 @@ struct SweepOptions {
 void ValidateOutputs(const SweepOptions& options) {
   options.output.Validate();
   if (options.csv) shooting::ValidateOutputPath(*options.csv, "--csv");
-  if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg"});
+  if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg", ".pdf"});
 }
 
 // Energy along the branch with folds and branch points, and the θ-plane paths of up to five
@@ -88,8 +88,9 @@ void WriteGridCsv(const std::string& path, const shooting::ContinuationResult& r
     rows.push_back(std::move(row));
   }
   shooting::WriteCsv(path,
-                     {"value", "energy", "residual", "box_violation", "converged", "x0", "y0",
-                      "phi0", "theta10", "theta20", "px0", "py0", "pphi0", "ptheta10", "ptheta20"},
+                     {"value", "energy", "residual", "box_violation", "converged", "x_0", "y_0",
+                      "phi_0", "theta1_0", "theta2_0", "px_0", "py_0", "pphi_0", "ptheta1_0",
+                      "ptheta2_0"},
                      rows);
 }
 
@@ -255,7 +256,7 @@ void RegisterSweepCommand(CLI::App& app, int& exit_status) {
   command->add_option("--csv", options->csv, "Write one row per grid value reached to FILE")->type_name("FILE");
   command
       ->add_option("--plot", options->plot,
-                   "Plot energy vs the parameter and leg paths (FILE.png|.svg)")
+                   "Plot energy vs the parameter and leg paths (FILE.png|.svg|.pdf)")
       ->type_name("FILE");
   AddIntegrationOptions(*command, options->integration);
   AddOutputOptions(*command, options->output);

@@ -151,8 +151,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "exactly one of --case NAME and --bc TEXT"},
         BadInput{"shoot --guess x", "exactly one of --case NAME and --bc TEXT"},
         BadInput{"shoot --case a --nodes 0 --guess x", "--nodes must be between 1 and"},
-        BadInput{"shoot --case j --guess " + GuessFile("j", false) + " --plot out.pdf",
-                 "must end in .png or .svg"}),
+        BadInput{"shoot --case j --guess " + GuessFile("j", false) + " --plot out.gif",
+                 "must end in .png or .svg or .pdf"}),
     [](const ::testing::TestParamInfo<BadInput>& info) {
       return "Case" + std::to_string(info.index);
     });
@@ -162,6 +162,19 @@ INSTANTIATE_TEST_SUITE_P(
 
 namespace nauplius::testing {
 namespace {
+
+TEST(ShootCliTest, PlotsAPdfWhole) {
+  // docs/cli.md: --plot takes .png, .svg and .pdf (as the Python figures do); written whole.
+  const std::string pdf = TempPath("j.pdf");
+  const CommandResult r = RunNauplius("shoot --case j --guess " + GuessFile("j", false) +
+                                      " --plot " + pdf);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::ifstream in(pdf, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1000u);
+  EXPECT_EQ(bytes.rfind("%PDF-", 0), 0u);
+  EXPECT_NE(bytes.find("%%EOF", bytes.size() - 64), std::string::npos);
+}
 
 TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
   const std::string png = TempPath("elastica.png");

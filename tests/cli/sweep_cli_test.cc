@@ -33,7 +33,9 @@ TEST(SweepCliTest, RotationSweepFollowsContract) {
   std::ifstream in(csv);
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(header.rfind("value,energy,residual,box_violation,converged", 0), 0u);
+  EXPECT_EQ(header,
+            "value,energy,residual,box_violation,converged,x_0,y_0,phi_0,theta1_0,theta2_0,px_0,"
+            "py_0,pphi_0,ptheta1_0,ptheta2_0");  // docs/cli.md: theta1_0, not theta10
   EXPECT_TRUE(std::ifstream(png).good());
 }
 
