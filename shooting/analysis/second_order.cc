@@ -164,7 +164,7 @@ std::vector<double> DoubleSuspects(const ConjugateScan& scan) {
   return suspects;
 }
 
-// The q-rows of the boundary system (6.2) as (A_q, B_q) on (a, b) = (δq(0), δq(T)).
+// The q-rows of the boundary equations (6.2) as (A_q, B_q) on (a, b) = (δq(0), δq(T)).
 Eigen::MatrixXd BoundaryTangentRows(const BoundaryConditions& bc) {
   const BoundarySystem system = bc.System();
   Eigen::MatrixXd rows(0, 10);
@@ -489,10 +489,10 @@ Eigen::MatrixXd SecondVariationResponse(const std::vector<Matrix10>& segment_stm
   for (int j = 0; j < trivial; ++j) {  // gauge: no trivial field in δp(0)
     for (int i = 0; i < 5; ++i) entries.emplace_back(unknowns + j, 5 + i, trivial_start(i, j));
   }
-  Eigen::SparseMatrix<double> system(unknowns + trivial, unknowns);
-  system.setFromTriplets(entries.begin(), entries.end());
-  system.makeCompressed();
-  Eigen::SparseQR<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> qr(system);
+  Eigen::SparseMatrix<double> block_system(unknowns + trivial, unknowns);
+  block_system.setFromTriplets(entries.begin(), entries.end());
+  block_system.makeCompressed();
+  Eigen::SparseQR<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> qr(block_system);
   Eigen::MatrixXd response =
       Eigen::MatrixXd::Constant(10, ends.cols(), std::numeric_limits<double>::quiet_NaN());
   if (qr.info() != Eigen::Success || qr.rank() < unknowns) return response;
