@@ -282,8 +282,16 @@ TrajectoryTable Trajectory(const Extremal& extremal) {
   table.header = {"t",  "x",   "y",    "phi",     "theta1",  "theta2", "px",
                   "py", "pphi", "ptheta1", "ptheta2", "u1",      "u2",     "arc"};
   const auto& v = extremal.verification;
+  // CVODES' first internal step of a segment can be ~1e-15 long: rows closer than this to the
+  // previous one are dropped (the last one, at T, replaces its neighbour), so t increases by
+  // at least kMinRowSpacing·T.
+  const double spacing = kMinRowSpacing * std::max(1.0, v.times.empty() ? 1.0 : v.times.back());
   for (std::size_t i = 0; i < v.times.size(); ++i) {
-    if (!table.rows.empty() && v.times[i] <= table.rows.back()[0]) continue;
+    const bool last = i + 1 == v.times.size();
+    if (!table.rows.empty() && v.times[i] - table.rows.back()[0] < spacing) {
+      if (!last || table.rows.size() == 1 || v.times[i] <= table.rows.back()[0]) continue;
+      table.rows.pop_back();
+    }
     std::vector<double> row = {v.times[i]};
     row.insert(row.end(), v.states[i].data(), v.states[i].data() + 10);
     // On a boundary arc the resting leg's control is 0: its P_i vanishes (verification.h).

@@ -75,7 +75,12 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
                          const std::string& method, const SweepOutcome& outcome,
                          int probe_every);
 
-// The verification's samples, one row per distinct time: t, z (10 values), u1, u2, arc.
+// Rows of a trajectory table are at least this far apart (relative to max(1, T)).
+inline constexpr double kMinRowSpacing = 1e-9;
+
+// The verification's samples (every integrator step and 32 samples per segment), one row per
+// time, increasing by at least kMinRowSpacing·max(1, T), the last at T: t, z (10 values), u1,
+// u2, arc. Uneven in t — resample before taking differences.
 struct TrajectoryTable {
   std::vector<std::string> header;  // t,x,y,phi,theta1,theta2,px,...,ptheta2,u1,u2,arc
   std::vector<std::vector<double>> rows;

@@ -132,7 +132,7 @@ def test_plot_path_is_never_run_by_a_shell(tmp_path):
     (["shoot", "--case", "a", "--max-seconds", "nan"], "--max-seconds"),
     (["shoot", "--case", "a", "--random-starts", "-5"], "--random-starts"),
     (["shoot", "--case", "a", "--json", ""], "--json"),
-    (["shoot", "--case", "a", "--plot", "out.pdf"], "--plot"),
+    (["shoot", "--case", "a", "--plot", "out.gif"], "--plot"),
     (["shoot", "--case", "a", "--guess", "/dev/zero"], "guess"),
     (["shoot", "--case", "a", "--guess", "/tmp"], "directory"),
 ])
@@ -181,7 +181,7 @@ def test_guess_with_wrong_length_p0_is_bad_input(tmp_path):
 
 
 def test_csv_is_not_written_when_the_plot_extension_is_wrong(tmp_path):
-    result, _ = run(["shoot", "--case", "a", "--csv", "t.csv", "--plot", "t.pdf"], tmp_path)
+    result, _ = run(["shoot", "--case", "a", "--csv", "t.csv", "--plot", "t.gif"], tmp_path)
     assert result.returncode == 2
     assert not (tmp_path / "t.csv").exists()
 

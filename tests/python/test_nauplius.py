@@ -83,6 +83,16 @@ def test_arrays_have_the_documented_shapes(row_a):
     assert np.allclose(row_a.q[-1, 3:5], row_a.q[0, 3:5], atol=1e-9)
 
 
+def test_trajectory_samples_are_spaced_and_end_at_T(row_a):
+    # docs/python.md: t holds the verification's samples (integrator steps and 32 samples per
+    # segment), increasing by at least 1e-9·T (CVODES' first steps of ~1e-15 dropped), last T;
+    # nodes has K + 1 rows for the K segments the solve used.
+    dt = np.diff(row_a.t)
+    assert dt.min() >= 1e-9 * row_a.T * (1 - 1e-12)
+    assert row_a.t[0] == 0.0 and abs(row_a.t[-1] - row_a.T) <= 1e-12
+    assert row_a.nodes.shape == (row_a.json["solve"]["segments"] + 1, 11)
+
+
 def test_to_json_round_trips(row_a):
     assert json.loads(row_a.to_json())["energy"] == row_a.energy
 
