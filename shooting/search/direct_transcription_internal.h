@@ -1,7 +1,10 @@
 // Pieces of the direct transcription (direct_transcription.h) shared by its two solvers — the
 // SQP of direct_transcription.cc and the interior-point method of interior_point_direct.cc —
-// so that both solve exactly the same discrete problem: the unknown layout, the boundary
-// equations, the gauge rows, the energy and the path read back from the unknowns.
+// so that both solve exactly the same discrete problem: the unknown layout, the start values,
+// the boundary equations, the gauge rows, the RK4 step and the path read back from the
+// unknowns. BoundaryGradient, PoseMultiplierWeights and EnergyHessian serve the SQP's reduced
+// form only (the interior-point method's lifted form has linear boundary rows and writes the
+// energy's banded entries per interval instead of the dense matrix).
 // Not installed (library-internal).
 #pragma once
 
