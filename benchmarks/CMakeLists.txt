@@ -14,3 +14,5 @@ nauplius_add_benchmark(second_order_benchmark second_order_benchmark.cc nauplius
 add_executable(search_quality_benchmark search_quality_benchmark.cc)
 target_link_libraries(search_quality_benchmark PRIVATE nauplius::shooting_search
                       nlohmann_json::nlohmann_json fmt::fmt)
+add_executable(atlas_benchmark atlas_benchmark.cc)
+target_link_libraries(atlas_benchmark PRIVATE nauplius::shooting_io)

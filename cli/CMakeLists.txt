@@ -1,6 +1,7 @@
 add_executable(nauplius
   main.cc
   abnormal_command.cc
+  atlas_command.cc
   analyze_command.cc
   brackets_command.cc
   command_support.cc
@@ -15,6 +16,16 @@ add_executable(nauplius
 target_link_libraries(nauplius PRIVATE nauplius::nauplius CLI11::CLI11
                       nlohmann_json::nlohmann_json fmt::fmt)
 install(TARGETS nauplius RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# `nauplius-atlas`: the atlas on MPI ranks (Debian's OpenMPI), built when MPI is found.
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND AND NOT NAUPLIUS_SANITIZE AND NOT NAUPLIUS_SANITIZE_THREAD)
+  add_executable(nauplius-atlas atlas_mpi_main.cc atlas_command.cc command_support.cc gnuplot.cc
+                 problem_options.cc)
+  target_link_libraries(nauplius-atlas PRIVATE nauplius::nauplius CLI11::CLI11
+                        nlohmann_json::nlohmann_json fmt::fmt MPI::MPI_CXX)
+  install(TARGETS nauplius-atlas RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
 
 # The case files (--case NAME): next to the executable in the build tree, under
 # share/nauplius when installed (cli/problem_options.cc looks in both places).

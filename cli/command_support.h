@@ -73,5 +73,6 @@ void RegisterAbnormalCommand(CLI::App& app, int& exit_status);
 void RegisterPaperCommand(CLI::App& app, int& exit_status);
 void RegisterSweepCommand(CLI::App& app, int& exit_status);
 void RegisterAnalyzeCommand(CLI::App& app, int& exit_status);
+void RegisterAtlasCommand(CLI::App& app, int& exit_status);
 
 }  // namespace nauplius::cli

@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
   RegisterPaperCommand(app, exit_status);
   RegisterSweepCommand(app, exit_status);
   RegisterAnalyzeCommand(app, exit_status);
+  RegisterAtlasCommand(app, exit_status);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -49,6 +49,10 @@ shooting::ProblemSpec ResolveProblem(const ProblemOptions& options) {
     throw core::InputError("--bc: empty boundary conditions (give at least one equation)");
   }
   if (options.case_given && options.case_name.empty()) throw core::InputError("--case: empty name");
+  return shooting::ResolveProblem(ProblemRequestOf(options));
+}
+
+shooting::ProblemRequest ProblemRequestOf(const ProblemOptions& options) {
   shooting::ProblemRequest request;
   request.case_name = options.case_name;
   request.bc = options.bc;
@@ -57,7 +61,27 @@ shooting::ProblemSpec ResolveProblem(const ProblemOptions& options) {
   request.segments = options.segments;
   request.examples_directory =
       options.examples.empty() ? shooting::DefaultExamplesDirectory() : options.examples;
-  return shooting::ResolveProblem(request);
+  return request;
+}
+
+void AddSearchOptions(CLI::App& command, shooting::GlobalSearchOptions& search) {
+  command.add_option("--starts", search.starts, "Global search: candidate leg motions")
+      ->default_val(shooting::kDefaultStarts);
+  command
+      .add_option("--shoot-best", search.shoot_best,
+                  "Global search: distinct direct solutions passed to shooting")
+      ->default_val(shooting::kDefaultShootBest);
+  command
+      .add_option("--energy-window", search.energy_window,
+                  "Global search: shoot direct solutions within this fraction of the best")
+      ->default_val(shooting::kDefaultEnergyWindow);
+  command
+      .add_option("--random-starts", search.random_costate_starts,
+                  "Global search: random costate starts (-1: automatic)")
+      ->default_val(-1);
+  command.add_option("--seed", search.seed, "Global search: random seed")->default_val(1);
+  command.add_option("--threads", search.threads, "Worker threads (both cores by default)")
+      ->default_val(2);
 }
 
 }  // namespace nauplius::cli

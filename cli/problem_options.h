@@ -8,6 +8,7 @@
 #include <string>
 
 #include "nauplius/shooting/io/problem_spec.h"
+#include "nauplius/shooting/search/global_search.h"
 
 namespace nauplius::cli {
 
@@ -25,5 +26,11 @@ void AddProblemOptions(CLI::App& command, ProblemOptions& options);
 // Throws core::InputError: neither or both of --case and --bc, an empty --bc, an unknown case,
 // bad BC text, a bad --T or --nodes.
 shooting::ProblemSpec ResolveProblem(const ProblemOptions& options);
+// The library's request for the same options (no checks; ResolveProblem checks).
+shooting::ProblemRequest ProblemRequestOf(const ProblemOptions& options);
+
+// The global search's options of `shoot` and `atlas`: --starts, --shoot-best, --energy-window,
+// --random-starts, --seed, --threads (defaults: global_search.h).
+void AddSearchOptions(CLI::App& command, shooting::GlobalSearchOptions& search);
 
 }  // namespace nauplius::cli

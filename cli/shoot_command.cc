@@ -147,24 +147,7 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
                    "Local solve from a guess: JSON of an earlier shoot, a CSV trajectory (with "
                    "or without costates), or a one-row CSV initial point")
       ->type_name("FILE");
-  auto& search = options->search;
-  command->add_option("--starts", search.starts, "Global search: candidate leg motions")
-      ->default_val(shooting::kDefaultStarts);
-  command
-      ->add_option("--shoot-best", search.shoot_best,
-                   "Global search: distinct direct solutions passed to shooting")
-      ->default_val(shooting::kDefaultShootBest);
-  command
-      ->add_option("--energy-window", search.energy_window,
-                   "Global search: shoot direct solutions within this fraction of the best")
-      ->default_val(shooting::kDefaultEnergyWindow);
-  command
-      ->add_option("--random-starts", search.random_costate_starts,
-                   "Global search: random costate starts (-1: automatic)")
-      ->default_val(-1);
-  command->add_option("--seed", search.seed, "Global search: random seed")->default_val(1);
-  command->add_option("--threads", search.threads, "Worker threads (both cores by default)")
-      ->default_val(2);
+  AddSearchOptions(*command, options->search);
   command->add_flag("--trace", options->trace,
                     "Global search: print each stage (candidates, solves, homotopies) to stderr");
   command->add_option("--max-seconds", options->max_seconds,

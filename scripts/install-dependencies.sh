@@ -8,6 +8,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libbenchmark-dev
   gnuplot-nox
+  libopenmpi-dev openmpi-bin
   clang libclang-rt-14-dev
   python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
 )

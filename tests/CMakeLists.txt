@@ -20,7 +20,7 @@ nauplius_add_test(core_tests
 
 nauplius_add_test(cli_tests
   SOURCES cli/brackets_cli_test.cc cli/flow_simulate_cli_test.cc cli/shoot_cli_test.cc
-          cli/abnormal_cli_test.cc cli/sweep_cli_test.cc
+          cli/abnormal_cli_test.cc cli/sweep_cli_test.cc cli/atlas_cli_test.cc
           cli/cli_test_support.cc
   LIBS nauplius::core)
 add_dependencies(cli_tests nauplius)
@@ -38,6 +38,7 @@ nauplius_add_test(shooting_tests
           shooting/problem/symmetries_test.cc shooting/search/candidates_test.cc
           shooting/solver/multiple_shooting_test.cc shooting/solver/constructed_multi_arc_test.cc
           shooting/search/direct_transcription_test.cc shooting/search/box_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
+          shooting/search/atlas_test.cc
           shooting/continuation/continuation_test.cc
           shooting/analysis/second_order_test.cc
   LIBS nauplius::shooting_io)
@@ -58,6 +59,19 @@ if(NOT NAUPLIUS_SANITIZE AND NOT NAUPLIUS_SANITIZE_THREAD AND EXISTS /usr/bin/py
                    ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bad_input.py)
   set_tests_properties(cli_bad_input PROPERTIES
     ENVIRONMENT "NAUPLIUS_CLI=$<TARGET_FILE:nauplius>" TIMEOUT 900 LABELS long)
+  add_test(NAME cli_atlas_resume
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_atlas_resume.py)
+  set_tests_properties(cli_atlas_resume PROPERTIES
+    ENVIRONMENT "NAUPLIUS_CLI=$<TARGET_FILE:nauplius>" TIMEOUT 600 LABELS long)
+  if(TARGET nauplius-atlas AND EXISTS /usr/bin/mpirun)
+    add_test(NAME cli_atlas_mpi
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_atlas_mpi.py)
+    set_tests_properties(cli_atlas_mpi PROPERTIES
+      ENVIRONMENT "NAUPLIUS_CLI=$<TARGET_FILE:nauplius>;NAUPLIUS_ATLAS_MPI=$<TARGET_FILE:nauplius-atlas>"
+      TIMEOUT 600 LABELS long)
+  endif()
 endif()
 
 # Install into a temporary prefix and build a program against it with find_package(nauplius)

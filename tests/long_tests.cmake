@@ -17,6 +17,9 @@ foreach(name
     SecondOrderTest.FixedEndpointVerdictChangesAtTheConjugateTime
     SecondOrderTest.ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees
     SecondOrderTest.SaddleExtremalsOfTwoFamiliesAreNotMinima
-    SecondOrderTest.SymmetryDirectionsAreQuotientedOnStrokeTargets)
+    SecondOrderTest.SymmetryDirectionsAreQuotientedOnStrokeTargets
+    AtlasTest.RotationReducedMapEqualsTheUnreducedGridAndColdStarts
+    AtlasTest.FixedHeadingMapIsMirrorSymmetricAndNotAboveColdStarts
+    AtlasTest.ResumedRunEqualsAnUninterruptedOne)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()

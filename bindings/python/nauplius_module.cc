@@ -28,6 +28,7 @@
 #include "nauplius/shooting/io/analyze_run.h"
 #include "nauplius/shooting/io/files.h"
 #include "nauplius/hamiltonian/flow_run.h"
+#include "nauplius/shooting/io/atlas_run.h"
 #include "nauplius/shooting/io/guess_file.h"
 #include "nauplius/shooting/io/problem_spec.h"
 #include "nauplius/shooting/io/result_json.h"
@@ -228,6 +229,42 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
   });
 }
 
+// The atlas's JSON (shooting/io/atlas_run.h); out: "" for no folder.
+std::string Atlas(const std::string& bc, const std::string& grid,
+                  const std::optional<std::string>& horizon, std::optional<bool> box,
+                  std::optional<int> nodes, const std::string& out, int tile, int max_rounds,
+                  bool rotation, bool second_order, int starts, unsigned seed, int threads,
+                  double max_seconds, double rtol, double atol, const std::string& examples) {
+  if (bc.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw core::InputError("bc: empty boundary conditions (give at least one equation)");
+  }
+  shooting::ProblemRequest request;
+  request.bc = bc;
+  request.horizon = horizon;
+  request.box = box;
+  request.segments = nodes.value_or(shooting::kDefaultSegments);
+  request.examples_directory = examples.empty() ? shooting::DefaultExamplesDirectory() : examples;
+  const shooting::AtlasProblem problem = shooting::ResolveAtlasProblem(request, grid);
+  shooting::AtlasSettings settings;
+  settings.shoot.integrator = Integrator(rtol, atol, "adams", hamiltonian::kDefaultMaxSteps);
+  settings.shoot.search.starts = starts;
+  settings.shoot.search.seed = seed;
+  settings.shoot.search.threads = threads;
+  settings.shoot.segments_given = nodes.has_value();
+  settings.atlas.tile = tile;
+  settings.atlas.threads = threads;
+  settings.atlas.max_rounds = max_rounds;
+  settings.atlas.use_rotation = rotation;
+  settings.second_order = second_order;
+  settings.out_dir = out;
+  if (!(max_seconds >= 0.0)) throw core::InputError("max_seconds must be a number >= 0 (0: no limit)");
+  return RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
+    settings.shoot.stop = stop;
+    const auto run = shooting::RunAtlasInFolder(problem, settings);
+    return shooting::AtlasJson(problem, *run, settings.out_dir).dump();
+  });
+}
+
 py::dict Flow(const Eigen::VectorXd& q0, const Eigen::VectorXd& p0, double horizon,
               bool sensitivities, int samples, double rtol, double atol,
               const std::string& method) {
@@ -328,6 +365,11 @@ PYBIND11_MODULE(_nauplius, m) {
         py::arg("probe_every"), py::arg("method"), py::arg("max_points"), py::arg("seed"),
         py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
         py::arg("start"), py::arg("examples"));
+  m.def("atlas", &Atlas, py::arg("bc"), py::arg("grid"), py::arg("T"), py::arg("box"),
+        py::arg("nodes"), py::arg("out"), py::arg("tile"), py::arg("max_rounds"),
+        py::arg("rotation"), py::arg("second_order"), py::arg("starts"), py::arg("seed"),
+        py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
+        py::arg("examples"));
   m.def("flow", &Flow, py::arg("q0"), py::arg("p0"), py::arg("T"), py::arg("sensitivities"),
         py::arg("samples"), py::arg("rtol"), py::arg("atol"), py::arg("method"));
   m.def("brackets", &Brackets, py::arg("phi"), py::arg("theta1"), py::arg("theta2"));

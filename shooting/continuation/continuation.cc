@@ -119,7 +119,7 @@ class BranchFollower {
     // points of a regular branch (σ_min/σ_max ≈ 1e-6 occurs) must not be mistaken for one, or
     // the path would depend on the rounding of a particular build.
     const Eigen::VectorXd sigma =
-        Eigen::JacobiSVD<Eigen::MatrixXd>(lin_.jacobian.leftCols(n_)).singularValues();
+        Eigen::BDCSVD<Eigen::MatrixXd>(lin_.jacobian.leftCols(n_)).singularValues();
     singular = sigma.size() == 0 || sigma[sigma.size() - 1] <= kSingularStart * sigma[0];
     return iterations;
   }

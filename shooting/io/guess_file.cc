@@ -36,7 +36,7 @@ Eigen::VectorXd Numbers(const nlohmann::json& array, std::size_t size, const std
 }
 
 // A structure from the "arcs" of a shoot JSON (kinds, faces, segments, t0/t1).
-ArcStructure StructureFromJson(const nlohmann::json& arcs, double horizon, const std::string& where) {
+ArcStructure ArcsFromJson(const nlohmann::json& arcs, double horizon, const std::string& where) {
   ArcStructure s;
   s.arcs.clear();
   for (const auto& arc : arcs) {
@@ -92,7 +92,7 @@ Guess FromJson(const std::string& text, const std::string& where, const Shooting
       }
       if (has_arcs) {
         // A multi-arc solution: its own nodes, exactly.
-        guess.structure = StructureFromJson(doc["arcs"], problem.horizon, where);
+        guess.structure = ArcsFromJson(doc["arcs"], problem.horizon, where);
         if (doc.contains("end_faces")) guess.structure.end_faces = EndFacesFromJson(doc["end_faces"], where);
         if (static_cast<int>(states.size()) != guess.structure.total_segments() + 1) {
           throw core::InputError(where + ": the node count does not match the arcs");
@@ -216,6 +216,17 @@ Guess ParseGuess(const std::string& raw, const std::string& where,
 
 Guess ReadGuess(const std::string& path, const ShootingProblem& problem) {
   return ParseGuess(ReadInputFile(path, "guess file"), "guess file '" + path + "'", problem);
+}
+
+ArcStructure StructureFromJson(const nlohmann::json& arcs, const nlohmann::json& end_faces,
+                               double horizon, const std::string& where) {
+  try {
+    ArcStructure s = ArcsFromJson(arcs, horizon, where);
+    if (end_faces.is_array()) s.end_faces = EndFacesFromJson(end_faces, where);
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(where + " is malformed: " + e.what());
+  }
 }
 
 }  // namespace nauplius::shooting

@@ -8,6 +8,7 @@
 //     u2, as Bocop or Ipopt write it): costates fitted along the path as in the global search.
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 
 #include "nauplius/shooting/problem/arc_structure.h"
@@ -28,5 +29,10 @@ struct Guess {
 Guess ReadGuess(const std::string& path, const ShootingProblem& problem);
 // The same from text already read ("where" names it in messages).
 Guess ParseGuess(const std::string& text, const std::string& where, const ShootingProblem& problem);
+
+// The structure of "arcs" (kinds, faces, segments, t0) and "end_faces" as ArcsJson and
+// EndFacesJson (result_json.h) write them. Throws core::InputError naming `where`.
+ArcStructure StructureFromJson(const nlohmann::json& arcs, const nlohmann::json& end_faces,
+                               double horizon, const std::string& where);
 
 }  // namespace nauplius::shooting

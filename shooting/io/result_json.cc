@@ -90,8 +90,11 @@ nlohmann::json ContinuationPointJson(const ProblemSpec& spec, const Continuation
 }  // namespace
 
 nlohmann::json ArcsJson(const Extremal& extremal, double horizon) {
+  return ArcsJson(extremal.structure, horizon);
+}
+
+nlohmann::json ArcsJson(const ArcStructure& s, double horizon) {
   nlohmann::json arcs = nlohmann::json::array();
-  const ArcStructure& s = extremal.structure;
   for (int a = 0; a < s.arc_count(); ++a) {
     nlohmann::json arc = {{"kind", s.arcs[a].kind == ArcKind::kInterior ? "interior" : "boundary"},
                           {"t0", s.arc_start(a, horizon)},
@@ -103,9 +106,11 @@ nlohmann::json ArcsJson(const Extremal& extremal, double horizon) {
   return arcs;
 }
 
-nlohmann::json EndFacesJson(const Extremal& extremal) {
+nlohmann::json EndFacesJson(const Extremal& extremal) { return EndFacesJson(extremal.structure); }
+
+nlohmann::json EndFacesJson(const ArcStructure& structure) {
   nlohmann::json faces = nlohmann::json::array();
-  for (const EndFace& e : extremal.structure.end_faces) {
+  for (const EndFace& e : structure.end_faces) {
     faces.push_back({{"at", e.at_end ? "T" : "0"}, {"face", e.face.name()}});
   }
   return faces;

@@ -33,8 +33,10 @@ nlohmann::json SecondOrderJson(const SecondOrder& second_order);
 
 // The arcs of an extremal: [{"kind", "face"?, "t0", "t1"}, ...].
 nlohmann::json ArcsJson(const Extremal& extremal, double horizon);
+nlohmann::json ArcsJson(const ArcStructure& structure, double horizon);
 // The legs pinned to a face at an end without a boundary arc there: [{"at": "0"|"T", "face"}].
 nlohmann::json EndFacesJson(const Extremal& extremal);
+nlohmann::json EndFacesJson(const ArcStructure& structure);
 
 // What a `shoot` run found. `best` may be null (nothing usable: status "no_start").
 // The outcome of a shoot run (docs/json.md, "status").

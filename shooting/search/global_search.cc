@@ -15,6 +15,7 @@
 #include "nauplius/shooting/continuation/continuation.h"
 #include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/box_structure.h"
+#include "nauplius/shooting/search/canonical_frame.h"
 #include "nauplius/shooting/search/candidates.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 
@@ -50,8 +51,6 @@ constexpr int kHomotopySteps = 4;
 constexpr double kFarTarget = 1.0;
 constexpr double kEasyTargetSize = 0.7;
 constexpr double kTargetGrowth = 1.4;
-constexpr double kHomotopySeconds = 6.0;
-constexpr double kHomotopyMaxSeconds = 60.0;
 // The box stage (docs/box.md, eq. B9): interior-point direct solutions on this grid (measured on
 // the rotation row: 60 intervals found a higher structure, 100 the lowest one, 200 the same
 // at 4–10× the time), from loops about the box centre of these lap counts (sense by sign) and
@@ -592,12 +591,9 @@ class GlobalSearch {
     c.max_points = 40;
     c.threads = options_.threads;
     c.flow = extremal_options_.shooting.flow;
-    // A bounded effort per branch, growing like the energy (∝ |d|²): kHomotopySeconds at
-    // |d| = kFarTarget. Measured along the elastica's ray: s = 2 and 3 arrive in 1–5 s,
-    // s = 4 (E ≈ 770) needs about 15 s.
-    const double far = TargetDisplacementOf(problem_.bc)->norm() / kFarTarget;
-    c.flow.integrator.stop =
-        stop_.WithDeadline(std::min(kHomotopySeconds * far * far, kHomotopyMaxSeconds));
+    // The effort per branch is bounded by work (max_points per piece), never by the clock: a
+    // wall-clock budget made far targets' answers depend on the machine's load and on the
+    // thread count (measured: the same target gave 310.56 and 354.67).
     c.verification = extremal_options_.verification;
     c.verify_every_point = false;
     Extremal current = start;
@@ -870,6 +866,8 @@ const char* SearchStageName(SearchStage stage) {
       return "target homotopy";
     case SearchStage::kBox:
       return "box";
+    case SearchStage::kRestState:
+      return "rest state";
   }
   return "direct";
 }
@@ -882,6 +880,8 @@ const char* SearchStopName(SearchStop stop) {
       return "no_improvement";
     case SearchStop::kBoxActive:
       return "box_active";
+    case SearchStop::kRestState:
+      return "rest_state";
     case SearchStop::kStopped:
       return "stopped";
   }
@@ -902,59 +902,28 @@ int SegmentsForEnergy(double energy, double horizon, int minimum) {
 
 namespace {
 
-// The canonical frame of a problem that rotations of the plane map onto itself but for its
-// target (docs/methods.md §M6, "Equivalent problems"): x(0) = y(0) = 0, x(T) and y(T) fixed, φ
-// only coupled (φ(T) = φ(0) + c) or free — then R^α (φ += α, (x, y) and (p_x, p_y) rotated by
-// α) maps the extremals of the target rotated onto the positive x axis to those of the
-// problem. Returns α and the canonical problem (the exact distance: images that are exact in
-// floating point, mirror images and sign changes, get the same canonical problem bit for bit).
-struct CanonicalFrame {
-  double angle = 0.0;
-  ShootingProblem problem;
-};
-
-std::optional<CanonicalFrame> CanonicalFrameOf(const ShootingProblem& problem) {
-  int end_x = -1, end_y = -1;
-  double x = 0.0, y = 0.0;
-  for (std::size_t j = 0; j < problem.bc.equations().size(); ++j) {
-    const BoundaryEquation& e = problem.bc.equations()[j];
-    const bool start_only = e.at_start != 0.0 && e.at_end == 0.0;
-    const bool end_only = e.at_end != 0.0 && e.at_start == 0.0;
-    if (e.component == 2 && !(e.at_start == -e.at_end)) return std::nullopt;  // φ fixed
-    if (e.component > 1) continue;
-    if (start_only && e.value == 0.0) continue;  // x(0) = 0, y(0) = 0
-    if (!end_only) return std::nullopt;
-    (e.component == 0 ? end_x : end_y) = static_cast<int>(j);
-    (e.component == 0 ? x : y) = e.value / e.at_end;
+// The legs at rest (q constant, p = 0, u = 0) when that meets every boundary equation (e.g.
+// a stroke back to where it started): an extremal of energy 0, hence the global minimum,
+// which no direct or shooting start reaches (its costate is exactly zero). Verified like any
+// other.
+std::optional<GlobalSearchResult> AtRest(const ShootingProblem& problem,
+                                         const GlobalSearchOptions& options) {
+  Eigen::Matrix<double, 10, 1> z = Eigen::Matrix<double, 10, 1>::Zero();
+  z[3] = std::numbers::pi / 2, z[4] = 3 * std::numbers::pi / 2;  // free legs: the box centre
+  for (const BoundaryEquation& e : problem.bc.equations()) {
+    const double weight = e.at_start + e.at_end;
+    if (weight != 0.0) z[e.component] = e.value / weight;
   }
-  if (end_x < 0 || end_y < 0 || (x == 0.0 && y == 0.0)) return std::nullopt;
-  CanonicalFrame frame{std::atan2(y, x), problem};
-  const BoundaryEquation& ex = problem.bc.equations()[std::size_t(end_x)];
-  const BoundaryEquation& ey = problem.bc.equations()[std::size_t(end_y)];
-  frame.problem.bc.SetValue(end_x, std::hypot(x, y) * ex.at_end);
-  frame.problem.bc.SetValue(end_y, 0.0 * ey.at_end);
-  return frame;
-}
-
-// An extremal of the canonical problem moved by R^α (an exact symmetry: nodes and the
-// verification's trajectory alike), then verified again on the problem itself — unless the
-// run was cut short, when the moved verification stands (the deadline is the user's).
-Extremal Rotated(const Extremal& e, double angle, const ShootingProblem& problem,
-                 const VerificationOptions& verification, bool cut_short) {
-  if (e.nodes.cols() == 0) return e;
-  Extremal out = e;
-  const Symmetry rotation{0.0, 1.0};
-  ApplySymmetry(rotation, angle, out.nodes);
-  for (auto& state : out.verification.states) {
-    Nodes one = state;
-    ApplySymmetry(rotation, angle, one);
-    state = one.col(0);
-  }
-  if (cut_short) return out;
-  ShootingProblem sized = problem;
-  sized.segments = e.structure.total_segments();
-  out.verification = VerifyExtremal(sized, e.structure, out.nodes, verification);
-  return out;
+  const Nodes nodes = z.replicate(1, problem.segments + 1);
+  Extremal rest = VerifyNodes(problem, nodes, options.extremal);
+  if (!rest.converged()) return std::nullopt;
+  GlobalSearchResult result;
+  result.extremals.push_back(std::move(rest));
+  result.any_attempt = true;
+  result.best_origin = {SearchStage::kRestState, -1, -1, "the legs at rest"};
+  result.stop = SearchStop::kRestState;
+  result.stop_message = "the rest state meets every boundary condition: energy 0 is the global minimum";
+  return result;
 }
 
 GlobalSearchResult InCanonicalFrame(const ShootingProblem& problem, const CanonicalFrame& frame,
@@ -965,10 +934,10 @@ GlobalSearchResult InCanonicalFrame(const ShootingProblem& problem, const Canoni
   verification.stop = options.stop;
   const bool cut_short = result.time_limited;
   for (auto* list : {&result.extremals, &result.outside_box}) {
-    for (Extremal& e : *list) e = Rotated(e, frame.angle, problem, verification, cut_short);
+    for (Extremal& e : *list) e = RotatedExtremal(e, frame.angle, problem, verification, cut_short);
   }
   if (result.any_attempt) {
-    result.best_failed = Rotated(result.best_failed, frame.angle, problem, verification, cut_short);
+    result.best_failed = RotatedExtremal(result.best_failed, frame.angle, problem, verification, cut_short);
   }
   return result;
 }
@@ -979,6 +948,7 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
                                  const GlobalSearchOptions& options) {
   problem.Validate();
   options.Validate();
+  if (std::optional<GlobalSearchResult> rest = AtRest(problem, options)) return std::move(*rest);
   if (const std::optional<CanonicalFrame> frame = CanonicalFrameOf(problem)) {
     return InCanonicalFrame(problem, *frame, options);
   }

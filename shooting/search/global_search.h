@@ -71,6 +71,7 @@ enum class SearchStage {
   kNearSymmetric,   // a start from the nearest time-shift-symmetric problem
   kTargetHomotopy,  // continuation from a scaled target (far targets)
   kBox,             // the box stage (interior-point direct solution and its arc structure)
+  kRestState,       // the legs at rest (u = 0, p = 0): it meets every boundary equation
 };
 const char* SearchStageName(SearchStage stage);  // "direct", "random costate", ...
 
@@ -80,6 +81,7 @@ enum class SearchStop {
   kNoImprovement,  // the stopping rule: no lower extremal in the last N candidates
   kBoxActive,      // with the box: unconstrained extremals leave it, the box stage decides
   kStopped,        // the deadline or a cancellation
+  kRestState,      // the rest state meets the BCs: energy 0, the global minimum (E ≥ 0)
 };
 const char* SearchStopName(SearchStop stop);  // "budget_spent", "no_improvement", ...
 

@@ -234,13 +234,14 @@ def test_plot_draws_six_panels(row_a, tmp_path):
     assert len(figure.axes) == 6 and (tmp_path / "a.png").stat().st_size > 1000
 
 
-@pytest.mark.parametrize("script,args", [("elastica.py", []), ("energy_map.py", ["2"]),
-                                         ("phi_sweep.py", ["4"])])
-def test_examples_run(script, args, tmp_path):
+@pytest.mark.parametrize("script,args,after", [("elastica.py", [], []),
+                                               ("energy_map.py", ["3"], ["0.3"]),
+                                               ("phi_sweep.py", ["4"], [])])
+def test_examples_run(script, args, after, tmp_path):
     if not EXAMPLES:
         pytest.skip("NAUPLIUS_PYTHON_EXAMPLES not set")
     figure = str(tmp_path / "figure.png")
-    run = subprocess.run([sys.executable, os.path.join(EXAMPLES, script), *args, figure],
+    run = subprocess.run([sys.executable, os.path.join(EXAMPLES, script), *args, figure, *after],
                          capture_output=True, text=True, cwd=tmp_path)
     assert run.returncode == 0, run.stdout + run.stderr
     assert os.path.getsize(figure) > 1000
@@ -297,3 +298,25 @@ def test_guess_files_are_read_by_the_clis_reader(tmp_path):
         nauplius.shoot(ROW_A, guess=str(fifo))
     with pytest.raises(ValueError, match="guess file"):
         nauplius.shoot(ROW_A, guess="/dev/zero")
+
+
+def test_atlas_matches_cli_and_cold_starts(tmp_path):
+    bc, grid = "x(T)=X, y(T)=Y, phi(T)=phi(0), stroke", "X=0.1:0.3:2, Y=-0.3:0.3:3"
+    a = nauplius.atlas(bc, grid={"X": (0.1, 0.3, 2), "Y": (np.float64(-0.3), 0.3, np.int64(3))},
+                       out=tmp_path / "run")
+    assert a.completed and a.energy.shape == (3, 2) and a.converged.all()
+    assert np.allclose(a.xs, [0.1, 0.3]) and np.allclose(a.ys, [-0.3, 0.0, 0.3])
+    doc, status = cli_json("atlas", "--bc", bc, "--grid", grid)
+    assert status == 0
+    assert [p["energy"] for p in doc["points"]] == [p["energy"] for p in a.points]
+    # The mirror images y ↦ −y are one site rotated two ways, each verified on its own problem.
+    assert math.isclose(a.energy[0, 1], a.energy[2, 1], rel_tol=1e-12)
+    # An independent cold start at one point (the atlas may be lower, never higher).
+    cold = nauplius.shoot(f"x(T)=0.3, y(T)=0.3, phi(T)=phi(0), stroke", second_order=False)
+    assert a.energy[2, 1] <= cold.energy * (1 + 1e-8)
+    saved = nauplius.load(str(tmp_path / "run" / a.points[5]["extremal_file"]))
+    assert math.isclose(saved.energy, a.energy[2, 1], rel_tol=1e-12)
+    with pytest.raises(ValueError, match="grid"):
+        nauplius.atlas(bc, grid="X=0:1:3")
+    with pytest.raises(ValueError, match="does not appear"):
+        nauplius.atlas(bc, grid="X=0:1:3, Z=0:1:3")

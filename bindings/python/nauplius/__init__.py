@@ -26,8 +26,8 @@ __version__ = _nauplius.__version__
 from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
 from ._plot import plot, plot_sweep  # noqa: F401
 
-__all__ = ["shoot", "load", "analyze", "sweep", "flow", "brackets", "abnormal", "plot", "plot_sweep",
-           "Extremal", "SweepResult", "bc_text"]
+__all__ = ["shoot", "load", "analyze", "sweep", "atlas", "flow", "brackets", "abnormal", "plot",
+           "plot_sweep", "Extremal", "SweepResult", "AtlasResult", "bc_text"]
 
 import os as _os
 
@@ -243,6 +243,81 @@ def sweep(bc=None, *, vary, from_, to, case=None, targets=None, steps=20, T=None
         _value_text(to, "to"), steps, probe_every, continuation, max_points, seed, threads,
         max_seconds, rtol, atol, _guess_text(start), examples)
     return SweepResult(_json.loads(document))
+
+
+class AtlasResult:
+    """An atlas as `nauplius atlas` reports it: the axis values `xs`, `ys`, and NumPy arrays of
+    shape (len(ys), len(xs)) — `energy` (NaN where no converged extremal), `converged`,
+    `residual` — indexed [j, i]; `points` (one dict per grid point, as in the JSON), `status`
+    ("completed", "incomplete", "stopped"), `message`, `json`. With `out`, each converged point's
+    extremal is in out/extremals/ (`extremal_file`), loadable with nauplius.load or as a guess."""
+
+    def __init__(self, document, out=None):
+        self.json = document
+        self.status = document.get("status")
+        self.message = document.get("message")
+        self.completed = self.status == "completed"
+        self.out = out
+        x_axis, y_axis = document["axes"]
+        self.axes = (x_axis["name"], y_axis["name"])
+        nx, ny = x_axis["count"], y_axis["count"]
+        self.points = document["points"]
+        self.xs = _np.array([p["values"][0] for p in self.points[:nx]], dtype=float)
+        self.ys = _np.array([self.points[j * nx]["values"][1] for j in range(ny)], dtype=float)
+        self.energy = _np.full((ny, nx), _math.nan)
+        self.converged = _np.zeros((ny, nx), dtype=bool)
+        self.residual = _np.full((ny, nx), _math.nan)
+        for p in self.points:
+            j, i = p["j"], p["i"]
+            self.converged[j, i] = bool(p["converged"])
+            self.residual[j, i] = p["residual"]
+            if p["converged"]:
+                self.energy[j, i] = p["energy"]
+
+    def to_json(self, indent=2):
+        return _json.dumps(self.json, indent=indent)
+
+    def __repr__(self):
+        return (f"AtlasResult(axes={self.axes!r}, shape={self.energy.shape}, "
+                f"status={self.status!r})")
+
+
+def _grid_text(grid):
+    # "X=-1:1:41, Y=-1:1:41", or {"X": (-1, 1, 41), "Y": (-1, 1, 41)}.
+    if isinstance(grid, str):
+        return grid
+    if not isinstance(grid, _collections_abc.Mapping) or len(grid) != 2:
+        raise ValueError("grid: expected 'X=FROM:TO:COUNT, Y=FROM:TO:COUNT' or "
+                         "{'X': (from, to, count), 'Y': (from, to, count)}")
+    parts = []
+    for name, axis in grid.items():
+        try:
+            start, stop, count = axis
+        except (TypeError, ValueError):
+            raise ValueError(f"grid: axis {name!r} needs (from, to, count), got {axis!r}") from None
+        parts.append(f"{name}={_value_text(start, name)}:{_value_text(stop, name)}:"
+                     f"{_count(count, name + ' count', 1, 1001)}")
+    return ", ".join(parts)
+
+
+def atlas(bc, *, grid, T=None, box=None, nodes=None, out=None, tile=8, max_rounds=100,
+          rotation=True, second_order=False, starts=128, seed=1, threads=2, max_seconds=0.0,
+          rtol=_nauplius.default_shoot_rtol, atol=_nauplius.default_shoot_atol):
+    """The energy over a grid of targets, as `nauplius atlas`: `bc` names the two axes as
+    values ("x(T)=X, y(T)=Y, phi(T)=phi(0), stroke"), `grid` gives them ("X=-1:1:41,
+    Y=-1:1:41" or a dict). `out`: a folder that makes the run resumable (run again with the
+    same arguments to continue) and receives atlas.csv, atlas.json and extremals/."""
+    if not isinstance(bc, str):
+        raise ValueError(f"bc: expected the boundary-condition text, got {bc!r}")
+    horizon = None if T is None else _value_text(T, "T")
+    folder = "" if out is None else _os.fspath(out)
+    document = _nauplius.atlas(
+        bc, _grid_text(grid), horizon, box, None if nodes is None else _count(nodes, "nodes", 1, 10000),
+        folder, _count(tile, "tile", 1, 1001), _count(max_rounds, "max_rounds", 0, 1000),
+        bool(rotation), bool(second_order), _count(starts, "starts", 1, 100000),
+        _count(seed, "seed", 0, 2**32 - 1), _count(threads, "threads", 1, 64), float(max_seconds),
+        float(rtol), float(atol), _EXAMPLES)
+    return AtlasResult(_json.loads(document), out)
 
 
 def flow(q0, p0, T=2 * _math.pi, sensitivities=False, samples=200,
