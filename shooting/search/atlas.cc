@@ -225,12 +225,13 @@ class Atlas {
     AtlasResult result;
     const int last_round = Resume(result);
     SolveTiles(result);
+    // On a cluster every rank takes part in the rounds (their exchanges are collective).
+    if (options_.cluster || !options_.stop.stop_requested()) RunRounds(last_round, result);
     if (options_.cluster && options_.cluster->rank() != 0) {
       result.worker = true;
       result.seconds = Seconds();
       return result;
     }
-    if (!options_.stop.stop_requested()) RunRounds(last_round, result);
     Assemble(result);
     result.seconds = Seconds();
     result.search_seconds = search_seconds_.load();
@@ -458,11 +459,21 @@ class Atlas {
     return record;
   }
 
+  // The tile's centroid (in axis values, or distance).
+  Eigen::Vector2d Centroid(int tile) const {
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (int s : layout_.tiles[std::size_t(tile)]) c += layout_.sites[std::size_t(s)].coordinate;
+    return c / double(layout_.tiles[std::size_t(tile)].size());
+  }
+
   void SolveTiles(AtlasResult& result) {
     std::vector<int> todo;
     for (std::size_t t = 0; t < layout_.tiles.size(); ++t) {
       if (!tile_done_[t]) todo.push_back(static_cast<int>(t));
     }
+    // Farthest targets first: their searches take longest, and a long tile last would leave
+    // the other threads idle. (Tiles are independent: the order changes no result.)
+    std::stable_sort(todo.begin(), todo.end(), [&](int a, int b) { return Centroid(a).norm() > Centroid(b).norm(); });
     int done = static_cast<int>(layout_.tiles.size() - todo.size());
     done_at_start_ = done;
     Report("tiles", done, static_cast<int>(layout_.tiles.size()));
@@ -498,7 +509,7 @@ class Atlas {
         {
           std::lock_guard<std::mutex> lock(mutex);
           if (options_.stop.stop_requested()) return;
-          k = cluster.NextTask();
+          k = cluster.NextTask() - task_base_;
         }
         if (k >= static_cast<int>(todo.size())) return;
         const TileOutcome outcome = SolveTile(todo[std::size_t(k)]);
@@ -511,6 +522,8 @@ class Atlas {
         Report("tiles", ++done, static_cast<int>(layout_.tiles.size()));
       }
     });
+    // Every worker thread of every rank drew exactly one value past the end.
+    task_base_ += static_cast<int>(todo.size()) + cluster.size() * options_.threads;
     const std::vector<std::string> all = cluster.AllGather(fmt::format("{} {}\n", searches, solves) + mine);
     std::vector<AtlasRecord> records;
     for (const std::string& text : all) {
@@ -526,7 +539,6 @@ class Atlas {
         start = end + 1;
       }
     }
-    if (cluster.rank() != 0) return;
     std::sort(records.begin(), records.end(), [](const AtlasRecord& a, const AtlasRecord& b) { return a.index < b.index; });
     for (const AtlasRecord& r : records) {
       if (!Apply(r, 0)) throw core::NumericalError(fmt::format("tile {} from another rank does not verify here", r.index));
@@ -597,38 +609,110 @@ class Atlas {
     }
   }
 
+  // What one round found: improvements by site, the branch pairs that meet, the solves.
+  struct RoundOutcome {
+    std::vector<Improvement> improved;
+    std::vector<std::pair<int, int>> merges;
+    int solves = 0;
+    bool stopped = false;
+  };
+
+  using RoundTask = const std::pair<const std::pair<int, int>, std::vector<std::pair<int, int>>>*;
+
+  // The round's tasks: all of them, or on a cluster those this rank draws from the counter.
+  RoundOutcome RunTasks(const std::vector<RoundTask>& tasks, int round) {
+    const int count = static_cast<int>(tasks.size());
+    std::vector<std::vector<Improvement>> improved(tasks.size());
+    std::vector<char> same(tasks.size(), 0), taken(tasks.size(), 0);
+    std::vector<int> solves(tasks.size(), 0);
+    auto run = [&](int k) {
+      bool s = false;
+      TryEdges(tasks[std::size_t(k)]->second, round, improved[std::size_t(k)], s, solves[std::size_t(k)]);
+      same[std::size_t(k)] = s;
+      taken[std::size_t(k)] = 1;
+    };
+    if (!options_.cluster) {
+      core::ParallelFor(count, options_.threads, run);
+    } else {
+      std::mutex mutex;
+      core::ParallelFor(options_.threads, options_.threads, [&](int) {
+        for (;;) {
+          int k = 0;
+          {
+            std::lock_guard<std::mutex> lock(mutex);
+            k = options_.cluster->NextTask() - task_base_;
+          }
+          if (k >= count) return;
+          run(k);
+        }
+      });
+      task_base_ += count + options_.cluster->size() * options_.threads;
+    }
+    std::vector<int> mine;
+    for (int k = 0; k < count; ++k) {
+      if (taken[std::size_t(k)]) mine.push_back(k);
+    }
+    RoundOutcome out;
+    out.stopped = options_.stop.stop_requested();
+    for (int k : mine) {
+      out.solves += solves[std::size_t(k)];
+      for (Improvement& i : improved[std::size_t(k)]) out.improved.push_back(std::move(i));
+      const auto [la, lb] = tasks[std::size_t(k)]->first;
+      if (same[std::size_t(k)] && lb >= 0) out.merges.emplace_back(la, lb);
+    }
+    return out;
+  }
+
+  // Every rank's outcome on every rank: improvements cross as records and are verified again.
+  RoundOutcome Exchanged(const RoundOutcome& mine, int round) const {
+    AtlasRecord record{AtlasRecord::Kind::kRound, round, {}, mine.merges};
+    for (const Improvement& i : mine.improved) record.sites.push_back(RecordOf(i.site, i.state));
+    const std::vector<std::string> all = options_.cluster->AllGather(
+        fmt::format("{} {}\n", mine.solves, mine.stopped ? 1 : 0) + options_.encode(record));
+    RoundOutcome out;
+    for (const std::string& text : all) {
+      int solves = 0, stopped = 0;
+      std::sscanf(text.c_str(), "%d %d", &solves, &stopped);
+      out.solves += solves;
+      out.stopped = out.stopped || stopped != 0;
+      std::optional<AtlasRecord> r = options_.decode(text.substr(text.find('\n') + 1));
+      if (!r) throw core::NumericalError("an atlas rank sent a round that does not decode");
+      for (const auto& m : r->merges) out.merges.push_back(m);
+      for (const AtlasSiteRecord& site : r->sites) {
+        std::optional<Extremal> e = Reverified(site);
+        if (!e) throw core::NumericalError(fmt::format("round {}: site {} from another rank does not verify here", round, site.site));
+        SiteState state;
+        state.extremal = std::move(e);
+        state.source = site.source, state.label = site.label, state.parent = site.parent;
+        state.changed_round = round;
+        state.reason.clear();
+        out.improved.push_back({site.site, std::move(state)});
+      }
+    }
+    return out;
+  }
+
   void RunRounds(int last_round, AtlasResult& result) {
     result.rounds = last_round;
     if (rounds_finished_) return;
     for (int round = last_round + 1; round <= options_.max_rounds; ++round) {
       const auto groups = RoundEdges(round);
-      std::vector<const std::pair<const std::pair<int, int>, std::vector<std::pair<int, int>>>*> tasks;
+      std::vector<RoundTask> tasks;
       for (const auto& g : groups) tasks.push_back(&g);
-      std::vector<std::vector<Improvement>> improved(tasks.size());
-      std::vector<char> same(tasks.size(), 0);
-      std::vector<int> solves(tasks.size(), 0);
-      core::ParallelFor(static_cast<int>(tasks.size()), options_.threads, [&](int k) {
-        bool s = false;
-        TryEdges(tasks[std::size_t(k)]->second, round, improved[std::size_t(k)], s, solves[std::size_t(k)]);
-        same[std::size_t(k)] = s;
-      });
-      if (options_.stop.stop_requested()) return;  // an incomplete round is not logged
-      AtlasRecord record{AtlasRecord::Kind::kRound, round, {}, {}};
+      RoundOutcome outcome = RunTasks(tasks, round);
+      if (options_.cluster) outcome = Exchanged(outcome, round);
+      if (outcome.stopped) return;  // an incomplete round is not logged
+      result.neighbour_solves += outcome.solves;
+      AtlasRecord record{AtlasRecord::Kind::kRound, round, {}, outcome.merges};
+      std::sort(record.merges.begin(), record.merges.end());
       std::map<int, SiteState> best;  // the lowest per site, whichever branch pair found it
-      for (auto& list : improved) {
-        for (Improvement& i : list) {
-          auto it = best.find(i.site);
-          // The lowest; among equal energies the lowest parent: independent of task order.
-          if (it == best.end() || i.state.energy() < it->second.energy() ||
-              (i.state.energy() == it->second.energy() && i.state.parent < it->second.parent)) {
-            best[i.site] = std::move(i.state);
-          }
+      for (Improvement& i : outcome.improved) {
+        auto it = best.find(i.site);
+        // The lowest; among equal energies the lowest parent: independent of task order.
+        if (it == best.end() || i.state.energy() < it->second.energy() ||
+            (i.state.energy() == it->second.energy() && i.state.parent < it->second.parent)) {
+          best[i.site] = std::move(i.state);
         }
-      }
-      for (std::size_t k = 0; k < tasks.size(); ++k) {
-        result.neighbour_solves += solves[k];
-        const auto [la, lb] = tasks[k]->first;
-        if (same[k] && lb >= 0) record.merges.emplace_back(la, lb);
       }
       for (auto& [site, state] : best) {
         record.sites.push_back(RecordOf(site, state));
@@ -637,7 +721,8 @@ class Atlas {
       }
       for (const auto& [a, b] : record.merges) Merge(a, b);
       result.rounds = round;
-      if (options_.record) options_.record(record);
+      const bool lead = !options_.cluster || options_.cluster->rank() == 0;
+      if (options_.record && lead) options_.record(record);
       Report("rounds", round, round + (record.sites.empty() ? 0 : 1));
       if (record.sites.empty()) return;
     }
@@ -686,6 +771,7 @@ class Atlas {
   std::vector<int> labels_;  // union-find over branch labels (site indices of searches)
   std::vector<bool> tile_done_;
   bool rounds_finished_ = false;
+  int task_base_ = 0;  // the cluster counter's value where the current phase's tasks start
   int done_at_start_ = 0;
   ExtremalOptions local_;
   GlobalSearchOptions search_;

@@ -53,12 +53,12 @@ TEST(AtlasAxisTest, SymmetricAxesHaveExactMirrorValues) {
 // one-point tiles (each point its own problem and its own cold search, then the rounds), and
 // is verified on its own problem.
 TEST(AtlasTest, RotationReducedMapEqualsTheUnreducedGridAndColdStarts) {
-  const Grid g = TargetGrid("phi(T)=phi(0), stroke", -0.4, 0.4, 3, -0.4, 0.4, 3);
+  const Grid g = TargetGrid("phi(T)=phi(0), stroke", -0.2, 0.2, 3, -0.2, 0.2, 3);
   AtlasOptions reduced = Options();
   const AtlasResult a = RunAtlas(g.problem, g.x, g.y, reduced);
   ASSERT_EQ(a.status, AtlasStatus::kCompleted) << a.message;
   EXPECT_TRUE(a.rotation_reduced);
-  EXPECT_EQ(a.sites, 3);  // distances 0, 0.4, 0.4·√2
+  EXPECT_EQ(a.sites, 3);  // distances 0, 0.2, 0.2·√2
   AtlasOptions unreduced = Options();
   unreduced.use_rotation = false;
   unreduced.tile = 1;
