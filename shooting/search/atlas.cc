@@ -561,8 +561,8 @@ class Atlas {
     if (ra != rb) labels_[std::size_t(std::max(ra, rb))] = std::min(ra, rb);
   }
 
-  // Edges (from → to) worth a solve in round k: `from` changed in round k − 1 and is lower
-  // than `to` on another branch, or `to` has no solution; grouped by the pair of branches.
+  // Edges (from → to) worth a solve in round k: `from` changed in round k − 1 and `to` is on
+  // another branch or has no solution; grouped by the (ordered) pair of branches.
   std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> RoundEdges(int round) const {
     std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> groups;
     for (std::size_t a = 0; a < states_.size(); ++a) {
@@ -571,7 +571,10 @@ class Atlas {
       for (int b : layout_.sites[a].neighbours) {
         const SiteState& to = states_[std::size_t(b)];
         const bool open = !to.extremal;
-        if (!open && (Label(int(a)) == Label(b) || !(from.energy() < to.energy() * (1.0 - kLower)))) continue;
+        // Both directions: which branch is lower at `to` is not told by the energies of
+        // two different sites (measured: r = 0.5523 kept 51.67 beside a neighbour at 52.13
+        // whose branch gives 51.20 there).
+        if (!open && Label(int(a)) == Label(b)) continue;
         groups[{Label(int(a)), open ? -1 - b : Label(b)}].emplace_back(int(a), b);
       }
     }
