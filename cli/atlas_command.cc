@@ -26,7 +26,7 @@ namespace {
 // The heat map of E with contour lines, and the θ-plane paths of four points from the centre
 // of the grid towards its right edge.
 void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p, const shooting::AtlasResult& r) {
-  std::string map, paths;
+  std::string map;
   for (int j = 0; j < r.ny; ++j) {
     for (int i = 0; i < r.nx; ++i) {
       const shooting::AtlasPoint& a = r.points[std::size_t(j * r.nx + i)];
@@ -35,18 +35,12 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p, const s
     }
     map += '\n';
   }
-  double range[4] = {0.0, std::numbers::pi, std::numbers::pi, 2 * std::numbers::pi};
+  LegPaths legs;
   std::string titles;
   for (int eighth : {5, 6, 7, 8}) {
     const int i = std::min(r.nx - 1, eighth * (r.nx - 1) / 8), j = (r.ny - 1) / 2;
     const shooting::AtlasPoint& a = r.points[std::size_t(j * r.nx + i)];
-    for (const auto& z : a.extremal.verification.states) {
-      paths += fmt::format("{:.10g} {:.10g}\n", z[3], z[4]);
-      range[0] = std::min(range[0], z[3]), range[1] = std::max(range[1], z[3]);
-      range[2] = std::min(range[2], z[4]), range[3] = std::max(range[3], z[4]);
-    }
-    if (a.extremal.verification.states.empty()) paths += "0 0\n";
-    paths += "\n\n";
+    legs.Add(a.extremal);
     titles += fmt::format("{}'({:.3g}, {:.3g})'", titles.empty() ? "" : " ", a.x, a.y);
   }
   std::string s = "set terminal " + GnuplotTerminal(path, 1400, 620) + "\nset output @OUTPUT@\n";
@@ -59,15 +53,12 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p, const s
   s += "splot @DATA0@ using 1:2:3 with pm3d, @DATA0@ using 1:2:3 with lines nosurface lc rgb "
        "'black'\n";
   s += "unset pm3d\nunset contour\nunset view\nset key top right\n";
-  s += "set title 'leg paths at four grid points, box and singular lines'\nset xlabel 'theta1'\n"
-       "set ylabel 'theta2'\nset object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb 'black' lw 2\n";
-  s += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", range[0] - 0.3, range[1] + 0.3,
-                   range[2] - 0.3, range[3] + 0.3);
-  s += "titles = \"" + titles + "\"\ns1 = 2*atan(2.0)\n";
+  s += legs.PanelCommands("leg paths at four grid points, box and singular lines");
+  s += "titles = \"" + titles + "\"\n";
   s += "plot for [k=-3:3] x+s1+2*pi*k lc rgb 'red' dt 2 notitle, for [k=-3:3] x-s1+2*pi*k lc rgb "
        "'red' dt 2 notitle, for [i=0:3] @DATA1@ index i with lines lw 2 title word(titles, i+1)\n";
   s += "unset multiplot\n";
-  RenderGnuplot(path, s, {map, paths});
+  RenderGnuplot(path, s, {map, legs.data()});
 }
 
 void PrintAtlas(const shooting::AtlasProblem& p, const shooting::AtlasRun& run, const std::string& out) {

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
@@ -160,6 +161,24 @@ void RenderGnuplot(const std::string& output_path, const std::string& script,
     throw core::IoError("--plot '" + output_path + "' could not be written whole (disk full?)");
   }
   image.Commit();
+}
+
+void LegPaths::Add(const shooting::Extremal& extremal) {
+  for (const auto& z : extremal.verification.states) {
+    data_ += fmt::format("{:.10g} {:.10g}\n", z[3], z[4]);
+    range_[0] = std::min(range_[0], z[3]), range_[1] = std::max(range_[1], z[3]);
+    range_[2] = std::min(range_[2], z[4]), range_[3] = std::max(range_[3], z[4]);
+  }
+  if (extremal.verification.states.empty()) data_ += "0 0\n";  // keeps the block indices
+  data_ += "\n\n";
+}
+
+std::string LegPaths::PanelCommands(const std::string& title) const {
+  std::string s = "set title " + GnuplotQuoted(title) + "\nset xlabel 'theta1'\nset ylabel 'theta2'\n";
+  s += "set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb 'black' lw 2\nset size ratio -1\n";
+  s += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", range_[0] - 0.3, range_[1] + 0.3,
+                   range_[2] - 0.3, range_[3] + 0.3);
+  return s + "s1 = 2*atan(2.0)\n";
 }
 
 }  // namespace nauplius::cli

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "nauplius/shooting/solver/extremal.h"
+
 namespace nauplius::cli {
 
 // `text` as a gnuplot single-quoted string literal.
@@ -22,5 +24,20 @@ std::string GnuplotTerminal(const std::string& path, int width, int height);
 // missing or fails (with its first message), leaving no file behind.
 void RenderGnuplot(const std::string& output_path, const std::string& script,
                    const std::vector<std::string>& data);
+
+// The θ-plane paths of several extremals for a figure's leg panel: one gnuplot data block
+// (index) per extremal, and the axis commands of a panel that shows them with the leg box
+// (its frame and range; the singular lines are the caller's plot, with s1 defined here).
+class LegPaths {
+ public:
+  void Add(const shooting::Extremal& extremal);
+  const std::string& data() const { return data_; }
+  // Title, labels, the box frame, equal scales, the range of the paths and the box, s1.
+  std::string PanelCommands(const std::string& title) const;
+
+ private:
+  std::string data_;
+  double range_[4] = {0.0, 3.141592653589793, 3.141592653589793, 6.283185307179586};
+};
 
 }  // namespace nauplius::cli

@@ -44,20 +44,14 @@ void ValidateOutputs(const SweepOptions& options) {
 void PlotSweep(const std::string& path, const std::string& vary,
                const shooting::ContinuationResult& r) {
   const std::string terminal = GnuplotTerminal(path, 1400, 600);
-  double range[4] = {0.0, std::numbers::pi, std::numbers::pi, 2 * std::numbers::pi};
-  std::string curve, marks = "0 0 -1\n", paths;  // a mark row keeps the file non-empty
+  std::string curve, marks = "0 0 -1\n";  // a mark row keeps the file non-empty
   for (const auto& point : r.points) curve += fmt::format("{:.17g} {:.17g}\n", point.value, point.extremal.energy());
   for (const auto& f : r.folds) marks += fmt::format("{:.17g} {:.17g} 1\n", f.value, f.energy);
   for (const auto& b : r.branch_points) marks += fmt::format("{:.17g} {:.17g} 2\n", b.value, b.energy);
+  LegPaths legs;
   const std::size_t count = std::min<std::size_t>(5, r.points.size());
   for (std::size_t j = 0; j < count; ++j) {
-    const auto& point = r.points[count > 1 ? j * (r.points.size() - 1) / (count - 1) : 0];
-    for (const auto& z : point.extremal.verification.states) {
-      paths += fmt::format("{:.10g} {:.10g}\n", z[3], z[4]);
-      range[0] = std::min(range[0], z[3]), range[1] = std::max(range[1], z[3]);
-      range[2] = std::min(range[2], z[4]), range[3] = std::max(range[3], z[4]);
-    }
-    paths += "\n\n";
+    legs.Add(r.points[count > 1 ? j * (r.points.size() - 1) / (count - 1) : 0].extremal);
   }
   std::string s = "set terminal " + terminal + "\nset output @OUTPUT@\nset grid\nset multiplot layout 1,2\n";
   s += "set title 'energy along the branch (folds: triangles, branch points: circles)'\n";
@@ -65,15 +59,11 @@ void PlotSweep(const std::string& path, const std::string& vary,
   s += "plot @DATA0@ with linespoints lw 2 pt 7 ps 0.5, @DATA1@ using 1:($3==1?$2:1/0) with "
        "points pt 9 ps 2 lc rgb 'red', @DATA1@ using 1:($3==2?$2:1/0) with points pt 6 ps 2 lc "
        "rgb 'blue'\n";
-  s += "set title 'leg paths of sample points, box and singular lines'\nset xlabel 'theta1'\n";
-  s += "set ylabel 'theta2'\nset object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb "
-       "'black' lw 2\nset size ratio -1\n";
-  s += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", range[0] - 0.3, range[1] + 0.3,
-                   range[2] - 0.3, range[3] + 0.3);
-  s += "s1 = 2*atan(2.0)\n";
+  s += legs.PanelCommands("leg paths of sample points, box and singular lines");
   s += "plot for [k=-3:3] x+2*pi*k lc rgb 'gray' dt 3, for [k=-3:3] x+s1+2*pi*k lc rgb 'red' dt "
        "2, for [k=-3:3] x-s1+2*pi*k lc rgb 'red' dt 2, for [i=0:4] @DATA2@ index i with lines lw 2\n";
   s += "unset multiplot\n";
+  const std::string paths = legs.data();
   RenderGnuplot(path, s, {curve.empty() ? "0 0\n" : curve, marks, paths.empty() ? "0 0\n" : paths});
 }
 
