@@ -14,7 +14,9 @@ export LSAN_OPTIONS=suppressions=$(pwd)/scripts/lsan-suppressions.txt
 # The long tests (ctest label "long", tests/long_tests.cmake: sweeps and cold starts of 10 s to
 # 2 min, 5-8x that under the sanitizers) are left out: every code path they take — continuation,
 # probes, the global search, the box stage — also runs under the sanitizers in shorter tests.
-ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 -LE long
+# So are the few tests labelled "slow_under_sanitizers" (over a minute each here; the Release
+# suite runs them), each listed in tests/long_tests.cmake with the shorter test that covers it.
+ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 -LE "long|slow_under_sanitizers"
 
 # ThreadSanitizer over the thread pool's tests (core_tests: every parallel loop of the program
 # goes through core::ParallelFor, whose tasks write caller-owned slots). The searches' own

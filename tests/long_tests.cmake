@@ -23,3 +23,19 @@ foreach(name
     AtlasTest.ResumedRunEqualsAnUninterruptedOne)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()
+
+# Tests that take over a minute each under AddressSanitizer + UndefinedBehaviorSanitizer
+# (25-40x their Release time: Eigen at -O1 with its assertions, flows at rtol 1e-13). The
+# sanitizer job (scripts/sanitizer-tests.sh) leaves them out to keep CI within its budget; the
+# Release suite runs them. What each one exercises also runs under the sanitizers in a
+# shorter test (listed after it).
+foreach(name
+    BoxStructureTest.MultiArcJacobianMatchesFiniteDifferences   # MultiArcSolveFromTheInteriorPointSolution
+    GlobalSearchTest.RowsDIJWithinThePaperValuesInsideTheBox    # BoxSearchTest.OptimaInsideTheBoxSkipTheBoxStage
+    ContinuationTest.RowAPositionSweepIsSmoothAndConverged      # ContinuationTest.*, SweepCliTest.*
+    GlobalSearchTest.RotationOnlyMatchesClosedForm              # GlobalSearchTest.RowAMatchesPeers
+    GlobalSearchTest.SameSeedSameResultAndDistinctList          # GlobalSearchTest.MirrorImagesAreTheSameExtremal
+    Families/GlobalSearchFamilyTest.AgreesWithExtrapolatedDirectMethod/Family3           # Family0-5
+    BoundaryConditionFamilies/FamilyTest.ConvergesAtTwoResolutionsToTheSameExtremal/Family3)  # Family0-5
+  set_tests_properties(${name} PROPERTIES LABELS slow_under_sanitizers)
+endforeach()
