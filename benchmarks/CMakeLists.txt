@@ -16,3 +16,8 @@ target_link_libraries(search_quality_benchmark PRIVATE nauplius::shooting_search
                       nlohmann_json::nlohmann_json fmt::fmt)
 add_executable(atlas_benchmark atlas_benchmark.cc)
 target_link_libraries(atlas_benchmark PRIVATE nauplius::shooting_io)
+
+# Peers for benchmarks/peers/compare.sh: a user's direct transcription with Ipopt (independent
+# of the library's direct stage; it shares only the model and the BC grammar).
+add_executable(ipopt_peer peers/ipopt_peer.cc)
+target_link_libraries(ipopt_peer PRIVATE nauplius::shooting_problem PkgConfig::IPOPT)

@@ -75,7 +75,18 @@ std::vector<EndFace> EndFacesFromJson(const nlohmann::json& faces, const std::st
   return out;
 }
 
-Guess FromJson(const std::string& text, const std::string& where, const ShootingProblem& problem) {
+// True when times are t_k = kT/K for K = times.size() − 1 (to 1e-9·T), K within the limits.
+bool OnEqualGrid(const std::vector<double>& times, double horizon) {
+  const int segments = static_cast<int>(times.size()) - 1;
+  if (segments < 1 || segments > kMaxSegments) return false;
+  for (int k = 0; k <= segments; ++k) {
+    if (std::abs(times[k] - horizon * k / segments) > 1e-9 * horizon) return false;
+  }
+  return true;
+}
+
+Guess FromJson(const std::string& text, const std::string& where, const ShootingProblem& problem,
+               GuessGrid grid) {
   const nlohmann::json doc = ParseJsonInput(text, where);
   if (!doc.is_object()) throw core::InputError(where + " must hold a JSON object");
   Guess guess;
@@ -90,10 +101,14 @@ Guess FromJson(const std::string& text, const std::string& where, const Shooting
         times.push_back(v[0]);
         states.push_back(v.tail(10));
       }
-      if (has_arcs) {
-        // A multi-arc solution: its own nodes, exactly.
-        guess.structure = ArcsFromJson(doc["arcs"], problem.horizon, where);
-        if (doc.contains("end_faces")) guess.structure.end_faces = EndFacesFromJson(doc["end_faces"], where);
+      const bool keep = has_arcs || (grid == GuessGrid::kSavedWhenEqual &&
+                                     OnEqualGrid(times, problem.horizon));
+      if (keep) {
+        // A multi-arc solution, or nodes kept as saved: its own nodes, exactly.
+        guess.structure = has_arcs ? ArcsFromJson(doc["arcs"], problem.horizon, where)
+                                   : ArcStructure::SingleInterior(int(states.size()) - 1);
+        if (has_arcs && doc.contains("end_faces"))
+          guess.structure.end_faces = EndFacesFromJson(doc["end_faces"], where);
         if (static_cast<int>(states.size()) != guess.structure.total_segments() + 1) {
           throw core::InputError(where + ": the node count does not match the arcs");
         }
@@ -200,13 +215,13 @@ std::string WithNewlines(std::string_view text) {
 }  // namespace
 
 Guess ParseGuess(const std::string& raw, const std::string& where,
-                 const ShootingProblem& problem) {
+                 const ShootingProblem& problem, GuessGrid grid) {
   const std::string_view text = WithoutByteOrderMark(raw);
   if (text.find_first_not_of(" \t\r\n\f\v") == std::string_view::npos) {
     throw core::InputError(where + " is empty");
   }
   try {
-    return LooksLikeJson(text) ? FromJson(std::string(text), where, problem)
+    return LooksLikeJson(text) ? FromJson(std::string(text), where, problem, grid)
                                : FromCsv(WithNewlines(text), where, problem);
   } catch (const core::InputError& e) {
     const std::string message = e.what();
@@ -214,8 +229,8 @@ Guess ParseGuess(const std::string& raw, const std::string& where,
   }
 }
 
-Guess ReadGuess(const std::string& path, const ShootingProblem& problem) {
-  return ParseGuess(ReadInputFile(path, "guess file"), "guess file '" + path + "'", problem);
+Guess ReadGuess(const std::string& path, const ShootingProblem& problem, GuessGrid grid) {
+  return ParseGuess(ReadInputFile(path, "guess file"), "guess file '" + path + "'", problem, grid);
 }
 
 ArcStructure StructureFromJson(const nlohmann::json& arcs, const nlohmann::json& end_faces,

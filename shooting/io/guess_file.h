@@ -23,12 +23,22 @@ struct Guess {
                            // "csv without costates"
 };
 
-// The guess for `problem` (problem.segments nodes unless the JSON carries arcs). Throws
-// core::InputError naming the file and the problem (unreadable, malformed, missing keys or
-// columns, wrong sizes, bad times) and core::NumericalError when integrating it fails.
-Guess ReadGuess(const std::string& path, const ShootingProblem& problem);
+// Which nodes a shoot JSON's nodes become: always problem.segments of them (re-fitted by
+// integrating from the nearest saved node), or — when the saved nodes lie on an equal grid
+// t_k = kT/K — those K + 1 nodes exactly (`shoot --guess` without --nodes: re-fitting a
+// perturbed guess onto another grid integrates across its errors; measured on the elastica
+// from a 1e-3 perturbation: 13 iterations from 20 re-fitted nodes, see benchmarks/peers).
+enum class GuessGrid { kProblemSegments, kSavedWhenEqual };
+
+// The guess for `problem` (problem.segments nodes unless the JSON carries arcs, or `grid`
+// keeps its own). Throws core::InputError naming the file and the problem (unreadable,
+// malformed, missing keys or columns, wrong sizes, bad times) and core::NumericalError when
+// integrating it fails.
+Guess ReadGuess(const std::string& path, const ShootingProblem& problem,
+                GuessGrid grid = GuessGrid::kProblemSegments);
 // The same from text already read ("where" names it in messages).
-Guess ParseGuess(const std::string& text, const std::string& where, const ShootingProblem& problem);
+Guess ParseGuess(const std::string& text, const std::string& where, const ShootingProblem& problem,
+                 GuessGrid grid = GuessGrid::kProblemSegments);
 
 // The structure of "arcs" (kinds, faces, segments, t0) and "end_faces" as ArcsJson and
 // EndFacesJson (result_json.h) write them. Throws core::InputError naming `where`.

@@ -70,7 +70,9 @@ std::unique_ptr<ShootRun> RunShoot(const ProblemSpec& spec, const ShootSettings&
   if (guess_text) {
     Guess guess;
     try {
-      guess = ParseGuess(*guess_text, guess_name, spec.problem);
+      guess = ParseGuess(*guess_text, guess_name, spec.problem,
+                         settings.segments_given ? GuessGrid::kProblemSegments
+                                                 : GuessGrid::kSavedWhenEqual);
     } catch (const core::NumericalError& e) {
       run->report.status = ShootStatus::kNotConverged;
       run->report.reason = e.what();

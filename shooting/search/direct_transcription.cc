@@ -434,18 +434,27 @@ class DirectSqp {
   }
 
   // The equality-constrained QP step: C d = −c, the quadratic model minimized on null(C).
+  // Q of Cᵀ = QR is applied as its m Householder reflectors, never formed: QᵀHQ then costs
+  // O(n²m) instead of O(n³) (n unknowns, m ≈ 10 equations; measured on the 120-interval
+  // refinement of row (a): the QP step was most of its ~25 ms per SQP iteration).
   Eigen::VectorXd EqualityQpStep(Eigen::VectorXd& mu_new) const {
     const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(jacobian_.transpose());
     const int rank = static_cast<int>(qr.rank());
-    const Eigen::MatrixXd q = qr.householderQ();
-    const Eigen::MatrixXd null = q.rightCols(size_ - rank);
-    Eigen::VectorXd d = Eigen::VectorXd::Zero(size_);
+    const auto q = qr.householderQ();
+    // y = Qᵀd: its first `rank` entries meet C d = −c, the rest minimize the model on null(C).
+    Eigen::VectorXd y = Eigen::VectorXd::Zero(size_);
     if (rank > 0) {
-      d = q.leftCols(rank) * (jacobian_ * q.leftCols(rank)).colPivHouseholderQr().solve(-c_);
+      const Eigen::MatrixXd range_part =
+          (q.transpose() * jacobian_.transpose()).topRows(rank).transpose();  // C·Q₁
+      y.head(rank) = range_part.colPivHouseholderQr().solve(-c_);
     }
-    if (null.cols() > 0) {
-      Eigen::MatrixXd reduced = null.transpose() * hessian_ * null;
-      const Eigen::VectorXd reduced_gradient = null.transpose() * (gradient_ + hessian_ * d);
+    Eigen::VectorXd d = q * y;
+    const int free = size_ - rank;
+    if (free > 0) {
+      const Eigen::MatrixXd rotated = (q.transpose() * hessian_) * q;  // QᵀHQ
+      Eigen::MatrixXd reduced = rotated.bottomRightCorner(free, free);
+      const Eigen::VectorXd reduced_gradient =
+          (q.transpose() * (gradient_ + hessian_ * d)).tail(free);
       Eigen::LLT<Eigen::MatrixXd> llt(reduced);
       // Far from a solution the reduced Hessian can be indefinite: shift it until it is not.
       double shift = 0.0;
@@ -456,7 +465,9 @@ class DirectSqp {
         shift = next;
         llt.compute(reduced);
       }
-      d -= null * llt.solve(reduced_gradient);
+      Eigen::VectorXd correction = Eigen::VectorXd::Zero(size_);
+      correction.tail(free) = llt.solve(reduced_gradient);
+      d -= q * correction;
     }
     mu_new = Multipliers(d);
     return d;

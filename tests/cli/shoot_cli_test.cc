@@ -54,10 +54,25 @@ TEST(ShootCliTest, ElasticaFromJsonGuessFollowsContract) {
   EXPECT_NEAR(doc["energy"].get<double>(), 45.12655331076872, 1e-8 * 45.13);
   EXPECT_LE(doc["residual"].get<double>(), 1e-8);
   EXPECT_EQ(doc["box_violation"].get<double>(), 0.0);
-  EXPECT_EQ(doc["nodes"].size(), 21u);     // K = 20 default
+  EXPECT_EQ(doc["nodes"].size(), 11u);     // the guess's own K = 10 nodes (an equal grid)
   EXPECT_EQ(doc["nodes"][0].size(), 11u);  // [t, z1..z10]
   ASSERT_EQ(doc["extremals"].size(), 1u);
   EXPECT_EQ(doc["extremals"][0]["energy"], doc["energy"]);
+}
+
+TEST(ShootCliTest, GuessNodesOnAnEqualGridAreKeptUnlessNodesAreGiven) {
+  // Without --nodes the guess's own equal grid is solved on; --nodes re-fits it onto K nodes.
+  // Either way the same extremal (the prototype's value, tests/data/reference).
+  const std::string guess = GuessFile("elastica", false);
+  for (const auto& [extra, nodes] : {std::pair{"", 11u}, std::pair{" --nodes 20", 21u}}) {
+    const CommandResult r = RunNauplius("shoot --case elastica --no-second-order --guess " +
+                                        guess + extra + " --json -");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto doc = nlohmann::json::parse(r.out);
+    EXPECT_EQ(doc["nodes"].size(), nodes) << extra;
+    EXPECT_EQ(doc["solve"]["segments"].get<unsigned>() + 1, nodes) << extra;
+    EXPECT_NEAR(doc["energy"].get<double>(), 45.12655331076872, 1e-8 * 45.13) << extra;
+  }
 }
 
 TEST(ShootCliTest, OutputIsAValidGuessAndCsvGuessWorks) {
