@@ -21,3 +21,10 @@ target_link_libraries(atlas_benchmark PRIVATE nauplius::shooting_io)
 # of the library's direct stage; it shares only the model and the BC grammar).
 add_executable(ipopt_peer peers/ipopt_peer.cc)
 target_link_libraries(ipopt_peer PRIVATE nauplius::shooting_problem PkgConfig::IPOPT)
+if(NAUPLIUS_BUILD_TESTS AND NOT NAUPLIUS_SANITIZE AND EXISTS /usr/bin/python3)
+  add_test(NAME peers_answer_the_problem
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/peers/test_peers.py)
+  set_tests_properties(peers_answer_the_problem PROPERTIES
+    ENVIRONMENT "NAUPLIUS_IPOPT_PEER=$<TARGET_FILE:ipopt_peer>" TIMEOUT 300)
+endif()

@@ -2,7 +2,7 @@
 """A peer of nauplius for benchmarks/peers/compare.sh: scipy.integrate.solve_bvp on the
 Pontryagin boundary-value problem of the normal extremals, written as a scipy user would,
 independent of nauplius: its own model (docs/model.md §2, checked against the independent
-values of ../shared/reference/brackets.json by `bvp_peer.py check`), its own reading of the BC
+values of tests/data/reference/brackets.json by `bvp_peer.py check`), its own reading of the BC
 text with the transversality conditions (docs/model.md §6), complex-step derivatives for the
 costate equation.
 
@@ -15,7 +15,7 @@ costate equation.
       residual, and the solution re-integrated with DOP853 at rtol 1e-12 between the guess's
       node times: the largest jump at a node or BC residual
   bvp_peer.py check
-      the control fields F1, F2 against brackets.json (25-digit values)
+      the control fields F1, F2 against tests/data/reference/brackets.json (25 digits)
 """
 import argparse
 import json
@@ -176,8 +176,8 @@ def solve(args):
 
 
 def check(_args):
-    path = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "reference",
-                        "brackets.json")
+    path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "data",
+                        "reference", "brackets.json")
     with open(path) as f:
         ref = json.load(f)
     worst = 0.0

@@ -13,9 +13,8 @@ of the pairwise ratios peer/nauplius, both energies and the accuracy of each:
 * solve_bvp (bvp_peer.py): its own collocation residual and the BC residual of its solution
   re-integrated with scipy's DOP853 at rtol 1e-12.
 
-"exact" is the reference energy of ../shared/reference-style independent values where the
-repository has one (tests/data: a peer's or the paper's), else the nauplius value, which is
-re-verified at rtol 1e-13; the table says which.
+|dE|/E is measured against the nauplius energy, re-verified at rtol 1e-13 and within 1e-10
+of the independent values of tests/data/reference for row (a) and the elastica.
 """
 import argparse
 import json
@@ -93,11 +92,14 @@ def row(problem, peer, ta, tb, ra, rb, exact):
     }
 
 
-def print_table(rows):
-    head = ("problem", "peer", "nauplius s", "peer s", "peer/naup", "E nauplius", "E peer",
+def print_header():
+    head = ("problem", "peer", "nauplius s", "peer s", "peer/nauplius", "E nauplius", "E peer",
             "endpoint err n / p", "|dE|/E n / p")
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))
+
+
+def print_table(rows):
     for r in rows:
         print(f"| {r['problem']} | {r['peer']} | {r['nauplius_s']:.3f} | {r['peer_s']:.3f} | "
               f"{r['ratio']:.1f}x | {r['nauplius_E']:.9f} | {r['peer_E']:.9f} ({r['peer_status']}) | "
@@ -185,6 +187,7 @@ def main():
             sys.exit(f"compare: {program} is missing: run scripts/setup.sh first")
     print(f"# {time.strftime('%Y-%m-%d %H:%M')} on {os.uname().nodename}, {os.cpu_count()} cores;"
           f" medians of {args.runs} alternating runs")
+    print_header()
     with tempfile.TemporaryDirectory() as workdir:
         if "cold" in args.only:
             cold_rows(args, workdir)
