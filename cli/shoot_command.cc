@@ -3,8 +3,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <iostream>
+#include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <memory>
 #include <optional>
 
@@ -88,8 +89,11 @@ std::function<void(const shooting::SearchProgress&)> SearchProgressPrinter() {
   if (!isatty(STDERR_FILENO)) return {};
   return [](const shooting::SearchProgress& p) {
     const std::string best = p.converged > 0 ? fmt::format("{:.8g}", p.best_energy) : "-";
-    std::cerr << fmt::format("\r  global search: {:<10} {}/{}   converged {}   best E {}   ",
-                             p.stage, p.done, p.total, p.converged, best)
+    // The stage's ETA is an upper bound: the stop rule usually ends the search sooner.
+    std::cerr << fmt::format("\r  global search: {:<10} {} (of at most {})   converged {}   "
+                             "best E {}   {:.1f} s (stage ≤ {:.0f} s more)   ",
+                             p.stage, p.done, p.total, p.converged, best, p.elapsed,
+                             std::max(0.0, p.stage_eta))
               << std::flush;
   };
 }

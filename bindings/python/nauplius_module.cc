@@ -41,9 +41,58 @@ using namespace nauplius;
 
 namespace {
 
-// Runs work(stop) on a worker thread without the GIL; Ctrl-C cancels `stop`.
+// The latest progress of a run, handed from its worker threads to Python's thread: workers
+// only store it; the waiting loop of RunInterruptible, which takes the GIL every 20 ms anyway,
+// calls the Python callback with it — Python code never runs on a worker thread.
+class ProgressMailbox {
+ public:
+  void Post(const shooting::SearchProgress& progress) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    latest_ = progress;
+    fresh_ = true;
+  }
+  std::optional<shooting::SearchProgress> Take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!fresh_) return std::nullopt;
+    fresh_ = false;
+    return latest_;
+  }
+
+ private:
+  std::mutex mutex_;
+  shooting::SearchProgress latest_;
+  bool fresh_ = false;
+};
+
+// Calls `callback` (GIL held) with the mailbox's fresh progress as a dict; false when the
+// callback raised (the Python error is then set, to be thrown by the caller).
+bool DeliverProgress(ProgressMailbox* mailbox, const py::object& callback) {
+  if (mailbox == nullptr || callback.is_none()) return true;
+  const std::optional<shooting::SearchProgress> p = mailbox->Take();
+  if (!p) return true;
+  try {
+    py::dict d;
+    d["stage"] = p->stage;
+    d["done"] = p->done;
+    d["total"] = p->total;
+    d["converged"] = p->converged;
+    d["best_energy"] = p->converged > 0 ? py::object(py::float_(p->best_energy)) : py::none();
+    d["elapsed"] = p->elapsed;
+    d["stage_eta"] = p->stage_eta >= 0.0 ? py::object(py::float_(p->stage_eta)) : py::none();
+    callback(d);
+    return true;
+  } catch (py::error_already_set& e) {
+    e.restore();
+    return false;
+  }
+}
+
+// Runs work(stop) on a worker thread without the GIL; Ctrl-C (or an exception raised by the
+// progress callback) cancels `stop`, and the Python error is raised once the worker stopped.
 template <typename Work>
-auto RunInterruptible(double max_seconds, Work work) -> decltype(work(core::StopToken{})) {
+auto RunInterruptible(double max_seconds, Work work, ProgressMailbox* mailbox = nullptr,
+                      const py::object& progress = py::none())
+    -> decltype(work(core::StopToken{})) {
   std::atomic<bool> cancel{false};
   const core::StopToken stop = core::StopToken::After(max_seconds, &cancel);
   using Result = decltype(work(stop));
@@ -65,13 +114,14 @@ auto RunInterruptible(double max_seconds, Work work) -> decltype(work(core::Stop
       done = true;
       finished.notify_one();
     });
-    // Wake at once when the work is done, else every 20 ms to run Python's signal handlers.
+    // Wake at once when the work is done, else every 20 ms to run Python's signal handlers
+    // and the progress callback.
     std::unique_lock<std::mutex> lock(mutex);
     while (!finished.wait_for(lock, std::chrono::milliseconds(20), [&] { return done; })) {
       lock.unlock();
       {
         py::gil_scoped_acquire acquire;
-        if (!interrupted && PyErr_CheckSignals() != 0) {
+        if (!interrupted && (PyErr_CheckSignals() != 0 || !DeliverProgress(mailbox, progress))) {
           interrupted = true;
           cancel = true;
         }
@@ -81,6 +131,7 @@ auto RunInterruptible(double max_seconds, Work work) -> decltype(work(core::Stop
     lock.unlock();
     worker.join();
   }
+  if (!interrupted && !DeliverProgress(mailbox, progress)) interrupted = true;  // the last one
   if (interrupted) throw py::error_already_set();
   if (error) std::rethrow_exception(error);
   return std::move(*result);
@@ -142,7 +193,7 @@ py::tuple Shoot(const std::optional<std::string>& bc, const std::optional<std::s
                 int random_starts, double max_seconds, int max_iterations, double rtol,
                 double atol, const std::string& method, long max_steps,
                 const std::string& examples, bool second_order, bool require_local_min,
-                double conjugate_horizon) {
+                double conjugate_horizon, const py::object& progress) {
   const shooting::ProblemSpec spec = Problem(bc, case_name, horizon, box, nodes, examples);
   shooting::ShootSettings settings;
   if (require_local_min && !second_order) {
@@ -164,14 +215,21 @@ py::tuple Shoot(const std::optional<std::string>& bc, const std::optional<std::s
   settings.max_iterations = max_iterations;
   settings.segments_given = nodes.has_value();
   if (!(max_seconds >= 0.0)) throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
-  auto outputs = RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
-    settings.stop = stop;
-    const auto run = shooting::RunShoot(spec, settings, guess, "guess");
-    std::pair<std::string, shooting::TrajectoryTable> out;
-    out.first = shooting::ShootJson(spec, run->report).dump();
-    if (run->report.best) out.second = shooting::Trajectory(*run->report.best);
-    return out;
-  });
+  ProgressMailbox mailbox;
+  if (!progress.is_none()) {
+    settings.search.progress = [&mailbox](const shooting::SearchProgress& p) { mailbox.Post(p); };
+  }
+  auto outputs = RunInterruptible(
+      max_seconds,
+      [&](const core::StopToken& stop) {
+        settings.stop = stop;
+        const auto run = shooting::RunShoot(spec, settings, guess, "guess");
+        std::pair<std::string, shooting::TrajectoryTable> out;
+        out.first = shooting::ShootJson(spec, run->report).dump();
+        if (run->report.best) out.second = shooting::Trajectory(*run->report.best);
+        return out;
+      },
+      &mailbox, progress);
   const auto& table = outputs.second;
   return py::make_tuple(outputs.first, Rows(table.rows, table.header.size()), table.header);
 }
@@ -334,7 +392,7 @@ PYBIND11_MODULE(_nauplius, m) {
         py::arg("random_starts"), py::arg("max_seconds"), py::arg("max_iterations"),
         py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"),
         py::arg("examples"), py::arg("second_order"), py::arg("require_local_min"),
-        py::arg("conjugate_horizon"));
+        py::arg("conjugate_horizon"), py::arg("progress"));
   m.def(
       "analyze",
       [](const std::string& text, double conjugate_horizon, double max_seconds) {

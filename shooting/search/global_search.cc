@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <numbers>
 #include <optional>
@@ -664,12 +665,13 @@ class GlobalSearch {
     extremal.shooting.threads = std::max(1, options_.threads / parallel);
     std::vector<Extremal> attempts(starts.size());
     std::vector<char> attempted(starts.size(), 0);  // one byte per flag (no shared words)
+    const int shooting_total = StageDone("shooting") + static_cast<int>(starts.size());
     core::ParallelFor(
         static_cast<int>(starts.size()), parallel,
         [&](int i) {
           attempts[i] = ShootOne(starts[i], extremal);
           attempted[i] = 1;
-          Report("shooting", static_cast<int>(starts.size()), &attempts[i]);
+          Report("shooting", shooting_total, &attempts[i]);
         },
         [&] { return stop_.stop_requested(); });
     for (std::size_t i = 0; i < starts.size(); ++i) {
@@ -785,13 +787,21 @@ class GlobalSearch {
     if (options_.trace) options_.trace(fmt::format("{:7.3f} s  {}", Elapsed(), line));
   }
 
+  int StageDone(const char* stage) {
+    std::lock_guard<std::mutex> lock(progress_mutex_);
+    return stage_done_[stage];
+  }
+
   void Report(const char* stage, int total, const Extremal* shot = nullptr) {
     if (!options_.progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex_);
-    if (progress_.stage != stage) progress_.done = 0;
+    // Counts per stage over the whole search (the stages alternate batch by batch).
     progress_.stage = stage;
     progress_.total = total;
-    ++progress_.done;
+    progress_.done = ++stage_done_[stage];
+    progress_.elapsed = Elapsed();
+    progress_.stage_eta = progress_.elapsed / progress_.done *
+                          std::max(0, progress_.total - progress_.done);
     if (shot && shot->converged()) {
       ++progress_.converged;
       if (progress_.best_energy == 0.0 || shot->energy() < progress_.best_energy) {
@@ -827,6 +837,7 @@ class GlobalSearch {
   GlobalSearchResult result_;
   std::mutex progress_mutex_;
   SearchProgress progress_;
+  std::map<std::string, int> stage_done_;  // items finished per stage
 };
 
 }  // namespace

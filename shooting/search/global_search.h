@@ -32,11 +32,18 @@ inline constexpr int kNoImprovementCandidates = 16;
 // Two verified energies closer than this (relative) are the same extremal for the search.
 inline constexpr double kSameEnergy = 1e-7;
 
+// One progress model for every front end (the CLI's line, Python's callback): the stage, its
+// counts, the best converged energy and the time. `total` is what the stage may do at most
+// (the stop rule often ends the search earlier); `done` counts the stage's items over the
+// whole search (stages alternate batch by batch); `stage_eta` is the time left if the stage
+// went through its total at the search's rate so far (an upper bound, −1 before the first).
 struct SearchProgress {
   std::string stage;  // "direct", "shooting"
   int done = 0, total = 0;
   double best_energy = 0.0;  // 0 while none converged
   int converged = 0;
+  double elapsed = 0.0;     // seconds since the search began
+  double stage_eta = -1.0;  // seconds, see above
 };
 
 struct GlobalSearchOptions {

@@ -5,6 +5,7 @@ import math
 import os
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -320,3 +321,32 @@ def test_atlas_matches_cli_and_cold_starts(tmp_path):
         nauplius.atlas(bc, grid="X=0:1:3")
     with pytest.raises(ValueError, match="does not appear"):
         nauplius.atlas(bc, grid="X=0:1:3, Z=0:1:3")
+
+
+def test_progress_callback_sees_honest_counts_and_can_stop_the_run():
+    seen = []
+    e = nauplius.shoot(case="elastica", progress=seen.append, second_order=False)
+    assert seen and e.converged
+    assert set(seen[0]) == {"stage", "done", "total", "converged", "best_energy", "elapsed",
+                            "stage_eta"}
+    for stage in {p["stage"] for p in seen}:
+        counts = [p["done"] for p in seen if p["stage"] == stage]
+        assert counts == sorted(counts) and all(p["done"] <= p["total"] for p in seen)
+    assert [p["elapsed"] for p in seen] == sorted(p["elapsed"] for p in seen)
+    # The last report's best is the search's best (the local solve's energy, to its tolerance).
+    assert math.isclose(seen[-1]["best_energy"], e.energy, rel_tol=1e-8)
+    assert all(p["best_energy"] is None for p in seen if p["converged"] == 0)
+
+    class Enough(Exception):
+        pass
+
+    def stop_after_three(p):
+        if p["done"] >= 3:
+            raise Enough(p["stage"])
+
+    started = time.monotonic()
+    with pytest.raises(Enough):
+        nauplius.shoot(case="elastica", progress=stop_after_three, starts=128)
+    assert time.monotonic() - started < 30
+    with pytest.raises(TypeError, match="progress"):
+        nauplius.shoot(case="a", progress="yes")

@@ -30,6 +30,7 @@ __all__ = ["shoot", "load", "analyze", "sweep", "atlas", "flow", "brackets", "ab
            "plot_sweep", "Extremal", "SweepResult", "AtlasResult", "bc_text"]
 
 import os as _os
+import sys as _sys
 
 # The case files (examples/NAME.json) installed with the package.
 _EXAMPLES = _os.path.join(_os.path.dirname(__file__), "examples")
@@ -171,20 +172,66 @@ def shoot(bc=None, *, case=None, targets=None, T=None, box=None, nodes=None, gue
           max_iterations=100, rtol=_nauplius.default_shoot_rtol,
           atol=_nauplius.default_shoot_atol, method="adams",
           max_steps=_nauplius.default_max_steps, examples=_EXAMPLES, second_order=True,
-          require_local_min=False, conjugate_horizon=0.0):
+          require_local_min=False, conjugate_horizon=0.0, progress=None):
     """Verified normal extremals, as `nauplius shoot`: the global search, or a local solve
     from `guess` (an Extremal, a shoot JSON dict, or a guess file). Returns an Extremal.
     second_order: the verdicts of docs/methods.md §M8 on every extremal; require_local_min:
     the best is the lowest certified local minimum (status "no_local_min" if none);
-    conjugate_horizon: list conjugate times up to this time (default T)."""
+    conjugate_horizon: list conjugate times up to this time (default T).
+    progress: the global search's progress, on Python's own thread at most every 20 ms — a
+    callable given a dict {"stage", "done", "total", "converged", "best_energy" (None before
+    the first), "elapsed", "stage_eta" (seconds left if the stage runs to its total: an upper
+    bound, the stop rule usually ends sooner)}; True draws a bar on stderr (tqdm when it is
+    installed). An exception raised by the callback stops the run and propagates."""
     text = bc_text(bc, targets)
     horizon = None if T is None else _value_text(T, "T")
-    document, trajectory, columns = _nauplius.shoot(
-        text, case, horizon, box, nodes, _guess_text(guess), starts, seed, threads, shoot_best,
-        energy_window, random_starts, max_seconds, max_iterations, rtol, atol, method,
-        max_steps, examples, bool(second_order), bool(require_local_min),
-        float(conjugate_horizon))
+    bar = _ProgressBar() if progress is True else None
+    if not (progress is None or progress is True or callable(progress)):
+        raise TypeError("progress must be None, True or a callable taking a dict")
+    try:
+        document, trajectory, columns = _nauplius.shoot(
+            text, case, horizon, box, nodes, _guess_text(guess), starts, seed, threads,
+            shoot_best, energy_window, random_starts, max_seconds, max_iterations, rtol, atol,
+            method, max_steps, examples, bool(second_order), bool(require_local_min),
+            float(conjugate_horizon), bar if bar is not None else progress)
+    finally:
+        if bar is not None:
+            bar.close()
     return Extremal(_json.loads(document), trajectory, columns)
+
+
+class _ProgressBar:
+    """progress=True: tqdm's bar when tqdm is installed, else one line redrawn on stderr."""
+
+    def __init__(self):
+        try:
+            import tqdm  # noqa: F401 (optional)
+            self._tqdm = tqdm.tqdm(total=0, unit="solve", leave=True)
+        except ImportError:
+            self._tqdm = None
+        self._drawn = False
+
+    def __call__(self, p):
+        best = "-" if p["best_energy"] is None else f"{p['best_energy']:.8g}"
+        if self._tqdm is not None:
+            self._tqdm.set_description(f"global search: {p['stage']}")
+            self._tqdm.total = p["total"]
+            self._tqdm.n = p["done"]
+            self._tqdm.set_postfix(converged=p["converged"], best_E=best)
+            return
+        eta = "" if p["stage_eta"] is None else f" (stage <= {p['stage_eta']:.0f} s more)"
+        _sys.stderr.write(f"\r  global search: {p['stage']:<10} {p['done']} (of at most "
+                          f"{p['total']})   "
+                          f"converged {p['converged']}   best E {best}   "
+                          f"{p['elapsed']:.1f} s{eta}   ")
+        _sys.stderr.flush()
+        self._drawn = True
+
+    def close(self):
+        if self._tqdm is not None:
+            self._tqdm.close()
+        elif self._drawn:
+            _sys.stderr.write("\n")
 
 
 def load(path, *, max_seconds=60.0):
