@@ -41,45 +41,71 @@ using namespace nauplius;
 
 namespace {
 
+// A run's progress as Python sees it: one dict per report (keys in docs/python.md).
+py::dict ProgressDict(const shooting::SearchProgress& p) {
+  py::dict d;
+  d["stage"] = p.stage;
+  d["done"] = p.done;
+  d["total"] = p.total;
+  d["converged"] = p.converged;
+  d["best_energy"] = p.converged > 0 ? py::object(py::float_(p.best_energy)) : py::none();
+  d["elapsed"] = p.elapsed;
+  d["stage_eta"] = p.stage_eta >= 0.0 ? py::object(py::float_(p.stage_eta)) : py::none();
+  return d;
+}
+
+py::dict ProgressDict(const shooting::AtlasProgress& p) {
+  py::dict d;
+  d["stage"] = p.stage;
+  d["done"] = p.done;
+  d["total"] = p.total;
+  d["solved_sites"] = p.solved_sites;
+  d["sites"] = p.sites;
+  d["elapsed"] = p.seconds;
+  d["eta"] = p.eta_seconds >= 0.0 ? py::object(py::float_(p.eta_seconds)) : py::none();
+  return d;
+}
+
 // The latest progress of a run, handed from its worker threads to Python's thread: workers
 // only store it; the waiting loop of RunInterruptible, which takes the GIL every 20 ms anyway,
 // calls the Python callback with it — Python code never runs on a worker thread.
-class ProgressMailbox {
+class ProgressOutbox {
  public:
-  void Post(const shooting::SearchProgress& progress) {
+  virtual ~ProgressOutbox() = default;
+  virtual std::optional<py::dict> Take() = 0;  // the fresh report, if any (GIL held)
+};
+
+template <typename Progress>
+class ProgressMailbox final : public ProgressOutbox {
+ public:
+  void Post(const Progress& progress) {
     std::lock_guard<std::mutex> lock(mutex_);
     latest_ = progress;
     fresh_ = true;
   }
-  std::optional<shooting::SearchProgress> Take() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!fresh_) return std::nullopt;
-    fresh_ = false;
-    return latest_;
+  std::optional<py::dict> Take() override {
+    Progress p;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!fresh_) return std::nullopt;
+      fresh_ = false;
+      p = latest_;
+    }
+    return ProgressDict(p);
   }
 
  private:
   std::mutex mutex_;
-  shooting::SearchProgress latest_;
+  Progress latest_;
   bool fresh_ = false;
 };
 
-// Calls `callback` (GIL held) with the mailbox's fresh progress as a dict; false when the
-// callback raised (the Python error is then set, to be thrown by the caller).
-bool DeliverProgress(ProgressMailbox* mailbox, const py::object& callback) {
-  if (mailbox == nullptr || callback.is_none()) return true;
-  const std::optional<shooting::SearchProgress> p = mailbox->Take();
-  if (!p) return true;
+// Calls `callback` (GIL held) with the outbox's fresh report; false when the callback raised
+// (the Python error is then set, to be thrown by the caller).
+bool DeliverProgress(ProgressOutbox* outbox, const py::object& callback) {
+  if (outbox == nullptr || callback.is_none()) return true;
   try {
-    py::dict d;
-    d["stage"] = p->stage;
-    d["done"] = p->done;
-    d["total"] = p->total;
-    d["converged"] = p->converged;
-    d["best_energy"] = p->converged > 0 ? py::object(py::float_(p->best_energy)) : py::none();
-    d["elapsed"] = p->elapsed;
-    d["stage_eta"] = p->stage_eta >= 0.0 ? py::object(py::float_(p->stage_eta)) : py::none();
-    callback(d);
+    if (std::optional<py::dict> d = outbox->Take()) callback(*d);
     return true;
   } catch (py::error_already_set& e) {
     e.restore();
@@ -90,7 +116,7 @@ bool DeliverProgress(ProgressMailbox* mailbox, const py::object& callback) {
 // Runs work(stop) on a worker thread without the GIL; Ctrl-C (or an exception raised by the
 // progress callback) cancels `stop`, and the Python error is raised once the worker stopped.
 template <typename Work>
-auto RunInterruptible(double max_seconds, Work work, ProgressMailbox* mailbox = nullptr,
+auto RunInterruptible(double max_seconds, Work work, ProgressOutbox* mailbox = nullptr,
                       const py::object& progress = py::none())
     -> decltype(work(core::StopToken{})) {
   std::atomic<bool> cancel{false};
@@ -215,7 +241,7 @@ py::tuple Shoot(const std::optional<std::string>& bc, const std::optional<std::s
   settings.max_iterations = max_iterations;
   settings.segments_given = nodes.has_value();
   if (!(max_seconds >= 0.0)) throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
-  ProgressMailbox mailbox;
+  ProgressMailbox<shooting::SearchProgress> mailbox;
   if (!progress.is_none()) {
     settings.search.progress = [&mailbox](const shooting::SearchProgress& p) { mailbox.Post(p); };
   }
@@ -292,7 +318,8 @@ std::string Atlas(const std::string& bc, const std::string& grid,
                   const std::optional<std::string>& horizon, std::optional<bool> box,
                   std::optional<int> nodes, const std::string& out, int tile, int max_rounds,
                   bool rotation, bool second_order, int starts, unsigned seed, int threads,
-                  double max_seconds, double rtol, double atol, const std::string& examples) {
+                  double max_seconds, double rtol, double atol, const std::string& examples,
+                  const py::object& progress) {
   if (bc.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw core::InputError("bc: empty boundary conditions (give at least one equation)");
   }
@@ -316,11 +343,18 @@ std::string Atlas(const std::string& bc, const std::string& grid,
   settings.second_order = second_order;
   settings.out_dir = out;
   if (!(max_seconds >= 0.0)) throw core::InputError("max_seconds must be a number >= 0 (0: no limit)");
-  return RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
-    settings.shoot.stop = stop;
-    const auto run = shooting::RunAtlasInFolder(problem, settings);
-    return shooting::AtlasJson(problem, *run, settings.out_dir).dump();
-  });
+  ProgressMailbox<shooting::AtlasProgress> mailbox;
+  if (!progress.is_none()) {
+    settings.atlas.progress = [&mailbox](const shooting::AtlasProgress& p) { mailbox.Post(p); };
+  }
+  return RunInterruptible(
+      max_seconds,
+      [&](const core::StopToken& stop) {
+        settings.shoot.stop = stop;
+        const auto run = shooting::RunAtlasInFolder(problem, settings);
+        return shooting::AtlasJson(problem, *run, settings.out_dir).dump();
+      },
+      &mailbox, progress);
 }
 
 py::dict Flow(const Eigen::VectorXd& q0, const Eigen::VectorXd& p0, double horizon,
@@ -427,7 +461,7 @@ PYBIND11_MODULE(_nauplius, m) {
         py::arg("nodes"), py::arg("out"), py::arg("tile"), py::arg("max_rounds"),
         py::arg("rotation"), py::arg("second_order"), py::arg("starts"), py::arg("seed"),
         py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
-        py::arg("examples"));
+        py::arg("examples"), py::arg("progress"));
   m.def("flow", &Flow, py::arg("q0"), py::arg("p0"), py::arg("T"), py::arg("sensitivities"),
         py::arg("samples"), py::arg("rtol"), py::arg("atol"), py::arg("method"));
   m.def("brackets", &Brackets, py::arg("phi"), py::arg("theta1"), py::arg("theta2"));

@@ -350,3 +350,15 @@ def test_progress_callback_sees_honest_counts_and_can_stop_the_run():
     assert time.monotonic() - started < 30
     with pytest.raises(TypeError, match="progress"):
         nauplius.shoot(case="a", progress="yes")
+
+
+def test_atlas_progress_reaches_every_site():
+    seen = []
+    a = nauplius.atlas("x(T)=X, y(T)=Y, phi(T)=phi(0), stroke", grid="X=0.1:0.3:2, Y=0:0:1",
+                       progress=seen.append)
+    assert a.completed and seen
+    assert all(p["done"] <= p["total"] and p["solved_sites"] <= p["sites"] for p in seen)
+    assert seen[-1]["solved_sites"] == seen[-1]["sites"] == 2
+    assert [p["elapsed"] for p in seen] == sorted(p["elapsed"] for p in seen)
+    with pytest.raises(TypeError, match="progress"):
+        nauplius.atlas("x(T)=X, y(T)=0", grid="X=0.1:0.3:2", progress=1)

@@ -185,19 +185,32 @@ def shoot(bc=None, *, case=None, targets=None, T=None, box=None, nodes=None, gue
     installed). An exception raised by the callback stops the run and propagates."""
     text = bc_text(bc, targets)
     horizon = None if T is None else _value_text(T, "T")
-    bar = _ProgressBar() if progress is True else None
-    if not (progress is None or progress is True or callable(progress)):
-        raise TypeError("progress must be None, True or a callable taking a dict")
-    try:
+    with _progress_reporter(progress) as report:
         document, trajectory, columns = _nauplius.shoot(
             text, case, horizon, box, nodes, _guess_text(guess), starts, seed, threads,
             shoot_best, energy_window, random_starts, max_seconds, max_iterations, rtol, atol,
             method, max_steps, examples, bool(second_order), bool(require_local_min),
-            float(conjugate_horizon), bar if bar is not None else progress)
-    finally:
-        if bar is not None:
-            bar.close()
+            float(conjugate_horizon), report)
     return Extremal(_json.loads(document), trajectory, columns)
+
+
+class _progress_reporter:
+    """progress=None | True | callable → what the compiled core calls (None, a bar, the
+    callable); the bar is closed when the run ends, however it ends."""
+
+    def __init__(self, progress):
+        if not (progress is None or progress is True or callable(progress)):
+            raise TypeError("progress must be None, True or a callable taking a dict")
+        self._bar = _ProgressBar() if progress is True else None
+        self._report = self._bar if self._bar is not None else progress
+
+    def __enter__(self):
+        return self._report
+
+    def __exit__(self, *exc):
+        if self._bar is not None:
+            self._bar.close()
+        return False
 
 
 class _ProgressBar:
@@ -212,18 +225,24 @@ class _ProgressBar:
         self._drawn = False
 
     def __call__(self, p):
-        best = "-" if p["best_energy"] is None else f"{p['best_energy']:.8g}"
+        search = "converged" in p  # a search's report; else an atlas's
+        if search:
+            best = "-" if p["best_energy"] is None else f"{p['best_energy']:.8g}"
+            detail = f"converged {p['converged']}   best E {best}"
+            eta = p["stage_eta"]
+        else:
+            detail = f"sites {p['solved_sites']}/{p['sites']}"
+            eta = p["eta"]
         if self._tqdm is not None:
-            self._tqdm.set_description(f"global search: {p['stage']}")
+            self._tqdm.set_description(f"{'global search' if search else 'atlas'}: {p['stage']}")
             self._tqdm.total = p["total"]
             self._tqdm.n = p["done"]
-            self._tqdm.set_postfix(converged=p["converged"], best_E=best)
+            self._tqdm.set_postfix_str(detail)
             return
-        eta = "" if p["stage_eta"] is None else f" (stage <= {p['stage_eta']:.0f} s more)"
-        _sys.stderr.write(f"\r  global search: {p['stage']:<10} {p['done']} (of at most "
-                          f"{p['total']})   "
-                          f"converged {p['converged']}   best E {best}   "
-                          f"{p['elapsed']:.1f} s{eta}   ")
+        count = f"{p['done']} (of at most {p['total']})" if search else f"{p['done']}/{p['total']}"
+        more = "" if eta is None else f" ({'stage ' if search else ''}<= {eta:.0f} s more)"
+        _sys.stderr.write(f"\r  {'global search' if search else 'atlas'}: {p['stage']:<10} "
+                          f"{count}   {detail}   {p['elapsed']:.1f} s{more}   ")
         _sys.stderr.flush()
         self._drawn = True
 
@@ -349,21 +368,25 @@ def _grid_text(grid):
 
 def atlas(bc, *, grid, T=None, box=None, nodes=None, out=None, tile=8, max_rounds=100,
           rotation=True, second_order=False, starts=128, seed=1, threads=2, max_seconds=0.0,
-          rtol=_nauplius.default_shoot_rtol, atol=_nauplius.default_shoot_atol):
+          rtol=_nauplius.default_shoot_rtol, atol=_nauplius.default_shoot_atol, progress=None):
     """The energy over a grid of targets, as `nauplius atlas`: `bc` names the two axes as
     values ("x(T)=X, y(T)=Y, phi(T)=phi(0), stroke"), `grid` gives them ("X=-1:1:41,
     Y=-1:1:41" or a dict). `out`: a folder that makes the run resumable (run again with the
-    same arguments to continue) and receives atlas.csv, atlas.json and extremals/."""
+    same arguments to continue) and receives atlas.csv, atlas.json and extremals/.
+    progress: as in shoot(), with dicts {"stage": "tiles"|"rounds"|"points", "done", "total",
+    "solved_sites", "sites", "elapsed", "eta" (None while unknown)}."""
     if not isinstance(bc, str):
         raise ValueError(f"bc: expected the boundary-condition text, got {bc!r}")
     horizon = None if T is None else _value_text(T, "T")
     folder = "" if out is None else _os.fspath(out)
-    document = _nauplius.atlas(
-        bc, _grid_text(grid), horizon, box, None if nodes is None else _count(nodes, "nodes", 1, 10000),
-        folder, _count(tile, "tile", 1, 1001), _count(max_rounds, "max_rounds", 0, 1000),
-        bool(rotation), bool(second_order), _count(starts, "starts", 1, 100000),
-        _count(seed, "seed", 0, 2**32 - 1), _count(threads, "threads", 1, 64), float(max_seconds),
-        float(rtol), float(atol), _EXAMPLES)
+    with _progress_reporter(progress) as report:
+        document = _nauplius.atlas(
+            bc, _grid_text(grid), horizon, box,
+            None if nodes is None else _count(nodes, "nodes", 1, 10000), folder,
+            _count(tile, "tile", 1, 1001), _count(max_rounds, "max_rounds", 0, 1000),
+            bool(rotation), bool(second_order), _count(starts, "starts", 1, 100000),
+            _count(seed, "seed", 0, 2**32 - 1), _count(threads, "threads", 1, 64),
+            float(max_seconds), float(rtol), float(atol), _EXAMPLES, report)
     return AtlasResult(_json.loads(document), out)
 
 
