@@ -4,6 +4,7 @@
 // in the target folder and renamed only when gnuplot succeeded.
 #pragma once
 
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,8 @@ class LegPaths {
 
  private:
   std::string data_;
-  double range_[4] = {0.0, 3.141592653589793, 3.141592653589793, 6.283185307179586};
+  // xmin, xmax, ymin, ymax of the paths, starting from the box.
+  double range_[4] = {0.0, std::numbers::pi, std::numbers::pi, 2 * std::numbers::pi};
 };
 
 }  // namespace nauplius::cli

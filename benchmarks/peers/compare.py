@@ -30,7 +30,7 @@ NAUPLIUS = os.path.join(ROOT, "build", "cli", "nauplius")
 IPOPT_PEER = os.path.join(ROOT, "build", "benchmarks", "ipopt_peer")
 BVP_PEER = os.path.join(ROOT, "benchmarks", "peers", "bvp_peer.py")
 
-# name, nauplius case, BC text, box, independent energy (source) or None
+# name, nauplius case, BC text, box
 COLD = [
     ("row (a)", "a", "x(T)=0.1, y(T)=0.1, stroke", False),
     ("elastica", "elastica", "x(T)=0.1, y(T)=0.5, phi(T)=phi(0), stroke", False),
@@ -57,8 +57,8 @@ def run_nauplius(args, workdir):
                      "status": doc["status"]}
 
 
-def run_ipopt(bc, intervals, box, extra=()):
-    cmd = [IPOPT_PEER, "--bc", bc, "--N", str(intervals), *extra] + (["--box"] if box else [])
+def run_ipopt(bc, intervals, box):
+    cmd = [IPOPT_PEER, "--bc", bc, "--N", str(intervals)] + (["--box"] if box else [])
     seconds, done = timed(cmd)
     if done.returncode not in (0, 1):
         raise RuntimeError(f"ipopt_peer: {done.stderr.strip()}")

@@ -26,6 +26,7 @@ def test_ipopt_peer_converges_to_row_a_at_second_order(n):
     assert status == 0
     doc = json.loads(out)
     coarse_status, coarse_out, _ = ipopt("--bc", "x(T)=0.1, y(T)=0.1, stroke", "--N", str(n // 2))
+    assert coarse_status == 0
     coarse = json.loads(coarse_out)
     error, coarse_error = abs(doc["energy"] - ROW_A), abs(coarse["energy"] - ROW_A)
     assert error < 3e-4 * ROW_A
@@ -34,9 +35,17 @@ def test_ipopt_peer_converges_to_row_a_at_second_order(n):
 
 
 def test_ipopt_peer_keeps_the_box():
+    # Rotation by 2.5 > 2π/3: without the box the diagonal sweep, E = 9Δφ²/(4π) exactly (the
+    # legs move at constant speed, which the trapezoidal rule integrates exactly); inside the
+    # box it cannot fit, and the constrained optimum costs about four times as much (README:
+    # 19.25 at Δφ = 2.513).
+    closed_form = 9 * 2.5**2 / (4 * 3.141592653589793)
+    status, out, _ = ipopt("--bc", "phi(0)=0, phi(T)=2.5", "--N", "60")
+    free = json.loads(out)
+    assert status == 0 and abs(free["energy"] - closed_form) < 1e-6 * closed_form
     status, out, _ = ipopt("--bc", "phi(0)=0, phi(T)=2.5", "--N", "60", "--box")
-    doc = json.loads(out)
-    assert status in (0, 1) and doc["energy"] > 9 * 2.5**2 / (4 * 3.141592653589793)
+    boxed = json.loads(out)
+    assert status in (0, 1) and 3 * closed_form < boxed["energy"] < 5 * closed_form
 
 
 def test_ipopt_peer_refuses_bad_input_in_one_line():

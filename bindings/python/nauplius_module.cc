@@ -116,7 +116,7 @@ bool DeliverProgress(ProgressOutbox* outbox, const py::object& callback) {
 // Runs work(stop) on a worker thread without the GIL; Ctrl-C (or an exception raised by the
 // progress callback) cancels `stop`, and the Python error is raised once the worker stopped.
 template <typename Work>
-auto RunInterruptible(double max_seconds, Work work, ProgressOutbox* mailbox = nullptr,
+auto RunInterruptible(double max_seconds, Work work, ProgressOutbox* outbox = nullptr,
                       const py::object& progress = py::none())
     -> decltype(work(core::StopToken{})) {
   std::atomic<bool> cancel{false};
@@ -147,7 +147,7 @@ auto RunInterruptible(double max_seconds, Work work, ProgressOutbox* mailbox = n
       lock.unlock();
       {
         py::gil_scoped_acquire acquire;
-        if (!interrupted && (PyErr_CheckSignals() != 0 || !DeliverProgress(mailbox, progress))) {
+        if (!interrupted && (PyErr_CheckSignals() != 0 || !DeliverProgress(outbox, progress))) {
           interrupted = true;
           cancel = true;
         }
@@ -157,7 +157,7 @@ auto RunInterruptible(double max_seconds, Work work, ProgressOutbox* mailbox = n
     lock.unlock();
     worker.join();
   }
-  if (!interrupted && !DeliverProgress(mailbox, progress)) interrupted = true;  // the last one
+  if (!interrupted && !DeliverProgress(outbox, progress)) interrupted = true;  // the last one
   if (interrupted) throw py::error_already_set();
   if (error) std::rethrow_exception(error);
   return std::move(*result);
