@@ -70,18 +70,22 @@ int RunFlow(const FlowCommandOptions& options) {
   }
   Eigen::VectorXd z0(10);
   for (int i = 0; i < 5; ++i) z0[i] = q0[i], z0[5 + i] = p0[i];
+  // The samples go to the CSV as they are computed (10⁷ rows are 2.3 GB); the file appears
+  // only when the whole run succeeded.
+  std::optional<shooting::CsvWriter> csv;
+  if (options.csv) {
+    csv.emplace(*options.csv,
+                std::vector<std::string>{"t", "x", "y", "phi", "theta1", "theta2", "px", "py",
+                                         "pphi", "ptheta1", "ptheta2", "u1", "u2", "H"});
+  }
   const hamiltonian::FlowRun run = hamiltonian::RunNormalFlow(
-      flow_options, z0, horizon, options.csv ? options.samples : 0, options.sensitivities);
+      flow_options, z0, horizon, csv ? options.samples : 0, options.sensitivities,
+      [&](const double* row) { csv->Row(row, hamiltonian::kFlowSampleColumns); });
   if (!run.status.ok()) return ReportFailure(options, "integration failed", run.status);
   if (!run.stm_status.ok()) {
     return ReportFailure(options, "sensitivity integration failed", run.stm_status);
   }
-  if (options.csv) {
-    shooting::WriteCsv(*options.csv,
-             {"t", "x", "y", "phi", "theta1", "theta2", "px", "py", "pphi", "ptheta1", "ptheta2",
-              "u1", "u2", "H"},
-             run.samples);
-  }
+  if (csv) csv->Commit();
   const Eigen::VectorXd& z = run.z_end;
   const double h0 = run.h0, drift = run.h_drift, quadrature = run.energy_quadrature;
   const hamiltonian::IntegrationStatus& status = run.status;

@@ -27,6 +27,16 @@ void CheckRequest(const Eigen::VectorXd& z0, double horizon, int samples) {
 
 FlowRun RunNormalFlow(const FlowOptions& options, const Eigen::VectorXd& z0, double horizon,
                       int samples, bool sensitivities) {
+  std::vector<std::vector<double>> rows;
+  FlowRun run = RunNormalFlow(options, z0, horizon, samples, sensitivities, [&](const double* row) {
+    rows.emplace_back(row, row + kFlowSampleColumns);
+  });
+  run.samples = std::move(rows);
+  return run;
+}
+
+FlowRun RunNormalFlow(const FlowOptions& options, const Eigen::VectorXd& z0, double horizon,
+                      int samples, bool sensitivities, const FlowSampleSink& sink) {
   CheckRequest(z0, horizon, samples);
   NormalFlow flow(core::SwimmerModel{2}, options);
   const NormalHamiltonian& h = flow.hamiltonian();
@@ -40,18 +50,20 @@ FlowRun RunNormalFlow(const FlowOptions& options, const Eigen::VectorXd& z0, dou
   // The observer sees the sample times in order, interleaved with the steps: a cursor into
   // the sorted times (not a search per call, which made 10⁵ samples quadratic) tells them apart.
   std::size_t next_sample = 0;
+  double last_sample = -1.0;  // sample times are ≥ 0
   output.observer = [&](double t, const double* y) {
     run.h_drift = std::max(run.h_drift, std::abs(h.Value(y) - run.h0));
     while (next_sample < output.times.size() && output.times[next_sample] < t) ++next_sample;
     const bool sample = next_sample < output.times.size() && output.times[next_sample] == t;
     // A step may land exactly on a sample time, which is then reported twice.
-    if (!sample || (!run.samples.empty() && run.samples.back()[0] == t)) return;
-    double u[2];
-    h.Controls(y, u);
-    std::vector<double> row = {t};
-    row.insert(row.end(), y, y + 10);
-    row.insert(row.end(), {u[0], u[1], h.Value(y)});
-    run.samples.push_back(std::move(row));
+    if (!sample || last_sample == t) return;
+    last_sample = t;
+    double row[kFlowSampleColumns];
+    row[0] = t;
+    std::copy(y, y + 10, row + 1);
+    h.Controls(y, row + 11);
+    row[13] = h.Value(y);
+    sink(row);
   };
   run.status = flow.Trace(0.0, horizon, run.z_end.data(), output, &run.energy_quadrature);
   if (run.status.ok() && sensitivities) {

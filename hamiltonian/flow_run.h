@@ -4,6 +4,8 @@
 // the trajectory at equal times and the state-transition matrix.
 #pragma once
 
+#include <functional>
+
 #include <Eigen/Core>
 #include <vector>
 
@@ -29,5 +31,13 @@ struct FlowRun {
 // negative sample count; integration failures are in the statuses.
 FlowRun RunNormalFlow(const FlowOptions& options, const Eigen::VectorXd& z0, double horizon,
                       int samples, bool sensitivities);
+
+// The same with each sample row (t, z, u1, u2, H: kFlowSampleColumns values) handed to
+// `sink` as it is computed instead of kept in FlowRun::samples (memory independent of the
+// sample count).
+inline constexpr int kFlowSampleColumns = 14;
+using FlowSampleSink = std::function<void(const double* row)>;
+FlowRun RunNormalFlow(const FlowOptions& options, const Eigen::VectorXd& z0, double horizon,
+                      int samples, bool sensitivities, const FlowSampleSink& sink);
 
 }  // namespace nauplius::hamiltonian

@@ -14,6 +14,7 @@ foreach(name
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/CornerStroke
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/OpenLegs
     GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy
+    GlobalSearchFarTargetTest.FourTimesTheElasticaDistanceConvergesWithDefaults
     SecondOrderTest.FixedEndpointVerdictChangesAtTheConjugateTime
     SecondOrderTest.ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees
     SecondOrderTest.SaddleExtremalsOfTwoFamiliesAreNotMinima

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <set>
 
 #include "nauplius/core/errors.h"
@@ -155,12 +156,21 @@ std::vector<std::vector<double>> Columns(const CsvTable& table,
 
 void WriteCsv(const std::string& path, const std::vector<std::string>& header,
               const std::vector<std::vector<double>>& rows) {
-  std::string text = Join(header) + '\n';
-  for (const auto& row : rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) text += fmt::format("{}{:.17g}", i ? "," : "", row[i]);
-    text += '\n';
-  }
-  WriteFileAtomically(path, text);
+  CsvWriter writer(path, header);
+  for (const auto& row : rows) writer.Row(row.data(), row.size());
+  writer.Commit();
+}
+
+CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& header)
+    : file_(path) {
+  file_.Append(Join(header) + '\n');
+}
+
+void CsvWriter::Row(const double* values, std::size_t count) {
+  line_.clear();
+  for (std::size_t i = 0; i < count; ++i) fmt::format_to(std::back_inserter(line_), "{}{:.17g}", i ? "," : "", values[i]);
+  line_ += '\n';
+  file_.Append(line_);
 }
 
 }  // namespace nauplius::shooting

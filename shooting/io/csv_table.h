@@ -8,6 +8,8 @@
 #include <string_view>
 #include <vector>
 
+#include "nauplius/shooting/io/files.h"
+
 namespace nauplius::shooting {
 
 struct CsvTable {
@@ -39,5 +41,18 @@ std::vector<std::vector<double>> Columns(const CsvTable& table,
 // core::IoError when the file cannot be written.
 void WriteCsv(const std::string& path, const std::vector<std::string>& header,
               const std::vector<std::vector<double>>& rows);
+
+// The same, a row at a time (for tables too large to hold: flow --samples 10⁷); the file
+// appears only on Commit().
+class CsvWriter {
+ public:
+  CsvWriter(const std::string& path, const std::vector<std::string>& header);
+  void Row(const double* values, std::size_t count);
+  void Commit() { file_.Commit(); }
+
+ private:
+  AtomicFileWriter file_;
+  std::string line_;
+};
 
 }  // namespace nauplius::shooting

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace nauplius::shooting {
@@ -44,6 +45,29 @@ class TemporaryOutput {
  private:
   std::string final_, temporary_;
   bool committed_ = false;
+};
+
+// A file written piece by piece and made visible whole: Append() buffers (kWriteBuffer bytes)
+// and writes to a temporary file in the same folder; Commit() syncs it and renames it to
+// `path`. Destroyed without Commit() (an exception, a failed computation), the temporary file
+// is removed. For outputs too large to hold in memory (flow --samples 10⁷: 2.3 GB of CSV).
+// Throws core::IoError with the OS reason.
+class AtomicFileWriter {
+ public:
+  static constexpr std::size_t kWriteBuffer = std::size_t(1) << 20;
+  explicit AtomicFileWriter(const std::string& path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  void Append(std::string_view text);
+  void Commit();
+
+ private:
+  void Flush();
+  void Fail();  // closes the descriptor and throws with the OS reason
+  TemporaryOutput temporary_;
+  std::string final_, buffer_;
+  int fd_ = -1;
 };
 
 }  // namespace nauplius::shooting

@@ -68,6 +68,15 @@ constexpr int kBoxFinestAbandonAfter = 100;
 // (relative) above their Richardson extrapolation from N and 2N intervals.
 constexpr double kBoxLimitSlack = 1e-4;
 constexpr double kBoxLoopLaps[] = {2, -2, 1, -1, 3, -3};
+// The far-target direct stage (docs/methods.md §M6, "Far targets"): the search's 40-interval
+// transcription resolves strokes of a few hundred units of energy too coarsely for a costate
+// fit (measured at |(x, y)(T)| = 2.04: every fit unusable), so far targets also get
+// interior-point solutions on this finer grid from the loops of kBoxLoopLaps, refined once to
+// twice the grid, shot with this iteration budget (measured: a direct solution at N = 400 given
+// as a guess converged at K = 60 in 100–300 iterations).
+constexpr int kFarDirectIntervals = 200;
+constexpr int kFarDirectIterations = 1000;
+constexpr int kFarShootingIterations = 300;
 constexpr double kBoxLoopRadius = 0.5;
 constexpr double kBoxDiagonalScale = 0.9;
 
@@ -177,6 +186,10 @@ class GlobalSearch {
   GlobalSearchResult Run() {
     result_.candidates = 0;
     ShootAll(NearSymmetricStarts());
+    // Both far-target stages (docs/methods.md §M6): measured on the ray (0.1, 0.5)·s, the far
+    // direct stage alone reached 152.401, 230.897, 342.830, 603.014, 865.057 at s = 2, 2.5, 3,
+    // 4, 5; the homotopy 144.642 (lower), 234.873, 408.705 at s = 2, 2.5, 3 and nothing at s ≥ 4.
+    FarTargetDirectStage();
     FollowTargetHomotopy();
     for (int first = 0; first < static_cast<int>(motions_.size()); first += kBatch) {
       const int last = std::min<int>(first + kBatch, int(motions_.size()));
@@ -434,12 +447,13 @@ class GlobalSearch {
       Trace("box shoot " + a.structure + " -> " + a.outcome);
   }
 
-  // A loop about the box centre (θ1, θ2) = (π/2, 3π/2), `laps` turns (clockwise when negative).
-  Eigen::MatrixXd BoxLoop(double laps) const {
+  // A loop about the box centre (θ1, θ2) = (π/2, 3π/2), `laps` turns (clockwise when negative),
+  // at the nodes of `intervals` equal intervals.
+  static Eigen::MatrixXd BoxLoop(double laps, int intervals = kBoxDirectIntervals) {
     constexpr double kPi = std::numbers::pi;
-    Eigen::MatrixXd theta(2, kBoxDirectIntervals + 1);
-    for (int k = 0; k <= kBoxDirectIntervals; ++k) {
-      const double s = 2 * kPi * laps * k / kBoxDirectIntervals;
+    Eigen::MatrixXd theta(2, intervals + 1);
+    for (int k = 0; k <= intervals; ++k) {
+      const double s = 2 * kPi * laps * k / intervals;
       theta(0, k) = kPi / 2 + kBoxLoopRadius * std::cos(s);
       theta(1, k) = 3 * kPi / 2 + kBoxLoopRadius * std::sin(s);
     }
@@ -539,6 +553,88 @@ class GlobalSearch {
     }
     times.front() = 0.0;
     return NodesFromTrajectory(problem_, times, states, true, stop_);
+  }
+
+  bool FarTarget() const {
+    const std::optional<Eigen::Vector2d> target = TargetDisplacementOf(problem_.bc);
+    return target && target->norm() > kFarTarget && !options_.extremal.verification.require_box;
+  }
+
+  // Far targets: interior-point solutions of the transcription on kFarDirectIntervals from
+  // loops of 1–3 laps (both senses), the distinct ones within the energy window refined to
+  // twice the grid, their costate fits shot with kFarShootingIterations.
+  void FarTargetDirectStage() {
+    if (!FarTarget()) return;
+    DirectOptions direct = direct_options_;
+    direct.method = DirectMethod::kInteriorPoint;
+    direct.intervals = kFarDirectIntervals;
+    direct.max_iterations = kFarDirectIterations;
+    const int count = static_cast<int>(std::size(kBoxLoopLaps));
+    std::vector<DirectSolution> solved(count);
+    const auto started = Clock::now();
+    auto laps = [&](int i) { return kBoxLoopLaps[i]; };
+    core::ParallelFor(
+        count, options_.threads,
+        [&](int i) {
+          solved[i] = SolveDirect(problem_, BoxLoop(laps(i), kFarDirectIntervals),
+                                  Eigen::Vector3d::Zero(), direct);
+          Report("far direct", count);
+        },
+        [&] { return stop_.stop_requested(); });
+    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
+    std::vector<int> order;
+    for (int i = 0; i < count; ++i) {
+      result_.candidates += solved[i].iterations > 0;
+      Trace(fmt::format("far direct {} laps: E {:10.5f} {} ({} iterations)", laps(i),
+                        solved[i].energy, DirectTerminationName(solved[i].termination),
+                        solved[i].iterations));
+      if (solved[i].converged) order.push_back(i);
+    }
+    result_.direct_converged += static_cast<int>(order.size());
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return solved[a].energy < solved[b].energy; });
+    std::vector<Start> starts;
+    std::vector<double> seen;
+    for (int i : order) {
+      const double e = solved[i].energy;
+      if (Stopped() || static_cast<int>(starts.size()) >= options_.shoot_best ||
+          e > (1.0 + options_.energy_window) * solved[order.front()].energy)
+        break;
+      if (std::any_of(seen.begin(), seen.end(),
+                      [&](double s) { return std::abs(s - e) <= kSameDirectEnergy * s; }))
+        continue;
+      seen.push_back(e);
+      if (std::optional<Start> start = FarStart(solved[i], laps(i)))
+        starts.push_back(std::move(*start));
+    }
+    ExtremalOptions extremal = extremal_options_;
+    extremal.shooting.max_iterations =
+        std::max(extremal.shooting.max_iterations, kFarShootingIterations);
+    extremal.shooting.abandon_after = 0;
+    ShootAll(starts, extremal);
+  }
+
+  // The start from one far direct solution: refined to twice the grid, the costate fitted at
+  // the segments its energy needs.
+  std::optional<Start> FarStart(const DirectSolution& coarse, double laps) {
+    DirectOptions direct = direct_options_;
+    direct.method = DirectMethod::kInteriorPoint;
+    direct.max_iterations = kFarDirectIterations;
+    const auto started = Clock::now();
+    DirectSolution fine = RefineDirect(problem_, coarse, direct);
+    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
+    const DirectSolution& path = fine.converged ? fine : coarse;
+    ShootingProblem problem = problem_;
+    if (options_.auto_segments)
+      problem.segments = SegmentsForEnergy(path.energy, problem.horizon, problem_.segments);
+    double fit = 0.0;
+    Nodes nodes = EstimateShootingNodes(problem, path, &fit);
+    Trace(fmt::format("far direct {} laps refined to N = {}: E {:.5f}, fit {:.3f}", laps,
+                      path.q.cols() - 1, path.energy, fit));
+    if (!(fit < kUsableFit) || !nodes.allFinite()) return std::nullopt;
+    return Start{std::move(nodes),
+                 {SearchStage::kFarDirect, -1, -1, fmt::format("far direct, {} laps", laps)},
+                 path.energy};
   }
 
   // Far targets (docs/methods.md §M6, "Far targets"): the direct stage resolves strokes of a
@@ -658,10 +754,10 @@ class GlobalSearch {
 
   // Shoots the starts in parallel (a lone start gets the threads for its segments instead),
   // with the segments chosen from each start's energy.
-  void ShootAll(const std::vector<Start>& starts) {
+  void ShootAll(const std::vector<Start>& starts) { ShootAll(starts, extremal_options_); }
+  void ShootAll(const std::vector<Start>& starts, ExtremalOptions extremal) {
     if (starts.empty()) return;
     const int parallel = std::max(1, std::min(options_.threads, static_cast<int>(starts.size())));
-    ExtremalOptions extremal = extremal_options_;
     extremal.shooting.threads = std::max(1, options_.threads / parallel);
     std::vector<Extremal> attempts(starts.size());
     std::vector<char> attempted(starts.size(), 0);  // one byte per flag (no shared words)
@@ -708,18 +804,22 @@ class GlobalSearch {
     if (options_.auto_segments && start.direct_energy > 0.0) {
       problem.segments = SegmentsForEnergy(start.direct_energy, problem.horizon, problem_.segments);
     }
+    // The start's nodes lie on an equal grid of their own (problem_'s segments, or already
+    // those its energy asks for).
     Nodes guess = start.nodes;
-    if (problem.segments != problem_.segments) {
-      std::vector<double> times(problem_.segments + 1);
-      std::vector<Eigen::Matrix<double, 10, 1>> states(problem_.segments + 1);
-      for (int k = 0; k <= problem_.segments; ++k) {
-        times[k] = problem_.node_time(k);
+    ShootingProblem given_grid = problem_;
+    given_grid.segments = static_cast<int>(start.nodes.cols()) - 1;
+    if (problem.segments != given_grid.segments) {
+      std::vector<double> times(given_grid.segments + 1);
+      std::vector<Eigen::Matrix<double, 10, 1>> states(given_grid.segments + 1);
+      for (int k = 0; k <= given_grid.segments; ++k) {
+        times[k] = given_grid.node_time(k);
         states[k] = start.nodes.col(k);
       }
       try {
         guess = NodesFromTrajectory(problem, times, states, true, stop_);
       } catch (const core::NumericalError&) {
-        problem.segments = problem_.segments;  // keep the fitted nodes as they are
+        problem.segments = given_grid.segments;  // keep the fitted nodes as they are
       }
     }
     if (start.origin.stage == SearchStage::kNearSymmetric && options_.near_symmetric_homotopy) {
@@ -877,6 +977,8 @@ const char* SearchStageName(SearchStage stage) {
       return "target homotopy";
     case SearchStage::kBox:
       return "box";
+    case SearchStage::kFarDirect:
+      return "far direct";
     case SearchStage::kRestState:
       return "rest state";
   }

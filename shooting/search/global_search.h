@@ -77,6 +77,7 @@ enum class SearchStage {
   kRandomCostate,   // a random initial costate
   kNearSymmetric,   // a start from the nearest time-shift-symmetric problem
   kTargetHomotopy,  // continuation from a scaled target (far targets)
+  kFarDirect,       // far targets: an interior-point direct solution on a finer grid
   kBox,             // the box stage (interior-point direct solution and its arc structure)
   kRestState,       // the legs at rest (u = 0, p = 0): it meets every boundary equation
 };

@@ -366,3 +366,36 @@ def test_figures_on_a_full_disk_are_whole_or_absent(tmp_path):
         finally:
             subprocess.run(["umount", str(mount)], check=True)
     assert seen_truncation_refused
+
+
+def dead_pid():
+    """A process id that no longer exists (a child that has exited and been reaped)."""
+    child = subprocess.run(["sh", "-c", "echo $$"], capture_output=True, text=True, check=True)
+    return int(child.stdout)
+
+
+def test_stale_temporary_files_of_killed_runs_are_removed(tmp_path):
+    # SIGKILL leaves ".NAME.PID.N.tmp*" behind; the next run writing in that folder removes
+    # those of processes that no longer exist, and keeps those of a live process (ours).
+    stale = [tmp_path / f".out.json.{dead_pid()}.0.tmp", tmp_path / f".fig.png.{dead_pid()}.3.tmp.data"]
+    alive = tmp_path / f".out.json.{os.getpid()}.0.tmp"
+    other = tmp_path / ".notes.tmp"
+    for path in [*stale, alive, other]:
+        path.write_text("partial")
+    result, _ = run(["shoot", "--case", "a", "--json", "r.json"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert not any(path.exists() for path in stale)
+    assert alive.exists() and other.exists()
+
+
+def test_flow_samples_are_streamed_whole(tmp_path):
+    # Every sample row reaches the CSV (N + 1 rows after the header), none on a failed run.
+    arguments = ["flow", "--q0", "0,0,0,1,4", "--p0", "0.1,0.2,0.3,0.4,0.5"]
+    result, _ = run([*arguments, "--csv", "f.csv", "--samples", "300000"], tmp_path)
+    assert result.returncode == 0, result.stderr
+    lines = (tmp_path / "f.csv").read_text().splitlines()
+    assert len(lines) == 300002 and lines[0].startswith("t,x,y,phi")
+    assert abs(float(lines[-1].split(",")[0]) - 2 * 3.141592653589793) < 1e-12
+    failed, _ = run([*arguments, "--max-steps", "10", "--csv", "g.csv"], tmp_path)
+    assert failed.returncode == 1 and not (tmp_path / "g.csv").exists()
+    assert not [name for name in os.listdir(tmp_path) if ".tmp" in name]

@@ -174,7 +174,7 @@ def test_bad_options_raise_value_error():
 
 
 def test_no_convergence_is_a_value_not_an_exception(row_a):
-    # A far target (the homotopy needs seconds) cut at 0.5 s: no verified extremal yet.
+    # A far target (its far-target stages need seconds) cut at 0.5 s: no verified extremal yet.
     stopped = nauplius.shoot("x(T)=0.4, y(T)=2.0, stroke, phi(T)=phi(0)", max_seconds=0.5)
     assert not stopped.converged
     assert stopped.status == "stopped"

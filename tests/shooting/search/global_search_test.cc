@@ -65,10 +65,11 @@ TEST(GlobalSearchTest, RotationOnlyMatchesClosedForm) {
 
 // The optimum of the direct discretization on a fine grid, warm-started from the extremal's
 // legs (to stay in its basin), at N and 2N intervals; the O(h²) error is extrapolated away.
-double ExtrapolatedDirectEnergy(const ShootingProblem& problem, const Extremal& extremal) {
+double ExtrapolatedDirectEnergy(const ShootingProblem& problem, const Extremal& extremal,
+                                int coarse = 80, DirectMethod method = DirectMethod::kSqp) {
   double energies[2];
   for (int level = 0; level < 2; ++level) {
-    const int n = 80 * (level + 1);
+    const int n = coarse * (level + 1);
     Eigen::MatrixXd theta(2, n + 1);
     const auto& v = extremal.verification;
     std::size_t i = 0;
@@ -78,6 +79,8 @@ double ExtrapolatedDirectEnergy(const ShootingProblem& problem, const Extremal& 
       theta.col(k) = v.states[i].segment<2>(3);
     }
     DirectOptions options{n};
+    options.method = method;
+    options.max_iterations = method == DirectMethod::kSqp ? options.max_iterations : 1000;
     const DirectSolution d = SolveDirect(problem, theta, extremal.nodes.col(0).head<3>(), options);
     EXPECT_TRUE(d.feasible) << n;
     energies[level] = d.energy;
@@ -177,6 +180,24 @@ TEST(GlobalSearchSymmetryTest, RotatedAndMirroredTargetsGiveTheSameEnergy) {
     }
     for (double e : energies) EXPECT_NEAR(e, energies.front(), 1e-10 * energies.front()) << trial;
   }
+}
+
+TEST(GlobalSearchFarTargetTest, FourTimesTheElasticaDistanceConvergesWithDefaults) {
+  // docs/methods.md §M6, "Far targets": |d| = 2.1 (the elastica's is 0.51), at an angle no
+  // axis singles out. Converged with the default options, and its energy is the continuous
+  // problem's: the interior-point transcription warm-started from its legs at N = 200 and
+  // 400, extrapolated (measured remainder ~1e-5 relative; bound 2e-4).
+  const double r = 2.1, a = 2.3;
+  const std::string bc =
+      fmt::format("x(T)={:.17g}, y(T)={:.17g}, phi(T)=phi(0), stroke", r * std::cos(a), r * std::sin(a));
+  ShootingProblem problem{BoundaryConditions::Parse(bc)};
+  const GlobalSearchResult found = FindExtremals(problem, GlobalSearchOptions{});
+  ASSERT_FALSE(found.extremals.empty()) << found.stop_message;
+  const Extremal& best = found.extremals.front();
+  ASSERT_TRUE(best.converged());
+  EXPECT_NEAR(best.energy(),
+              ExtrapolatedDirectEnergy(problem, best, 200, DirectMethod::kInteriorPoint),
+              2e-4 * best.energy());
 }
 
 }  // namespace
