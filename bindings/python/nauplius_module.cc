@@ -18,6 +18,8 @@
 #include <mutex>
 #include <exception>
 #include <optional>
+#include <regex>
+#include <string>
 #include <tuple>
 #include <thread>
 
@@ -40,6 +42,26 @@ namespace py = pybind11;
 using namespace nauplius;
 
 namespace {
+
+// The library's input errors name the command line's flags (`--max-seconds`, `--case NAME`);
+// in Python the same check names the keyword argument (`max_seconds`, `case`). `--from` is
+// `from_` (a Python keyword), a flag's placeholder (NAME, TEXT, FILE, K, LHS) is dropped.
+std::string KeywordNames(const std::string& message) {
+  static const std::regex flag(R"(--([A-Za-z][A-Za-z0-9-]*)( (NAME|TEXT|FILE|K|LHS)\b)?)");
+  std::string out;
+  auto last = message.cbegin();
+  for (std::sregex_iterator it(message.begin(), message.end(), flag), end; it != end; ++it) {
+    out.append(last, message.cbegin() + it->position());
+    std::string name = (*it)[1].str();
+    for (char& c : name) c = c == '-' ? '_' : c;
+    if (name == "from") name = "from_";
+    if (name == "no_second_order") name = "second_order=False";
+    out += name;
+    last = message.cbegin() + it->position() + it->length();
+  }
+  out.append(last, message.cend());
+  return out;
+}
 
 // A run's progress as Python sees it: one dict per report (keys in docs/python.md).
 py::dict ProgressDict(const shooting::SearchProgress& p) {
@@ -420,6 +442,13 @@ std::string AbnormalVerify() {
 
 PYBIND11_MODULE(_nauplius, m) {
   m.doc() = "Compiled core of the nauplius Python package (use `import nauplius`).";
+  py::register_exception_translator([](std::exception_ptr error) {
+    try {
+      if (error) std::rethrow_exception(error);
+    } catch (const core::InputError& e) {
+      PyErr_SetString(PyExc_ValueError, KeywordNames(e.what()).c_str());
+    }
+  });
   m.def("shoot", &Shoot, py::arg("bc"), py::arg("case_name"), py::arg("T"), py::arg("box"),
         py::arg("nodes"), py::arg("guess"), py::arg("starts"), py::arg("seed"),
         py::arg("threads"), py::arg("shoot_best"), py::arg("energy_window"),

@@ -43,7 +43,7 @@ struct DirectOptions {
   // Impose the leg box 0 ≤ θ1 ≤ π ≤ θ2 ≤ 2π as bounds on the unknown angles (docs/box.md §B8);
   // the QP steps then keep an active set of angles resting on faces.
   bool box = false;
-  int max_iterations = 30;  // SQP iterations (measured: 8–16 typical, 26 rarely)
+  int max_iterations = 30;  // SQP iterations (measured 2026-12-18: converging candidates take 38–174)
   // The result only seeds the shooting, whose own tolerances decide; these sit well above
   // the rounding level of the merit function (where the line search stalls, ~1e-9).
   double constraint_tolerance = 1e-8;  // max |boundary equation| to call it feasible

@@ -100,6 +100,7 @@ std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc
 
 struct DirectCandidate {
   bool solved = false, usable = false, shot = false;
+  std::string outcome;  // the SQP's termination, for the trace
   double energy = 0.0, fit = 0.0;
   Nodes nodes;
   DirectSolution path;
@@ -162,9 +163,13 @@ class GlobalSearch {
         started_(Clock::now()) {
     direct_options_.intervals = kSearchDirectIntervals;
     direct_options_.stop = stop_;
-    // Measured on the random-target benchmark: candidates that converge do so in 9–24
-    // iterations, and those still infeasible (> 1e-2) after 12 rarely converge, and then to
-    // minima other candidates reach quickly.
+    // Measured on the random-target benchmark (2026-12-18): the SQP's candidates converge in
+    // 38–174 iterations; with this limit of 30 most end infeasible (violation ~1e-2) and
+    // `--targets 10` finds 34/40 (median 0.85–0.95 s), with 100 40/40 (median 0.86 s). But
+    // with 100 the direct stage lands on other members of the periodic extremals' symmetry
+    // families, from which the atlas's continuation crawls (the 2×3 map of the Python test
+    // 2 s → 556 s), the defect that also kept the SQP's second-order correction out; until
+    // that is fixed the limit stays (benchmarks/README.md, "search_quality").
     direct_options_.max_iterations = 30;
     direct_options_.abandon_after = 0;
     // Near-symmetric problems (a φ offset within 0.3 of a whole turn) are nearly singular;
@@ -246,6 +251,9 @@ class GlobalSearch {
           DirectCandidate& c = direct_[i];
           c.solved = true;
           c.energy = solution.energy;
+          c.outcome = fmt::format("{} after {} iterations, violation {:.1e}",
+                                  DirectTerminationName(solution.termination), solution.iterations,
+                                  solution.constraint_violation);
           if (solution.feasible) {
             c.nodes = EstimateShootingNodes(problem_, solution, &c.fit);
             c.usable = c.fit < kUsableFit && c.nodes.allFinite();
@@ -257,8 +265,9 @@ class GlobalSearch {
     for (int i = first; i < last; ++i) {
       result_.candidates += direct_[i].solved;
       result_.direct_converged += direct_[i].usable;
-      Trace(fmt::format("direct {:3d} {:<50} E {:10.5f} fit {:.3f}{}", i, motions_[i].label,
-                        direct_[i].energy, direct_[i].fit, direct_[i].usable ? "" : " (unusable)"));
+      Trace(fmt::format("direct {:3d} {:<50} E {:10.5f} fit {:.3f}{} ({})", i, motions_[i].label,
+                        direct_[i].energy, direct_[i].fit, direct_[i].usable ? "" : " (unusable)",
+                        direct_[i].outcome));
     }
     result_.direct_seconds += std::chrono::duration<double>(Clock::now() - batch_started).count();
   }

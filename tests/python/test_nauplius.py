@@ -362,3 +362,20 @@ def test_atlas_progress_reaches_every_site():
     assert [p["elapsed"] for p in seen] == sorted(p["elapsed"] for p in seen)
     with pytest.raises(TypeError, match="progress"):
         nauplius.atlas("x(T)=X, y(T)=0", grid="X=0.1:0.3:2", progress=1)
+
+
+@pytest.mark.parametrize("call, keyword", [
+    (lambda: nauplius.shoot("x(T)=0.1, y(T)=0.1, stroke", T=-1), "T must"),
+    (lambda: nauplius.shoot("x(T)=0.1, y(T)=0.1, stroke", threads=0), "threads must"),
+    (lambda: nauplius.shoot("x(T)=0.1, y(T)=0.1, stroke", case="a"), "one of case and bc"),
+    (lambda: nauplius.shoot("x(T)=0.1, y(T)=0.1, stroke", max_seconds=-1), "max_seconds must"),
+    (lambda: nauplius.shoot("x(T)=0.1, y(T)=0.1, stroke", rtol=0), "rtol must"),
+    (lambda: nauplius.sweep("phi(0)=0, phi(T)=0.5", vary="phi(T)", from_=0.5, to=0.5),
+     "from_ and to must differ"),
+    (lambda: nauplius.flow([0, 0, 0, 1, 4], [0.1, 0.2, 0.3, 0.4, 0.5], T=-1), "T must"),
+])
+def test_errors_name_the_keyword_argument_not_the_flag(call, keyword):
+    # The library's checks are shared with the CLI; in Python they name the keyword.
+    with pytest.raises(ValueError) as error:
+        call()
+    assert keyword in str(error.value) and "--" not in str(error.value), str(error.value)
