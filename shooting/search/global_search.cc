@@ -572,20 +572,24 @@ class GlobalSearch {
   // Far targets: interior-point solutions of the transcription on kFarDirectIntervals from
   // loops of 1–3 laps (both senses), the distinct ones within the energy window refined to
   // twice the grid, their costate fits shot with kFarShootingIterations.
-  void FarTargetDirectStage() {
-    if (!FarTarget()) return;
+  DirectOptions FarDirectOptions() const {
     DirectOptions direct = direct_options_;
     direct.method = DirectMethod::kInteriorPoint;
     direct.intervals = kFarDirectIntervals;
     direct.max_iterations = kFarDirectIterations;
+    return direct;
+  }
+
+  void FarTargetDirectStage() {
+    if (!FarTarget()) return;
+    const DirectOptions direct = FarDirectOptions();
     const int count = static_cast<int>(std::size(kBoxLoopLaps));
     std::vector<DirectSolution> solved(count);
     const auto started = Clock::now();
-    auto laps = [&](int i) { return kBoxLoopLaps[i]; };
     core::ParallelFor(
         count, options_.threads,
         [&](int i) {
-          solved[i] = SolveDirect(problem_, BoxLoop(laps(i), kFarDirectIntervals),
+          solved[i] = SolveDirect(problem_, BoxLoop(kBoxLoopLaps[i], kFarDirectIntervals),
                                   Eigen::Vector3d::Zero(), direct);
           Report("far direct", count);
         },
@@ -594,7 +598,7 @@ class GlobalSearch {
     std::vector<int> order;
     for (int i = 0; i < count; ++i) {
       result_.candidates += solved[i].iterations > 0;
-      Trace(fmt::format("far direct {} laps: E {:10.5f} {} ({} iterations)", laps(i),
+      Trace(fmt::format("far direct {} laps: E {:10.5f} {} ({} iterations)", kBoxLoopLaps[i],
                         solved[i].energy, DirectTerminationName(solved[i].termination),
                         solved[i].iterations));
       if (solved[i].converged) order.push_back(i);
@@ -613,7 +617,7 @@ class GlobalSearch {
                       [&](double s) { return std::abs(s - e) <= kSameDirectEnergy * s; }))
         continue;
       seen.push_back(e);
-      if (std::optional<Start> start = FarStart(solved[i], laps(i)))
+      if (std::optional<Start> start = FarStart(solved[i], kBoxLoopLaps[i]))
         starts.push_back(std::move(*start));
     }
     ExtremalOptions extremal = extremal_options_;
@@ -626,11 +630,8 @@ class GlobalSearch {
   // The start from one far direct solution: refined to twice the grid, the costate fitted at
   // the segments its energy needs.
   std::optional<Start> FarStart(const DirectSolution& coarse, double laps) {
-    DirectOptions direct = direct_options_;
-    direct.method = DirectMethod::kInteriorPoint;
-    direct.max_iterations = kFarDirectIterations;
     const auto started = Clock::now();
-    DirectSolution fine = RefineDirect(problem_, coarse, direct);
+    DirectSolution fine = RefineDirect(problem_, coarse, FarDirectOptions());
     result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
     const DirectSolution& path = fine.converged ? fine : coarse;
     ShootingProblem problem = problem_;
