@@ -4,7 +4,6 @@
 
 namespace nauplius::abnormal {
 
-
 namespace {
 
 nlohmann::json ParamsJson(CurveFamily family, const CurveParameters& p) {
@@ -96,12 +95,9 @@ nlohmann::json AbnormalReportJson(const AbnormalReport& report) {
                                       {"corrected_span", s.corrected_span}});
   }
   doc["singular_stroke_net_motion"] = report.singular_stroke_net_motion;
-  doc["tolerances"] = {{"horizontality", kExactTolerance},
-                       {"costate", kExactTolerance},
-                       {"constraints", kExactTolerance},
-                       {"integration", kIntegrationTolerance},
-                       {"radius", kIntegrationTolerance},
-                       {"rate", kIntegrationTolerance},
+  doc["tolerances"] = {{"horizontality", kExactTolerance}, {"costate", kExactTolerance},
+                       {"constraints", kExactTolerance},   {"integration", kIntegrationTolerance},
+                       {"radius", kIntegrationTolerance},  {"rate", kIntegrationTolerance},
                        {"horizon", kCheckHorizon}};
   doc["findings"] = Findings(report);
   return doc;

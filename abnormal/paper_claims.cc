@@ -55,7 +55,7 @@ void FieldClaims(std::mt19937& rng, ClaimList& claims) {
         (core::ControlFields(model, q) - core::ClosedFormTwoLegFields(q)).cwiseAbs().maxCoeff());
   }
   claims.Add("2", "two-leg closed forms of F1, F2 equal M^-1 K", worst <= 1e-13, worst,
-      "max abs difference at 1000 random states (tolerance 1e-13)");
+             "max abs difference at 1000 random states (tolerance 1e-13)");
   worst = 0.0;
   for (int i = 0; i < 200; ++i) {
     Eigen::VectorXd q(4);
@@ -66,7 +66,7 @@ void FieldClaims(std::mt19937& rng, ClaimList& claims) {
                                 .maxCoeff());
   }
   claims.Add("2", "one leg: M^-1 K = (4/9 sin a, -4/9 cos a, -1/9)", worst <= 1e-13, worst,
-      "max abs difference at 200 random states (tolerance 1e-13)");
+             "max abs difference at 200 random states (tolerance 1e-13)");
 }
 
 // §4: the determinant, growth vectors and the identities on S1, S2.
@@ -85,9 +85,9 @@ void BracketClaims(std::mt19937& rng, ClaimList& claims) {
   double spread = 0.0;
   for (double k : kappa) spread = std::max(spread, std::abs(k / (-1.0 / 648.0) - 1.0));
   claims.Add("4", "det[F1..F5] = g * sin^4(psi/2)(25 cos 2psi + 120 cos psi + 79), g nonzero",
-      spread <= 1e-9, spread,
-      "max relative deviation from g = -1/(648 (cos psi - 3)^3) over 50+ values of psi",
-      "the omitted nonzero factor is -1/(648 (cos psi - 3)^3)");
+             spread <= 1e-9, spread,
+             "max relative deviation from g = -1/(648 (cos psi - 3)^3) over 50+ values of psi",
+             "the omitted nonzero factor is -1/(648 (cos psi - 3)^3)");
 
   // §4: growth vectors and identities.
   const double s1 = 2.0 * std::atan(2.0);
@@ -118,25 +118,24 @@ void BracketClaims(std::mt19937& rng, ClaimList& claims) {
         s2_independence, Eigen::JacobiSVD<Eigen::MatrixXd>(frame2).singularValues().minCoeff());
   }
   claims.Add("4", "growth vector (2,3,5) at regular points", regular == 50, regular,
-      "random points out of 50");
+             "random points out of 50");
   claims.Add("4", "growth vector (2,3,4,5) on S1 (psi = 2 pi k +- 2 arctan 2)", on_s1 == 50, on_s1,
-      "points out of 50");
+             "points out of 50");
   claims.Add("4", "growth vector (2,2,3,4,5) on S2 (psi = 2 pi k)", on_s2 == 50, on_s2,
-      "points out of 50");
+             "points out of 50");
   claims.Add("4", "on S1: F4 = -F5", s1_identity <= 1e-13, s1_identity, "max |F4 + F5|");
   claims.Add("4", "on S1: F1, F2, F3, F4, F6 independent", s1_independence > 1e-3, s1_independence,
-      "smallest singular value");
+             "smallest singular value");
   claims.Add("4", "on S2: F3 = F7 = F8 = 0, F4 = -F5, F6 = -F9", s2_identity <= 1e-13, s2_identity,
-      "max violation");
+             "max violation");
   claims.Add("4", "on S2: F1, F2, F4, F6, F10 independent", s2_independence > 1e-3, s2_independence,
-      "smallest singular value");
+             "smallest singular value");
 }
 
 // §5: the abnormal curves, printed and corrected costates.
 void AbnormalClaims(ClaimList& claims) {
   const AbnormalReport report = VerifyAbnormalClaims();
-  auto worst_of = [&](CurveFamily family, CostateFormula formula,
-                      bool curve_only) {
+  auto worst_of = [&](CurveFamily family, CostateFormula formula, bool curve_only) {
     double w = 0.0;
     bool ok = true;
     for (const auto& v : report.curves) {
@@ -144,8 +143,7 @@ void AbnormalClaims(ClaimList& claims) {
       const auto& c = v.checks;
       if (curve_only) {
         w = std::max({w, c.horizontality, c.radius, c.rate});
-        ok &= c.horizontality <= kExactTolerance &&
-              c.radius <= kIntegrationTolerance &&
+        ok &= c.horizontality <= kExactTolerance && c.radius <= kIntegrationTolerance &&
               c.rate <= kIntegrationTolerance;
       } else {
         w = std::max({w, c.costate, c.constraints, c.integration});
@@ -157,20 +155,21 @@ void AbnormalClaims(ClaimList& claims) {
   using F = CurveFamily;
   using C = CostateFormula;
   auto [q2_ok, q2_err] = worst_of(F::kQ2, C::kPrinted, true);
-  claims.Add("5", "q2(t) on S2 is an integral curve of F1+F2, circle radius 1/2, rate 2/3", q2_ok, q2_err,
-      "max check error");
+  claims.Add("5", "q2(t) on S2 is an integral curve of F1+F2, circle radius 1/2, rate 2/3", q2_ok,
+             q2_err, "max check error");
   auto [p2_ok, p2_err] = worst_of(F::kQ2, C::kPrinted, false);
-  claims.Add("5", "p2 = (0, 0, 6, 1, 1) is an abnormal covector along q2", p2_ok, p2_err,
+  claims.Add(
+      "5", "p2 = (0, 0, 6, 1, 1) is an abnormal covector along q2", p2_ok, p2_err,
       "max check error",
       fmt::format("but the abnormal covectors along q2 form a {}-dimensional space; the general "
                   "form is in abnormal/abnormal_curves.h",
                   report.spaces[0].dimension));
   for (F family : {F::kQ1Plus, F::kQ1Minus}) {
     auto [ok, err] = worst_of(family, C::kPrinted, true);
-    claims.Add("5",
-        CurveName(family) +
-            "(t) on S1 is an integral curve of F1+F2, radius sqrt5/6, rate 2/5",
-        ok, err, "max check error");
+    claims.Add(
+        "5",
+        CurveName(family) + "(t) on S1 is an integral curve of F1+F2, radius sqrt5/6, rate 2/5", ok,
+        err, "max check error");
     auto [pok, perr] = worst_of(family, C::kPrinted, false);
     auto [cok, cerr] = worst_of(family, C::kCorrected, false);
     PaperClaim claim{
@@ -189,8 +188,8 @@ void AbnormalClaims(ClaimList& claims) {
     claims.Add(claim);
   }
   claims.Add("5", "abnormal strokes inside S give no net rotation or displacement",
-      report.singular_stroke_net_motion <= 1e-9, report.singular_stroke_net_motion,
-      "max |net motion|");
+             report.singular_stroke_net_motion <= 1e-9, report.singular_stroke_net_motion,
+             "max |net motion|");
 }
 
 // §7: the triangle stroke.
@@ -202,16 +201,16 @@ void TriangleClaims(ClaimList& claims) {
   const auto triangle = hamiltonian::SimulateStroke(model, hamiltonian::TriangleStroke(),
                                                     Eigen::Vector3d::Zero(), tight);
   claims.Add("7", "triangle stroke: net rotation -pi/6",
-      std::abs(triangle.net_rotation + kPi / 6) <= 1e-10, std::abs(triangle.net_rotation + kPi / 6),
-      "abs error");
+             std::abs(triangle.net_rotation + kPi / 6) <= 1e-10,
+             std::abs(triangle.net_rotation + kPi / 6), "abs error");
   claims.Add("7", "triangle stroke: energy 6 pi", std::abs(triangle.energy - 6 * kPi) <= 1e-12,
-      std::abs(triangle.energy - 6 * kPi), "abs error");
+             std::abs(triangle.energy - 6 * kPi), "abs error");
   const Eigen::Vector2d printed(0.0071, 0.0019);
   const double gap = (triangle.net_displacement - printed).cwiseAbs().maxCoeff();
   claims.Add("7", "triangle stroke: final position (0.0071, 0.0019)", gap <= 5e-5, gap,
-      "max abs difference to the printed digits (rounding allows 5e-5)",
-      fmt::format("computed ({:.10f}, {:.10f})", triangle.net_displacement[0],
-                  triangle.net_displacement[1]));
+             "max abs difference to the printed digits (rounding allows 5e-5)",
+             fmt::format("computed ({:.10f}, {:.10f})", triangle.net_displacement[0],
+                         triangle.net_displacement[1]));
 }
 
 }  // namespace

@@ -44,9 +44,12 @@ int main(int argc, char** argv) {
   unsigned seed = 7;
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
-    if (arg == "--checks" && a + 1 < argc) checks = std::atoi(argv[++a]);
-    else if (arg == "--seed" && a + 1 < argc) seed = unsigned(std::atoi(argv[++a]));
-    else sizes.push_back(std::atoi(argv[a]));
+    if (arg == "--checks" && a + 1 < argc)
+      checks = std::atoi(argv[++a]);
+    else if (arg == "--seed" && a + 1 < argc)
+      seed = unsigned(std::atoi(argv[++a]));
+    else
+      sizes.push_back(std::atoi(argv[a]));
   }
   if (sizes.empty()) sizes = {20, 41};
   double worst = -1.0;
@@ -56,13 +59,15 @@ int main(int argc, char** argv) {
     options.search = SearchOptions();
     const auto started = std::chrono::steady_clock::now();
     const AtlasResult r = RunAtlas(f.problem, f.x, f.y, options);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     int solved = 0;
     for (const AtlasPoint& p : r.points) solved += p.solved;
-    std::printf("atlas %dx%d: %.1f s, %d/%zu converged, %d sites, %d tiles, %d searches, %d "
-                "neighbour continuations, %d rounds, %d improvements (%s)\n",
-                n, n, seconds, solved, r.points.size(), r.sites, r.tiles, r.searches,
-                r.neighbour_solves, r.rounds, r.improvements, AtlasStatusName(r.status));
+    std::printf(
+        "atlas %dx%d: %.1f s, %d/%zu converged, %d sites, %d tiles, %d searches, %d "
+        "neighbour continuations, %d rounds, %d improvements (%s)\n",
+        n, n, seconds, solved, r.points.size(), r.sites, r.tiles, r.searches, r.neighbour_solves,
+        r.rounds, r.improvements, AtlasStatusName(r.status));
     std::mt19937 random(seed);
     std::uniform_int_distribution<int> pick(0, n * n - 1);
     for (int c = 0; c < checks; ++c) {
@@ -72,8 +77,8 @@ int main(int argc, char** argv) {
       const double e = cold.extremals.empty() ? 0.0 : cold.extremals.front().energy();
       const double relative = e > 0.0 ? (p.extremal.energy() - e) / e : 0.0;
       worst = std::max(worst, relative);
-      std::printf("  (%+.3f, %+.3f) atlas %.10f cold %.10f  (atlas - cold)/cold %+.2e%s\n", p.x, p.y,
-                  p.extremal.energy(), e, relative, relative > 1e-8 ? "  HIGHER" : "");
+      std::printf("  (%+.3f, %+.3f) atlas %.10f cold %.10f  (atlas - cold)/cold %+.2e%s\n", p.x,
+                  p.y, p.extremal.energy(), e, relative, relative > 1e-8 ? "  HIGHER" : "");
     }
   }
   if (checks > 0) std::printf("worst (atlas - cold)/cold: %+.2e (target <= 1e-8)\n", worst);

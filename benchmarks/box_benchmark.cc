@@ -14,7 +14,9 @@ namespace {
 using namespace nauplius::shooting;
 constexpr double kPi = std::numbers::pi;
 
-ShootingProblem Rotation() { return ShootingProblem{BoundaryConditions::Parse("phi(0)=0, phi(T)=pi")}; }
+ShootingProblem Rotation() {
+  return ShootingProblem{BoundaryConditions::Parse("phi(0)=0, phi(T)=pi")};
+}
 
 void BM_RotationWithTheBoxColdStart(benchmark::State& state) {
   const ShootingProblem problem = Rotation();

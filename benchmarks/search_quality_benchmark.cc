@@ -79,7 +79,8 @@ std::vector<Eigen::MatrixXd> ReferenceGuesses(const Target& target, int n) {
           const Eigen::Vector2d centre(1.5, 1.5 - psi);
           for (int k = 0; k <= n; ++k) {
             const double a = 2 * kPi * laps * k / n;
-            Eigen::Vector2d point = centre + radius * Eigen::Vector2d(std::cos(a), sense * std::sin(a));
+            Eigen::Vector2d point =
+                centre + radius * Eigen::Vector2d(std::cos(a), sense * std::sin(a));
             if (!target.periodic_legs) point += Eigen::Vector2d(0.8, -0.5) * k / n;
             theta.col(k) = point;
           }
@@ -96,8 +97,9 @@ std::vector<Eigen::MatrixXd> ReferenceGuesses(const Target& target, int n) {
           const double a = direction * kPi / 4;
           Eigen::MatrixXd theta(2, n + 1);
           for (int k = 0; k <= n; ++k) {
-            theta.col(k) = Eigen::Vector2d(1.5, 1.5 - psi) +
-                           length * (double(k) / n - 0.5) * Eigen::Vector2d(std::cos(a), std::sin(a));
+            theta.col(k) =
+                Eigen::Vector2d(1.5, 1.5 - psi) +
+                length * (double(k) / n - 0.5) * Eigen::Vector2d(std::cos(a), std::sin(a));
           }
           guesses.push_back(theta);
         }
@@ -106,7 +108,6 @@ std::vector<Eigen::MatrixXd> ReferenceGuesses(const Target& target, int n) {
   }
   return guesses;
 }
-
 
 // The best reference path of the last ReferenceEnergy call (for --dump).
 DirectSolution last_best;
@@ -177,13 +178,20 @@ int main(int argc, char** argv) {
   std::string reference_path = "benchmarks/data/search_reference.json";
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--targets" && i + 1 < argc) per_family = std::atoi(argv[++i]);
-    else if (arg == "--seeds" && i + 1 < argc) seeds = std::atoi(argv[++i]);
-    else if (arg == "--only" && i + 1 < argc) only = std::atoi(argv[++i]);
-    else if (arg == "--reference" && i + 1 < argc) reference_path = argv[++i];
-    else if (arg == "--recompute") recompute = true;
-    else if (arg == "--trace") trace = true;
-    else if (arg == "--dump" && i + 1 < argc) dump = argv[++i];
+    if (arg == "--targets" && i + 1 < argc)
+      per_family = std::atoi(argv[++i]);
+    else if (arg == "--seeds" && i + 1 < argc)
+      seeds = std::atoi(argv[++i]);
+    else if (arg == "--only" && i + 1 < argc)
+      only = std::atoi(argv[++i]);
+    else if (arg == "--reference" && i + 1 < argc)
+      reference_path = argv[++i];
+    else if (arg == "--recompute")
+      recompute = true;
+    else if (arg == "--trace")
+      trace = true;
+    else if (arg == "--dump" && i + 1 < argc)
+      dump = argv[++i];
   }
   nlohmann::json cache = nlohmann::json::object();
   if (std::ifstream in(reference_path); in && !recompute) in >> cache;
@@ -230,11 +238,16 @@ int main(int argc, char** argv) {
                 target.family.c_str(), target.bc.c_str(), reference, highest,
                 seeds > 1 ? fmt::format(" (seeds: {:.5f}..{:.5f})", lowest, highest).c_str() : "",
                 highest / reference, first.seconds, ok ? "" : "MISS");
-    if (!ok) misses.push_back(fmt::format("{}: reference {:.6f}, nauplius {:.6f}", target.bc, reference, highest));
+    if (!ok)
+      misses.push_back(
+          fmt::format("{}: reference {:.6f}, nauplius {:.6f}", target.bc, reference, highest));
     std::fflush(stdout);
   }
-  std::printf("\n%d/%d targets within 1e-3 of the direct multistart (or lower); median cold time %.3f s, max %.3f s\n",
-              within, compared, Median(times), times.empty() ? 0.0 : *std::max_element(times.begin(), times.end()));
+  std::printf(
+      "\n%d/%d targets within 1e-3 of the direct multistart (or lower); median cold time %.3f s, "
+      "max %.3f s\n",
+      within, compared, Median(times),
+      times.empty() ? 0.0 : *std::max_element(times.begin(), times.end()));
   for (const auto& m : misses) std::printf("miss: %s\n", m.c_str());
   return 0;
 }

@@ -9,8 +9,8 @@
 #include "nauplius/abnormal/abnormal_json.h"
 #include "nauplius/abnormal/reduced_flow_run.h"
 #include "nauplius/cli/command_support.h"
-#include "nauplius/hamiltonian/abnormal_flow.h"
 #include "nauplius/core/errors.h"
+#include "nauplius/hamiltonian/abnormal_flow.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 #include "nauplius/shooting/problem/value_expression.h"
 

@@ -27,7 +27,8 @@ void PrintText(const nlohmann::json& doc) {
   std::cout << fmt::format("second order ({} test): {} — {}\n", so["test"].get<std::string>(),
                            so["verdict"].get<std::string>(), so["reason"].get<std::string>());
   if (!so["first_conjugate_time"].is_null()) {
-    std::cout << fmt::format("first conjugate time {:.10g}\n", so["first_conjugate_time"].get<double>());
+    std::cout << fmt::format("first conjugate time {:.10g}\n",
+                             so["first_conjugate_time"].get<double>());
   }
   const nlohmann::json& fit = doc["elastica_fit"];
   if (fit["fitted"].get<bool>()) {

@@ -1,5 +1,7 @@
 // `nauplius atlas`: the energy over a grid of targets by continuation between neighbours
 // (docs/cli.md "atlas", docs/methods.md §M9), resumable through its output folder.
+#include "nauplius/cli/atlas_command.h"
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -10,7 +12,6 @@
 #include <numbers>
 #include <optional>
 
-#include "nauplius/cli/atlas_command.h"
 #include "nauplius/cli/command_support.h"
 #include "nauplius/cli/gnuplot.h"
 #include "nauplius/cli/problem_options.h"
@@ -22,10 +23,10 @@ namespace nauplius::cli {
 
 namespace {
 
-
 // The heat map of E with contour lines, and the θ-plane paths of four points from the centre
 // of the grid towards its right edge.
-void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p, const shooting::AtlasResult& r) {
+void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
+               const shooting::AtlasResult& r) {
   std::string map;
   for (int j = 0; j < r.ny; ++j) {
     for (int i = 0; i < r.nx; ++i) {
@@ -46,8 +47,8 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p, const s
   std::string s = "set terminal " + GnuplotTerminal(path, 1400, 620) + "\nset output @OUTPUT@\n";
   s += "set datafile missing '?'\nset multiplot layout 1,2\n";
   s += "set title " + GnuplotQuoted("energy over the grid: " + p.spec.bc_text) + " noenhanced\n";
-  s += "set xlabel " + GnuplotQuoted(p.x.name) + " noenhanced\nset ylabel " + GnuplotQuoted(p.y.name) +
-       " noenhanced\n";
+  s += "set xlabel " + GnuplotQuoted(p.x.name) + " noenhanced\nset ylabel " +
+       GnuplotQuoted(p.y.name) + " noenhanced\n";
   s += "set view map\nset size ratio -1\nset pm3d map\nset contour base\nset cntrparam levels 12\n"
        "unset clabel\nset key off\nset palette rgb 33,13,10\n";
   s += "splot @DATA0@ using 1:2:3 with pm3d, @DATA0@ using 1:2:3 with lines nosurface lc rgb "
@@ -61,7 +62,8 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p, const s
   RenderGnuplot(path, s, {map, legs.data()});
 }
 
-void PrintAtlas(const shooting::AtlasProblem& p, const shooting::AtlasRun& run, const std::string& out) {
+void PrintAtlas(const shooting::AtlasProblem& p, const shooting::AtlasRun& run,
+                const std::string& out) {
   const shooting::AtlasResult& r = run.result;
   double low = INFINITY, high = -INFINITY;
   int solved = 0;
@@ -77,17 +79,19 @@ void PrintAtlas(const shooting::AtlasProblem& p, const shooting::AtlasRun& run, 
                            solved, r.points.size());
   if (solved > 0) std::cout << fmt::format(", energy {:.10g} .. {:.10g}", low, high);
   std::cout << '\n';
-  std::cout << fmt::format("{} sites{}, {} tiles ({} from the log), {} rounds; {} global searches, "
-                           "{} neighbour continuations, {} improvements; {:.1f} s (thread-seconds: "
-                           "searches {:.0f}, continuations {:.0f})\n",
-                           r.sites, r.rotation_reduced ? " (one per distance: rotations)" : "",
-                           r.tiles, r.tiles_resumed, r.rounds, r.searches, r.neighbour_solves,
-                           r.improvements, r.seconds, r.search_seconds, r.continuation_seconds);
+  std::cout << fmt::format(
+      "{} sites{}, {} tiles ({} from the log), {} rounds; {} global searches, "
+      "{} neighbour continuations, {} improvements; {:.1f} s (thread-seconds: "
+      "searches {:.0f}, continuations {:.0f})\n",
+      r.sites, r.rotation_reduced ? " (one per distance: rotations)" : "", r.tiles, r.tiles_resumed,
+      r.rounds, r.searches, r.neighbour_solves, r.improvements, r.seconds, r.search_seconds,
+      r.continuation_seconds);
   if (run.dropped_records > 0) {
     std::cout << fmt::format("{} torn or unusable log lines dropped (their work was redone)\n",
                              run.dropped_records);
   }
-  if (!out.empty()) std::cout << fmt::format("written: {0}/atlas.csv, {0}/atlas.json, {0}/extremals/\n", out);
+  if (!out.empty())
+    std::cout << fmt::format("written: {0}/atlas.csv, {0}/atlas.json, {0}/extremals/\n", out);
   std::cout << r.message << '\n';
 }
 
@@ -95,8 +99,9 @@ std::function<void(const shooting::AtlasProgress&)> ProgressPrinter() {
   if (!isatty(STDERR_FILENO)) return {};
   return [](const shooting::AtlasProgress& p) {
     const std::string eta = p.eta_seconds >= 0.0 ? fmt::format("{:.0f} s", p.eta_seconds) : "-";
-    std::cerr << fmt::format("\r  atlas: {} {}/{}   sites solved {}/{}   elapsed {:.0f} s   ETA {}   ",
-                             p.stage, p.done, p.total, p.solved_sites, p.sites, p.seconds, eta)
+    std::cerr << fmt::format(
+                     "\r  atlas: {} {}/{}   sites solved {}/{}   elapsed {:.0f} s   ETA {}   ",
+                     p.stage, p.done, p.total, p.solved_sites, p.sites, p.seconds, eta)
               << std::flush;
   };
 }
@@ -107,16 +112,20 @@ int RunAtlasCommand(const AtlasCommandOptions& options, shooting::AtlasCluster* 
   const bool lead = !cluster || cluster->rank() == 0;
   options.output.Validate();
   if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg", ".pdf"});
-  if (options.problem.case_given) throw core::InputError("atlas takes --bc TEXT with the axis names as values, not --case");
-  if (!options.problem.bc_given || options.problem.bc.find_first_not_of(" \t\r\n") == std::string::npos) {
-    throw core::InputError("--bc TEXT is required, e.g. --bc \"x(T)=X, y(T)=Y, phi(T)=phi(0), stroke\"");
+  if (options.problem.case_given)
+    throw core::InputError("atlas takes --bc TEXT with the axis names as values, not --case");
+  if (!options.problem.bc_given ||
+      options.problem.bc.find_first_not_of(" \t\r\n") == std::string::npos) {
+    throw core::InputError(
+        "--bc TEXT is required, e.g. --bc \"x(T)=X, y(T)=Y, phi(T)=phi(0), stroke\"");
   }
-  if (options.grid.empty()) throw core::InputError("--grid is required, e.g. --grid \"X=-1:1:41, Y=-1:1:41\"");
+  if (options.grid.empty())
+    throw core::InputError("--grid is required, e.g. --grid \"X=-1:1:41, Y=-1:1:41\"");
   if (!(options.max_seconds >= 0.0) || !std::isfinite(options.max_seconds)) {
     throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
   }
-  const core::StopToken stop = options.max_seconds > 0.0 ? RunStopToken().WithDeadline(options.max_seconds)
-                                                          : RunStopToken();
+  const core::StopToken stop =
+      options.max_seconds > 0.0 ? RunStopToken().WithDeadline(options.max_seconds) : RunStopToken();
   const shooting::AtlasProblem problem =
       shooting::ResolveAtlasProblem(ProblemRequestOf(options.problem), options.grid);
   shooting::AtlasSettings settings;
@@ -160,28 +169,37 @@ void AddAtlasOptions(CLI::App& command_app, AtlasCommandOptions& atlas_options) 
   options->integration.rtol = shooting::kShootingRtol;
   options->integration.atol = shooting::kShootingAtol;
   AddProblemOptions(*command, options->problem);
-  command->add_option("--grid", options->grid, "The two axes named in --bc: \"X=FROM:TO:COUNT, Y=FROM:TO:COUNT\"")
+  command
+      ->add_option("--grid", options->grid,
+                   "The two axes named in --bc: \"X=FROM:TO:COUNT, Y=FROM:TO:COUNT\"")
       ->type_name("TEXT");
-  command->add_option("--out", options->out,
-                      "Folder for atlas.log (resumable), atlas.csv, atlas.json and extremals/")
+  command
+      ->add_option("--out", options->out,
+                   "Folder for atlas.log (resumable), atlas.csv, atlas.json and extremals/")
       ->type_name("DIR");
-  command->add_option("--tile", options->tile, "Tile edge in grid points (one global search per tile)")
+  command
+      ->add_option("--tile", options->tile, "Tile edge in grid points (one global search per tile)")
       ->default_val(shooting::kDefaultAtlasTile);
-  command->add_option("--max-rounds", options->max_rounds,
-                      "Rounds that pass lower branches across tiles (0: none)")
+  command
+      ->add_option("--max-rounds", options->max_rounds,
+                   "Rounds that pass lower branches across tiles (0: none)")
       ->default_val(100);
   command->add_flag("--no-rotation", options->no_rotation,
                     "Solve every point, even where rotations of the plane make distances enough");
   command->add_flag("--second-order", options->second_order,
                     "Second-order verdict of every point (docs/methods.md §M8)");
   AddSearchOptions(*command, options->search);
-  command->add_option("--max-iterations", options->max_iterations,
-                      "Levenberg-Marquardt iterations per local solve")
+  command
+      ->add_option("--max-iterations", options->max_iterations,
+                   "Levenberg-Marquardt iterations per local solve")
       ->default_val(100);
-  command->add_option("--max-seconds", options->max_seconds,
-                      "Time budget for the whole run (0: none); what is done is kept in --out")
+  command
+      ->add_option("--max-seconds", options->max_seconds,
+                   "Time budget for the whole run (0: none); what is done is kept in --out")
       ->default_val(kDefaultSweepSeconds);
-  command->add_option("--plot", options->plot, "Heat map and leg paths (FILE.png, FILE.svg or FILE.pdf)")
+  command
+      ->add_option("--plot", options->plot,
+                   "Heat map and leg paths (FILE.png, FILE.svg or FILE.pdf)")
       ->type_name("FILE");
   AddIntegrationOptions(*command, options->integration);
   AddOutputOptions(*command, options->output);

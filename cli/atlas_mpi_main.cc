@@ -54,15 +54,19 @@ class MpiCluster final : public nauplius::shooting::AtlasCluster {
 
   std::vector<std::string> AllGather(const std::string& mine) override {
     const int length = static_cast<int>(mine.size());
-    std::vector<int> lengths(static_cast<std::size_t>(size_)), offsets(static_cast<std::size_t>(size_));
+    std::vector<int> lengths(static_cast<std::size_t>(size_)),
+        offsets(static_cast<std::size_t>(size_));
     MPI_Allgather(&length, 1, MPI_INT, lengths.data(), 1, MPI_INT, MPI_COMM_WORLD);
     int total = 0;
-    for (int r = 0; r < size_; ++r) offsets[std::size_t(r)] = total, total += lengths[std::size_t(r)];
+    for (int r = 0; r < size_; ++r)
+      offsets[std::size_t(r)] = total, total += lengths[std::size_t(r)];
     std::string all(std::size_t(total), '\0');
-    MPI_Allgatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR,
-                   MPI_COMM_WORLD);
+    MPI_Allgatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(),
+                   MPI_CHAR, MPI_COMM_WORLD);
     std::vector<std::string> out;
-    for (int r = 0; r < size_; ++r) out.push_back(all.substr(std::size_t(offsets[std::size_t(r)]), std::size_t(lengths[std::size_t(r)])));
+    for (int r = 0; r < size_; ++r)
+      out.push_back(
+          all.substr(std::size_t(offsets[std::size_t(r)]), std::size_t(lengths[std::size_t(r)])));
     return out;
   }
 
@@ -92,8 +96,10 @@ int main(int argc, char** argv) {
       status = cli::RunAtlasCommand(options, &cluster);
     } catch (const CLI::ParseError& e) {
       // Every rank parses the same arguments, so every rank ends here: rank 0 speaks.
-      if (lead) status = app.exit(e);
-      else status = e.get_exit_code();
+      if (lead)
+        status = app.exit(e);
+      else
+        status = e.get_exit_code();
       if (status != 0) status = cli::kExitBadInput;
     } catch (const core::InputError& e) {
       if (lead) std::cerr << "nauplius-atlas: " << e.what() << '\n';

@@ -39,7 +39,8 @@ void AddOutputOptions(CLI::App& command, OutputOptions& options) {
 
 void EmitJson(const OutputOptions& options, const nlohmann::json& document) {
   // Non-finite numbers (an unconverged residual) become null, as JSON has no infinity.
-  const std::string text = document.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + '\n';
+  const std::string text =
+      document.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + '\n';
   if (options.json_path == "-") {
     std::cout << text << std::flush;
     if (!std::cout) throw core::IoError("cannot write JSON to standard output");

@@ -25,10 +25,11 @@ std::string FigureData(const shooting::Extremal& extremal) {
   const shooting::TrajectoryTable table = shooting::Trajectory(extremal);
   std::string data;
   for (const auto& row : table.rows) {
-    for (std::size_t i = 0; i < row.size(); ++i) data += fmt::format("{}{:.12g}", i ? "," : "", row[i]);
+    for (std::size_t i = 0; i < row.size(); ++i)
+      data += fmt::format("{}{:.12g}", i ? "," : "", row[i]);
     const int arc = static_cast<int>(row.back());
-    const bool boundary = extremal.structure.arcs[std::size_t(arc)].kind ==
-                          shooting::ArcKind::kBoundary;
+    const bool boundary =
+        extremal.structure.arcs[std::size_t(arc)].kind == shooting::ArcKind::kBoundary;
     data += boundary ? ",1\n" : ",0\n";
   }
   return data;
@@ -87,7 +88,8 @@ void PrintExtremal(std::ostream& out, const shooting::ProblemSpec& spec,
   const shooting::ArcStructure& s = extremal.structure;
   if (!s.unconstrained()) {
     for (int a = 0; a < s.arc_count(); ++a) {
-      const double t0 = s.arc_start(a, spec.problem.horizon), t1 = s.arc_end(a, spec.problem.horizon);
+      const double t0 = s.arc_start(a, spec.problem.horizon),
+                   t1 = s.arc_end(a, spec.problem.horizon);
       out << fmt::format("  arc {}: {:<20} t in [{:.10g}, {:.10g}]\n", a + 1,
                          s.arcs[a].kind == shooting::ArcKind::kInterior
                              ? std::string("interior")

@@ -10,9 +10,9 @@
 #include <optional>
 
 #include "nauplius/cli/command_support.h"
-#include "nauplius/shooting/io/csv_table.h"
-#include "nauplius/hamiltonian/flow_run.h"
 #include "nauplius/core/errors.h"
+#include "nauplius/hamiltonian/flow_run.h"
+#include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 #include "nauplius/shooting/problem/value_expression.h"

@@ -174,8 +174,10 @@ void LegPaths::Add(const shooting::Extremal& extremal) {
 }
 
 std::string LegPaths::PanelCommands(const std::string& title) const {
-  std::string s = "set title " + GnuplotQuoted(title) + "\nset xlabel 'theta1'\nset ylabel 'theta2'\n";
-  s += "set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb 'black' lw 2\nset size ratio -1\n";
+  std::string s =
+      "set title " + GnuplotQuoted(title) + "\nset xlabel 'theta1'\nset ylabel 'theta2'\n";
+  s += "set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb 'black' lw 2\nset size ratio "
+       "-1\n";
   s += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", range_[0] - 0.3, range_[1] + 0.3,
                    range_[2] - 0.3, range_[3] + 0.3);
   return s + "s1 = 2*atan(2.0)\n";

@@ -35,7 +35,8 @@ void AddProblemOptions(CLI::App& command, ProblemOptions& options) {
             options.segments = segments;
             options.segments_given = true;
           },
-          "Number of shooting segments K (default: with shoot --guess a JSON guess's own equal grid, else "
+          "Number of shooting segments K (default: with shoot --guess a JSON guess's own equal "
+          "grid, else "
           "chosen from the problem, at least 20; refined when a solve ends close to convergence)")
       ->type_name("K");
   command.add_option("--examples", options.examples, "Folder of the case files")->type_name("DIR");

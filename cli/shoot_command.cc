@@ -14,8 +14,8 @@
 #include "nauplius/cli/problem_options.h"
 #include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/files.h"
-#include "nauplius/shooting/io/shoot_run.h"
 #include "nauplius/shooting/io/result_json.h"
+#include "nauplius/shooting/io/shoot_run.h"
 #include "nauplius/shooting/search/global_search.h"
 #include "nauplius/shooting/solver/extremal.h"
 
@@ -68,8 +68,10 @@ int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
                                shooting::SecondOrderVerdictName(so->verdict), so->reason);
     }
     if (report.extremals.size() > 1) {
-      std::cout << fmt::format("{} distinct converged extremals (energy):", report.extremals.size());
-      for (const shooting::Extremal* e : report.extremals) std::cout << fmt::format(" {:.10g}", e->energy());
+      std::cout << fmt::format("{} distinct converged extremals (energy):",
+                               report.extremals.size());
+      for (const shooting::Extremal* e : report.extremals)
+        std::cout << fmt::format(" {:.10g}", e->energy());
       std::cout << '\n';
     }
   }
@@ -90,10 +92,11 @@ std::function<void(const shooting::SearchProgress&)> SearchProgressPrinter() {
   return [](const shooting::SearchProgress& p) {
     const std::string best = p.converged > 0 ? fmt::format("{:.8g}", p.best_energy) : "-";
     // The stage's ETA is an upper bound: the stop rule usually ends the search sooner.
-    std::cerr << fmt::format("\r  global search: {:<10} {} (of at most {})   converged {}   "
-                             "best E {}   {:.1f} s (stage ≤ {:.0f} s more)   ",
-                             p.stage, p.done, p.total, p.converged, best, p.elapsed,
-                             std::max(0.0, p.stage_eta))
+    std::cerr << fmt::format(
+                     "\r  global search: {:<10} {} (of at most {})   converged {}   "
+                     "best E {}   {:.1f} s (stage ≤ {:.0f} s more)   ",
+                     p.stage, p.done, p.total, p.converged, best, p.elapsed,
+                     std::max(0.0, p.stage_eta))
               << std::flush;
   };
 }
@@ -104,16 +107,17 @@ int RunShoot(const ShootOptions& options) {
     throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
   }
   // The deadline covers the whole run from here: search, local solves, verification.
-  const core::StopToken stop = options.max_seconds > 0.0
-                                   ? RunStopToken().WithDeadline(options.max_seconds)
-                                   : RunStopToken();
+  const core::StopToken stop =
+      options.max_seconds > 0.0 ? RunStopToken().WithDeadline(options.max_seconds) : RunStopToken();
   const shooting::ProblemSpec spec = ResolveProblem(options.problem);
   shooting::ShootSettings settings;
   settings.integrator = options.integration.ToIntegrator();
   settings.search = options.search;
   settings.search.progress = SearchProgressPrinter();
   if (options.trace) {
-    settings.search.trace = [](const std::string& line) { std::cerr << "  trace: " << line << '\n'; };
+    settings.search.trace = [](const std::string& line) {
+      std::cerr << "  trace: " << line << '\n';
+    };
   }
   settings.max_iterations = options.max_iterations;
   settings.segments_given = options.problem.segments_given;
@@ -122,11 +126,12 @@ int RunShoot(const ShootOptions& options) {
   settings.require_local_min = options.require_local_min;
   settings.conjugate_scan_horizon = options.conjugate_horizon;
   if (settings.require_local_min && !settings.second_order) {
-    throw core::InputError("--require-local-min needs the second-order test (drop --no-second-order)");
+    throw core::InputError(
+        "--require-local-min needs the second-order test (drop --no-second-order)");
   }
   if (!(options.conjugate_horizon >= 0.0) || options.conjugate_horizon > shooting::kMaxHorizon) {
-    throw core::InputError(fmt::format("--conjugate-horizon must be in [0, {:g}]",
-                                       shooting::kMaxHorizon));
+    throw core::InputError(
+        fmt::format("--conjugate-horizon must be in [0, {:g}]", shooting::kMaxHorizon));
   }
   if (isatty(STDERR_FILENO)) settings.lm_progress = PrintLmProgress;
   std::optional<std::string> guess_text;
@@ -154,8 +159,9 @@ void RegisterShootCommand(CLI::App& app, int& exit_status) {
   AddSearchOptions(*command, options->search);
   command->add_flag("--trace", options->trace,
                     "Global search: print each stage (candidates, solves, homotopies) to stderr");
-  command->add_option("--max-seconds", options->max_seconds,
-                      "Hard time budget for the whole run (0: none); the best so far is returned")
+  command
+      ->add_option("--max-seconds", options->max_seconds,
+                   "Hard time budget for the whole run (0: none); the best so far is returned")
       ->default_val(kDefaultShootSeconds);
   command
       ->add_option("--max-iterations", options->max_iterations,

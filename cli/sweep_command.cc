@@ -12,11 +12,11 @@
 #include "nauplius/cli/gnuplot.h"
 #include "nauplius/cli/problem_options.h"
 #include "nauplius/core/errors.h"
-#include "nauplius/shooting/search/sweep.h"
 #include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/io/guess_file.h"
 #include "nauplius/shooting/io/result_json.h"
+#include "nauplius/shooting/search/sweep.h"
 
 namespace nauplius::cli {
 
@@ -45,15 +45,18 @@ void PlotSweep(const std::string& path, const std::string& vary,
                const shooting::ContinuationResult& r) {
   const std::string terminal = GnuplotTerminal(path, 1400, 600);
   std::string curve, marks = "0 0 -1\n";  // a mark row keeps the file non-empty
-  for (const auto& point : r.points) curve += fmt::format("{:.17g} {:.17g}\n", point.value, point.extremal.energy());
+  for (const auto& point : r.points)
+    curve += fmt::format("{:.17g} {:.17g}\n", point.value, point.extremal.energy());
   for (const auto& f : r.folds) marks += fmt::format("{:.17g} {:.17g} 1\n", f.value, f.energy);
-  for (const auto& b : r.branch_points) marks += fmt::format("{:.17g} {:.17g} 2\n", b.value, b.energy);
+  for (const auto& b : r.branch_points)
+    marks += fmt::format("{:.17g} {:.17g} 2\n", b.value, b.energy);
   LegPaths legs;
   const std::size_t count = std::min<std::size_t>(5, r.points.size());
   for (std::size_t j = 0; j < count; ++j) {
     legs.Add(r.points[count > 1 ? j * (r.points.size() - 1) / (count - 1) : 0].extremal);
   }
-  std::string s = "set terminal " + terminal + "\nset output @OUTPUT@\nset grid\nset multiplot layout 1,2\n";
+  std::string s =
+      "set terminal " + terminal + "\nset output @OUTPUT@\nset grid\nset multiplot layout 1,2\n";
   s += "set title 'energy along the branch (folds: triangles, branch points: circles)'\n";
   s += "set xlabel " + GnuplotQuoted(vary) + "\nset ylabel 'energy'\nset key off\n";
   s += "plot @DATA0@ with linespoints lw 2 pt 7 ps 0.5, @DATA1@ using 1:($3==1?$2:1/0) with "
@@ -61,7 +64,8 @@ void PlotSweep(const std::string& path, const std::string& vary,
        "rgb 'blue'\n";
   s += legs.PanelCommands("leg paths of sample points, box and singular lines");
   s += "plot for [k=-3:3] x+2*pi*k lc rgb 'gray' dt 3, for [k=-3:3] x+s1+2*pi*k lc rgb 'red' dt "
-       "2, for [k=-3:3] x-s1+2*pi*k lc rgb 'red' dt 2, for [i=0:4] @DATA2@ index i with lines lw 2\n";
+       "2, for [k=-3:3] x-s1+2*pi*k lc rgb 'red' dt 2, for [i=0:4] @DATA2@ index i with lines lw "
+       "2\n";
   s += "unset multiplot\n";
   const std::string paths = legs.data();
   RenderGnuplot(path, s, {curve.empty() ? "0 0\n" : curve, marks, paths.empty() ? "0 0\n" : paths});
@@ -77,11 +81,11 @@ void WriteGridCsv(const std::string& path, const shooting::ContinuationResult& r
     for (int i = 0; i < 10; ++i) row.push_back(p.extremal.nodes(i, 0));
     rows.push_back(std::move(row));
   }
-  shooting::WriteCsv(path,
-                     {"value", "energy", "residual", "box_violation", "converged", "x_0", "y_0",
-                      "phi_0", "theta1_0", "theta2_0", "px_0", "py_0", "pphi_0", "ptheta1_0",
-                      "ptheta2_0"},
-                     rows);
+  shooting::WriteCsv(
+      path,
+      {"value", "energy", "residual", "box_violation", "converged", "x_0", "y_0", "phi_0",
+       "theta1_0", "theta2_0", "px_0", "py_0", "pphi_0", "ptheta1_0", "ptheta2_0"},
+      rows);
 }
 
 void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
@@ -94,9 +98,10 @@ void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
                              p.extremal.verification.box_violation,
                              p.extremal.converged() ? "yes" : "NO");
   }
-  std::cout << fmt::format("{} of {} grid values reached; the branch path has {} points "
-                           "(JSON \"points\")\n",
-                           r.grid.size(), c.steps + 1, r.points.size());
+  std::cout << fmt::format(
+      "{} of {} grid values reached; the branch path has {} points "
+      "(JSON \"points\")\n",
+      r.grid.size(), c.steps + 1, r.points.size());
   for (const auto& f : r.folds) {
     std::cout << fmt::format("fold near {} = {:.8g} (energy {:.8g})\n", vary, f.value, f.energy);
   }
@@ -105,8 +110,10 @@ void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
   }
   for (const auto& j : r.jumps) {
     if (std::isnan(j.from_energy)) {
-      std::cout << fmt::format("the branch gave no converged point at {} = {:.8g}; the global "
-                               "search gave {:.10g}\n", vary, j.value, j.to_energy);
+      std::cout << fmt::format(
+          "the branch gave no converged point at {} = {:.8g}; the global "
+          "search gave {:.10g}\n",
+          vary, j.value, j.to_energy);
       continue;
     }
     std::cout << fmt::format(
@@ -160,11 +167,11 @@ int RunSweep(const SweepOptions& options) {
   if (!(options.max_seconds >= 0.0) || !std::isfinite(options.max_seconds)) {
     throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
   }
-  const core::StopToken stop = options.max_seconds > 0.0
-                                   ? RunStopToken().WithDeadline(options.max_seconds)
-                                   : RunStopToken();
+  const core::StopToken stop =
+      options.max_seconds > 0.0 ? RunStopToken().WithDeadline(options.max_seconds) : RunStopToken();
   const shooting::ProblemSpec spec = ResolveProblem(options.problem);
-  if (options.vary.empty()) throw core::InputError("--vary LHS is required (e.g. --vary \"phi(T)\")");
+  if (options.vary.empty())
+    throw core::InputError("--vary LHS is required (e.g. --vary \"phi(T)\")");
   shooting::SweepRequest request;
   request.equation = spec.problem.bc.FindEquation(options.vary);
   request.continuation = MakeContinuationOptions(options, stop);
@@ -187,7 +194,8 @@ int RunSweep(const SweepOptions& options) {
   if (outcome.started && options.csv) WriteGridCsv(*options.csv, r);
   if (outcome.started && options.plot && !interrupted) PlotSweep(*options.plot, options.vary, r);
   if (!options.output.text()) {
-    nlohmann::json doc = shooting::SweepJson(spec, options.vary, options.method, outcome, options.probe_every);
+    nlohmann::json doc =
+        shooting::SweepJson(spec, options.vary, options.method, outcome, options.probe_every);
     if (!outcome.started) {
       doc["status"] = "no_start";
       doc["reason"] = outcome.reason;
@@ -240,10 +248,12 @@ void RegisterSweepCommand(CLI::App& app, int& exit_status) {
                       "Stop after this many points (0: 20 x steps, at least 400)");
   command->add_option("--seed", options->seed, "Seed of the global searches")->default_val(1);
   command->add_option("--threads", options->threads, "Worker threads")->default_val(2);
-  command->add_option("--max-seconds", options->max_seconds,
-                      "Hard time budget for the whole sweep (0: none)")
+  command
+      ->add_option("--max-seconds", options->max_seconds,
+                   "Hard time budget for the whole sweep (0: none)")
       ->default_val(kDefaultSweepSeconds);
-  command->add_option("--csv", options->csv, "Write one row per grid value reached to FILE")->type_name("FILE");
+  command->add_option("--csv", options->csv, "Write one row per grid value reached to FILE")
+      ->type_name("FILE");
   command
       ->add_option("--plot", options->plot,
                    "Plot energy vs the parameter and leg paths (FILE.png|.svg|.pdf)")

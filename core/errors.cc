@@ -7,8 +7,8 @@ namespace nauplius::core::internal {
 
 void AbortOnBrokenInvariant(const char* condition, const char* file, int line,
                             const std::string& message) {
-  std::fprintf(stderr, "nauplius: internal error at %s:%d: invariant '%s' broken: %s\n", file,
-               line, condition, message.c_str());
+  std::fprintf(stderr, "nauplius: internal error at %s:%d: invariant '%s' broken: %s\n", file, line,
+               condition, message.c_str());
   std::abort();
 }
 

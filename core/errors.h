@@ -40,10 +40,10 @@ namespace internal {
 // Aborts with "file:line: invariant 'condition' broken: message" when condition is false, in
 // every build type (unlike assert). For conditions the library itself guarantees, never for
 // user input.
-#define NAUPLIUS_DEMAND(condition, message)                                                   \
-  do {                                                                                        \
-    if (!(condition)) {                                                                       \
-      ::nauplius::core::internal::AbortOnBrokenInvariant(#condition, __FILE__, __LINE__,      \
-                                                         (message));                          \
-    }                                                                                         \
+#define NAUPLIUS_DEMAND(condition, message)                                              \
+  do {                                                                                   \
+    if (!(condition)) {                                                                  \
+      ::nauplius::core::internal::AbortOnBrokenInvariant(#condition, __FILE__, __LINE__, \
+                                                         (message));                     \
+    }                                                                                    \
   } while (false)

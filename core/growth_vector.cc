@@ -48,7 +48,7 @@ GrowthVector SmallGrowthVector(const SwimmerModel& model,
   ValidateModel(model);
   if (q.size() != model.state_dim()) {
     throw core::InputError("state must have " + std::to_string(model.state_dim()) +
-                                " components, got " + std::to_string(q.size()));
+                           " components, got " + std::to_string(q.size()));
   }
   const int dim = model.state_dim();
   GrowthVector result;

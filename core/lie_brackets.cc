@@ -28,15 +28,15 @@ Eigen::VectorXd EvaluateBracket(const SwimmerModel& model, const std::vector<int
   ValidateModel(model);
   if (q.size() != model.state_dim()) {
     throw core::InputError("state must have " + std::to_string(model.state_dim()) +
-                                " components, got " + std::to_string(q.size()));
+                           " components, got " + std::to_string(q.size()));
   }
   if (word.empty() || static_cast<int>(word.size()) > kMaxBracketLength) {
     throw core::InputError("bracket length must be 1.." + std::to_string(kMaxBracketLength));
   }
   for (int leg : word) {
     if (leg < 0 || leg >= model.legs) {
-      throw core::InputError("bracket word refers to leg " + std::to_string(leg + 1) +
-                                  " of a " + std::to_string(model.legs) + "-leg model");
+      throw core::InputError("bracket word refers to leg " + std::to_string(leg + 1) + " of a " +
+                             std::to_string(model.legs) + "-leg model");
     }
   }
   const Eigen::VectorXd qc = q;

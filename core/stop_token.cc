@@ -1,7 +1,7 @@
 #include "nauplius/core/stop_token.h"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace nauplius::core {
@@ -14,9 +14,8 @@ StopToken StopToken::After(double seconds, const std::atomic<bool>* cancel) {
     // Beyond ~292 years a steady_clock duration overflows; such deadlines mean "never".
     constexpr double kLongest = 1e9;
     if (seconds < kLongest) {
-      token.state_->deadline =
-          Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                             std::chrono::duration<double>(seconds));
+      token.state_->deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                  std::chrono::duration<double>(seconds));
     }
   }
   return token;

@@ -9,8 +9,8 @@ namespace nauplius::core {
 
 void ValidateModel(const SwimmerModel& model) {
   if (model.legs < 1 || model.legs > kMaxLegs) {
-    throw core::InputError("number of legs must be in 1.." + std::to_string(kMaxLegs) +
-                                ", got " + std::to_string(model.legs));
+    throw core::InputError("number of legs must be in 1.." + std::to_string(kMaxLegs) + ", got " +
+                           std::to_string(model.legs));
   }
   if (!(model.rotational_resistance > 0.0)) {
     throw core::InputError("rotational resistance M33 must be positive");
@@ -22,8 +22,8 @@ void CheckStateSize(const SwimmerModel& model, Eigen::Index size) {
   ValidateModel(model);
   if (size != model.state_dim()) {
     throw core::InputError("state must have " + std::to_string(model.state_dim()) +
-                                " components for " + std::to_string(model.legs) + " legs, got " +
-                                std::to_string(size));
+                           " components for " + std::to_string(model.legs) + " legs, got " +
+                           std::to_string(size));
   }
 }
 }  // namespace

@@ -3,7 +3,6 @@
 #include <stdexcept>
 
 #include "nauplius/core/errors.h"
-
 #include "nauplius/hamiltonian/hamiltonian_ad.h"
 #include "nauplius/hamiltonian/hamiltonian_values.h"
 

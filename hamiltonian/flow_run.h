@@ -4,9 +4,8 @@
 // the trajectory at equal times and the state-transition matrix.
 #pragma once
 
-#include <functional>
-
 #include <Eigen/Core>
+#include <functional>
 #include <vector>
 
 #include "nauplius/hamiltonian/normal_flow.h"
@@ -18,10 +17,10 @@ struct FlowRun {
   IntegrationStatus stm_status;  // of the sensitivity pass (when requested)
   Eigen::VectorXd z_end;         // z(T)
   double h0 = 0.0;
-  double h_drift = 0.0;          // max |H(t) − H(0)| over the steps
-  double energy = 0.0;           // 2·H(0)·T
+  double h_drift = 0.0;  // max |H(t) − H(0)| over the steps
+  double energy = 0.0;   // 2·H(0)·T
   double energy_quadrature = 0.0;
-  Eigen::MatrixXd stm;           // ∂z(T)/∂z(0), 10 × 10, when requested
+  Eigen::MatrixXd stm;  // ∂z(T)/∂z(0), 10 × 10, when requested
   // Rows t, z (10 values), u1, u2, H at samples + 1 equal times (none when samples = 0).
   std::vector<std::vector<double>> samples;
   bool ok() const { return status.ok() && stm_status.ok(); }

@@ -92,8 +92,8 @@ double FieldComponent(const ModelJet<Legs>& jet, int i, int k) {
 inline double ActiveFactor(unsigned active, int leg) { return (active >> leg) & 1u ? 1.0 : 0.0; }
 
 template <int Legs>
-void VectorFieldKernel(const core::SwimmerModel& model, unsigned active, const double* z,
-                       double* f, double* jacobian) {
+void VectorFieldKernel(const core::SwimmerModel& model, unsigned active, const double* z, double* f,
+                       double* jacobian) {
   constexpr int kState = 3 + Legs, kDim = 2 * kState, kVars = Legs + 1;
   ModelJet<Legs> jet;
   if (jacobian) {

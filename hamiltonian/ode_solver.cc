@@ -358,7 +358,8 @@ struct OdeSolver::Impl {
   IntegrationStatus Reinitialize(double t0, const double* y0, const double* s0) {
     void* mem = cvode.get();
     std::memcpy(N_VGetArrayPointer(y.get()), y0, sizeof(double) * shape.dim);
-    if (int f = CVodeReInit(mem, t0, y.get()); f != CV_SUCCESS) return SetupFailure("CVodeReInit", f);
+    if (int f = CVodeReInit(mem, t0, y.get()); f != CV_SUCCESS)
+      return SetupFailure("CVodeReInit", f);
     if (shape.quadratures > 0) {
       N_VConst(0.0, quadrature.get());
       if (int f = CVodeQuadReInit(mem, quadrature.get()); f != CV_SUCCESS) {
@@ -388,7 +389,8 @@ struct OdeSolver::Impl {
     if (int f = CVodeSetMaxNumSteps(mem, options.max_steps); f != CV_SUCCESS) {
       return SetupFailure("CVodeSetMaxNumSteps", f);
     }
-    if (int f = CVodeSetStopTime(mem, t1); f != CV_SUCCESS) return SetupFailure("CVodeSetStopTime", f);
+    if (int f = CVodeSetStopTime(mem, t1); f != CV_SUCCESS)
+      return SetupFailure("CVodeSetStopTime", f);
     return {};
   }
 
@@ -427,8 +429,9 @@ struct OdeSolver::Impl {
       long steps = 0;
       CVodeGetNumSteps(mem, &steps);
       if (steps >= options.max_steps) {
-        last_error = "at t = " + std::to_string(t) + ", max_steps = " +
-                     std::to_string(options.max_steps) + " taken before reaching tout";
+        last_error = "at t = " + std::to_string(t) +
+                     ", max_steps = " + std::to_string(options.max_steps) +
+                     " taken before reaching tout";
         return CV_TOO_MUCH_WORK;
       }
     }
@@ -445,11 +448,10 @@ struct OdeSolver::Impl {
     if (shape.sensitivities > 0) CVodeGetSensNumRhsEvals(mem, &status.sensitivity_rhs_evaluations);
     std::memcpy(out, N_VGetArrayPointer(y.get()), sizeof(double) * n);
     if (flag < 0) {
-      status.code = options.stop.stop_requested() ? IntegrationStatus::Code::kStopped
-                                                   : CodeOfFlag(flag);
+      status.code =
+          options.stop.stop_requested() ? IntegrationStatus::Code::kStopped : CodeOfFlag(flag);
       status.cvodes_flag = flag;
-      status.message =
-          last_error.empty() ? std::string(CVodeGetReturnFlagName(flag)) : last_error;
+      status.message = last_error.empty() ? std::string(CVodeGetReturnFlagName(flag)) : last_error;
       return;
     }
     if (shape.sensitivities > 0 && CVodeGetSens(mem, &t, sensitivities.get()) == CV_SUCCESS) {

@@ -13,18 +13,17 @@ namespace nauplius::hamiltonian {
 void ValidateLegPath(const LegPath& path) {
   if (path.times.size() < 2) throw core::InputError("leg path needs at least 2 rows");
   if (path.angles.rows() != path.times.size()) {
-    throw core::InputError("leg path has " + std::to_string(path.times.size()) +
-                                " times but " + std::to_string(path.angles.rows()) +
-                                " rows of angles");
+    throw core::InputError("leg path has " + std::to_string(path.times.size()) + " times but " +
+                           std::to_string(path.angles.rows()) + " rows of angles");
   }
   for (Eigen::Index k = 0; k < path.times.size(); ++k) {
     if (!std::isfinite(path.times[k]) || !path.angles.row(k).allFinite()) {
       throw core::InputError("leg path row " + std::to_string(k + 1) +
-                                  " has a value that is not a finite number");
+                             " has a value that is not a finite number");
     }
     if (k > 0 && !(path.times[k] > path.times[k - 1])) {
-      throw core::InputError("leg path times must increase strictly (row " +
-                                  std::to_string(k + 1) + ")");
+      throw core::InputError("leg path times must increase strictly (row " + std::to_string(k + 1) +
+                             ")");
     }
   }
 }
@@ -70,8 +69,7 @@ StrokeResult SimulateStroke(
   ValidateLegPath(path);
   if (path.angles.cols() != model.legs) {
     throw core::InputError("leg path has " + std::to_string(path.angles.cols()) +
-                                " angle columns for a " + std::to_string(model.legs) +
-                                "-leg model");
+                           " angle columns for a " + std::to_string(model.legs) + "-leg model");
   }
   if (!pose0.allFinite()) throw core::InputError("initial pose is not finite");
   StrokeProblem problem(model);

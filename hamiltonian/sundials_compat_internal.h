@@ -27,16 +27,16 @@ inline int CreateContext(SUNContext* context) { return SUNContext_Create(nullptr
 inline void ForwardSundialsError(int /*line*/, const char* function, const char* /*file*/,
                                  const char* message, SUNErrCode /*code*/, void* sink,
                                  SUNContext /*context*/) {
-  *static_cast<std::string*>(sink) = std::string(function ? function : "") + ": " +
-                                     (message ? message : "");
+  *static_cast<std::string*>(sink) =
+      std::string(function ? function : "") + ": " + (message ? message : "");
 }
 inline int CaptureErrors(SUNContext context, void* /*cvode_memory*/, std::string* sink) {
   if (SUNContext_ClearErrHandlers(context) != SUN_SUCCESS) return -1;
   return SUNContext_PushErrHandler(context, ForwardSundialsError, sink) == SUN_SUCCESS ? 0 : -1;
 }
 #else
-inline void ForwardCvodesError(int /*code*/, const char* module, const char* function, char* message,
-                               void* sink) {
+inline void ForwardCvodesError(int /*code*/, const char* module, const char* function,
+                               char* message, void* sink) {
   *static_cast<std::string*>(sink) = std::string(module ? module : "") + "/" +
                                      (function ? function : "") + ": " + (message ? message : "");
 }

@@ -12,7 +12,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-30}
 ./scripts/configure-sanitize.sh
-targets=(bc_text value_expression guess_file csv_table)
+targets=(bc_text value_expression guess_file csv_table case_file)
 cmake --build build-sanitize -j2 --target "${targets[@]/#/fuzz_}"
 mkdir -p build-sanitize/crashes
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages nauplius builds against (as root, or through sudo); clang and
-# its runtime for the fuzzers (scripts/fuzz.sh).
+# its runtime for the fuzzers (scripts/fuzz.sh), clang-format for scripts/format.sh.
 set -euo pipefail
 packages=(
   build-essential cmake
@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   gnuplot-nox
   libopenmpi-dev openmpi-bin
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
   python3-dev pybind11-dev python3-numpy python3-matplotlib python3-pytest
 )
 if [ "$(id -u)" -eq 0 ]; then as_root=(); else as_root=(sudo); fi

@@ -8,6 +8,7 @@ function(nauplius_add_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     NAUPLIUS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    NAUPLIUS_EXAMPLES_DIR="${CMAKE_SOURCE_DIR}/examples"
     NAUPLIUS_EXECUTABLE="$<TARGET_FILE:nauplius>")
   # NO_PRETTY_VALUES: parameterized cases are named by their suffix, not by the bytes of GetParam().
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES)
@@ -16,6 +17,7 @@ endfunction()
 nauplius_add_test(core_tests
   SOURCES core/dual_test.cc core/swimmer_model_test.cc core/lie_brackets_test.cc
           core/growth_vector_test.cc core/leg_box_test.cc core/thread_pool_test.cc
+          core/stop_token_test.cc
   LIBS nauplius::core)
 
 nauplius_add_test(cli_tests
@@ -28,6 +30,7 @@ add_dependencies(cli_tests nauplius)
 nauplius_add_test(hamiltonian_tests
   SOURCES hamiltonian/normal_hamiltonian_test.cc hamiltonian/normal_flow_test.cc
           hamiltonian/prescribed_stroke_test.cc hamiltonian/abnormal_flow_test.cc
+          hamiltonian/ode_solver_test.cc
   LIBS nauplius::hamiltonian)
 nauplius_add_test(allocation_tests
   SOURCES hamiltonian/allocation_test.cc
@@ -37,8 +40,9 @@ nauplius_add_test(shooting_tests
   SOURCES shooting/problem/boundary_conditions_test.cc shooting/problem/value_expression_test.cc
           shooting/problem/symmetries_test.cc shooting/search/candidates_test.cc
           shooting/solver/multiple_shooting_test.cc shooting/solver/constructed_multi_arc_test.cc
+          shooting/solver/verification_test.cc
           shooting/search/direct_transcription_test.cc shooting/search/box_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
-          shooting/search/atlas_test.cc
+          shooting/search/atlas_test.cc shooting/io/case_file_test.cc
           shooting/continuation/continuation_test.cc
           shooting/analysis/second_order_test.cc
   LIBS nauplius::shooting_io)

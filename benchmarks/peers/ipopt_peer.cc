@@ -84,8 +84,8 @@ class StrokeNlp : public Ipopt::TNLP {
   std::vector<double> solution;
   double objective = 0.0;
 
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac,
-                    Ipopt::Index& nnz_hess, IndexStyleEnum& style) override {
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_hess,
+                    IndexStyleEnum& style) override {
     const int N = options_.intervals;
     n = kNode * (N + 1);
     m = kQ * N + int(equations_.size());
@@ -296,12 +296,18 @@ PeerOptions ParseArguments(int argc, char** argv) {
     }
     if (i + 1 >= argc) throw std::invalid_argument("missing value after " + flag);
     const std::string value = argv[++i];
-    if (flag == "--bc") options.bc = value;
-    else if (flag == "--T") options.horizon = nauplius::shooting::EvaluateExpression(value);
-    else if (flag == "--N") options.intervals = std::stoi(value);
-    else if (flag == "--laps") options.laps = std::stod(value);
-    else if (flag == "--radius") options.radius = std::stod(value);
-    else throw std::invalid_argument("unknown argument " + flag);
+    if (flag == "--bc")
+      options.bc = value;
+    else if (flag == "--T")
+      options.horizon = nauplius::shooting::EvaluateExpression(value);
+    else if (flag == "--N")
+      options.intervals = std::stoi(value);
+    else if (flag == "--laps")
+      options.laps = std::stod(value);
+    else if (flag == "--radius")
+      options.radius = std::stod(value);
+    else
+      throw std::invalid_argument("unknown argument " + flag);
   }
   if (options.bc.empty()) throw std::invalid_argument("--bc is required");
   if (options.intervals < 2 || options.intervals > 100000)
@@ -336,7 +342,8 @@ Accuracy Reintegrate(const PeerOptions& options, const BoundaryConditions& bc,
   Accuracy a;
   a.energy = r.energy;
   for (const BoundaryEquation& e : bc.equations()) {
-    const double residual = e.at_start * x[e.component] + e.at_end * r.q_final(e.component) - e.value;
+    const double residual =
+        e.at_start * x[e.component] + e.at_end * r.q_final(e.component) - e.value;
     a.endpoint_error = std::max(a.endpoint_error, std::abs(residual));
   }
   return a;

@@ -15,22 +15,22 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <mutex>
 #include <exception>
+#include <mutex>
 #include <optional>
 #include <regex>
 #include <string>
-#include <tuple>
 #include <thread>
+#include <tuple>
 
 #include "nauplius/abnormal/abnormal_json.h"
 #include "nauplius/core/errors.h"
 #include "nauplius/core/growth_vector.h"
 #include "nauplius/core/lie_brackets.h"
-#include "nauplius/shooting/io/analyze_run.h"
-#include "nauplius/shooting/io/files.h"
 #include "nauplius/hamiltonian/flow_run.h"
+#include "nauplius/shooting/io/analyze_run.h"
 #include "nauplius/shooting/io/atlas_run.h"
+#include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/io/guess_file.h"
 #include "nauplius/shooting/io/problem_spec.h"
 #include "nauplius/shooting/io/result_json.h"
@@ -85,6 +85,26 @@ py::dict ProgressDict(const shooting::AtlasProgress& p) {
   d["sites"] = p.sites;
   d["elapsed"] = p.seconds;
   d["eta"] = p.eta_seconds >= 0.0 ? py::object(py::float_(p.eta_seconds)) : py::none();
+  return d;
+}
+
+// A sweep's progress: each point the continuation reports (shooting::ContinuationOptions::
+// progress), with the interval it moves through and the point limit.
+struct SweepProgress {
+  int points = 0, max_points = 0;
+  double value = 0.0, energy = 0.0, from = 0.0, to = 0.0, elapsed = 0.0;
+};
+
+py::dict ProgressDict(const SweepProgress& p) {
+  py::dict d;
+  d["stage"] = "points";
+  d["done"] = p.points;
+  d["total"] = p.max_points;
+  d["value"] = p.value;
+  d["energy"] = p.energy;
+  d["from"] = p.from;
+  d["to"] = p.to;
+  d["elapsed"] = p.elapsed;
   return d;
 }
 
@@ -237,11 +257,11 @@ py::array_t<double> Rows(const std::vector<std::vector<double>>& rows, std::size
 py::tuple Shoot(const std::optional<std::string>& bc, const std::optional<std::string>& case_name,
                 const std::optional<std::string>& horizon, std::optional<bool> box,
                 std::optional<int> nodes, const std::optional<std::string>& guess, int starts,
-                unsigned seed, int threads, int shoot_best, double energy_window,
-                int random_starts, double max_seconds, int max_iterations, double rtol,
-                double atol, const std::string& method, long max_steps,
-                const std::string& examples, bool second_order, bool require_local_min,
-                double conjugate_horizon, const py::object& progress) {
+                unsigned seed, int threads, int shoot_best, double energy_window, int random_starts,
+                double max_seconds, int max_iterations, double rtol, double atol,
+                const std::string& method, long max_steps, const std::string& examples,
+                bool second_order, bool require_local_min, double conjugate_horizon,
+                const py::object& progress) {
   const shooting::ProblemSpec spec = Problem(bc, case_name, horizon, box, nodes, examples);
   shooting::ShootSettings settings;
   if (require_local_min && !second_order) {
@@ -262,7 +282,8 @@ py::tuple Shoot(const std::optional<std::string>& bc, const std::optional<std::s
   settings.search.random_costate_starts = random_starts;
   settings.max_iterations = max_iterations;
   settings.segments_given = nodes.has_value();
-  if (!(max_seconds >= 0.0)) throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
+  if (!(max_seconds >= 0.0))
+    throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
   ProgressMailbox<shooting::SearchProgress> mailbox;
   if (!progress.is_none()) {
     settings.search.progress = [&mailbox](const shooting::SearchProgress& p) { mailbox.Post(p); };
@@ -288,7 +309,7 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
                   const std::string& to, int steps, int probe_every, const std::string& method,
                   int max_points, unsigned seed, int threads, double max_seconds, double rtol,
                   double atol, const std::optional<std::string>& start_guess,
-                  const std::string& examples) {
+                  const std::string& examples, const py::object& progress) {
   const shooting::ProblemSpec spec = Problem(bc, case_name, horizon, box, nodes, examples);
   shooting::SweepRequest request;
   request.equation = spec.problem.bc.FindEquation(vary);
@@ -317,22 +338,35 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
     request.start = guess.nodes;
     request.start_structure = guess.structure;
   }
-  if (!(max_seconds >= 0.0)) throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
-  return RunInterruptible(max_seconds, [&](const core::StopToken& stop) {
-    c.flow.integrator.stop = stop;
-    c.verification = shooting::VerificationOptions::TighterThan(rtol, atol, false);
-    c.verification.stop = stop;
-    c.Validate();
-    request.search.stop = stop;
-    const shooting::SweepOutcome outcome = shooting::RunSweep(spec.problem, request);
-    nlohmann::json doc = shooting::SweepJson(spec, vary, method, outcome, probe_every);
-    if (!outcome.started) {
-      doc["status"] = "no_start";
-      doc["reason"] = outcome.reason;
-      doc["completed"] = false;
-    }
-    return doc.dump();
-  });
+  if (!(max_seconds >= 0.0))
+    throw core::InputError("--max-seconds must be a number >= 0 (0: no limit)");
+  ProgressMailbox<SweepProgress> mailbox;
+  const auto started = std::chrono::steady_clock::now();
+  if (!progress.is_none()) {
+    c.progress = [&mailbox, &c, started](int point, double value, double energy) {
+      const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - started;
+      // `point` is the index of the point reported: point + 1 points so far.
+      mailbox.Post({point + 1, c.point_limit(), value, energy, c.from, c.to, elapsed.count()});
+    };
+  }
+  return RunInterruptible(
+      max_seconds,
+      [&](const core::StopToken& stop) {
+        c.flow.integrator.stop = stop;
+        c.verification = shooting::VerificationOptions::TighterThan(rtol, atol, false);
+        c.verification.stop = stop;
+        c.Validate();
+        request.search.stop = stop;
+        const shooting::SweepOutcome outcome = shooting::RunSweep(spec.problem, request);
+        nlohmann::json doc = shooting::SweepJson(spec, vary, method, outcome, probe_every);
+        if (!outcome.started) {
+          doc["status"] = "no_start";
+          doc["reason"] = outcome.reason;
+          doc["completed"] = false;
+        }
+        return doc.dump();
+      },
+      &mailbox, progress);
 }
 
 // The atlas's JSON (shooting/io/atlas_run.h); out: "" for no folder.
@@ -364,7 +398,8 @@ std::string Atlas(const std::string& bc, const std::string& grid,
   settings.atlas.use_rotation = rotation;
   settings.second_order = second_order;
   settings.out_dir = out;
-  if (!(max_seconds >= 0.0)) throw core::InputError("max_seconds must be a number >= 0 (0: no limit)");
+  if (!(max_seconds >= 0.0))
+    throw core::InputError("max_seconds must be a number >= 0 (0: no limit)");
   ProgressMailbox<shooting::AtlasProgress> mailbox;
   if (!progress.is_none()) {
     settings.atlas.progress = [&mailbox](const shooting::AtlasProgress& p) { mailbox.Post(p); };
@@ -414,7 +449,8 @@ py::dict Brackets(double phi, double theta1, double theta2) {
   q << 0.0, 0.0, phi, theta1, theta2;
   const Eigen::Matrix<double, 5, 10> fields = core::PaperFields(model, q);
   py::dict named;
-  for (int k = 0; k < 10; ++k) named[py::str(core::PaperFieldName(k))] = Eigen::VectorXd(fields.col(k));
+  for (int k = 0; k < 10; ++k)
+    named[py::str(core::PaperFieldName(k))] = Eigen::VectorXd(fields.col(k));
   const core::GrowthVector growth = core::SmallGrowthVector(model, q);
   const double psi = theta1 - theta2;
   const double factor = core::PaperDeterminantFactor(psi);
@@ -433,8 +469,8 @@ py::dict Brackets(double phi, double theta1, double theta2) {
 }
 
 std::string AbnormalVerify() {
-  const abnormal::AbnormalReport report =
-      RunInterruptible(0.0, [](const core::StopToken&) { return abnormal::VerifyAbnormalClaims(); });
+  const abnormal::AbnormalReport report = RunInterruptible(
+      0.0, [](const core::StopToken&) { return abnormal::VerifyAbnormalClaims(); });
   return abnormal::AbnormalReportJson(report).dump();
 }
 
@@ -450,12 +486,11 @@ PYBIND11_MODULE(_nauplius, m) {
     }
   });
   m.def("shoot", &Shoot, py::arg("bc"), py::arg("case_name"), py::arg("T"), py::arg("box"),
-        py::arg("nodes"), py::arg("guess"), py::arg("starts"), py::arg("seed"),
-        py::arg("threads"), py::arg("shoot_best"), py::arg("energy_window"),
-        py::arg("random_starts"), py::arg("max_seconds"), py::arg("max_iterations"),
-        py::arg("rtol"), py::arg("atol"), py::arg("method"), py::arg("max_steps"),
-        py::arg("examples"), py::arg("second_order"), py::arg("require_local_min"),
-        py::arg("conjugate_horizon"), py::arg("progress"));
+        py::arg("nodes"), py::arg("guess"), py::arg("starts"), py::arg("seed"), py::arg("threads"),
+        py::arg("shoot_best"), py::arg("energy_window"), py::arg("random_starts"),
+        py::arg("max_seconds"), py::arg("max_iterations"), py::arg("rtol"), py::arg("atol"),
+        py::arg("method"), py::arg("max_steps"), py::arg("examples"), py::arg("second_order"),
+        py::arg("require_local_min"), py::arg("conjugate_horizon"), py::arg("progress"));
   m.def(
       "analyze",
       [](const std::string& text, double conjugate_horizon, double max_seconds) {
@@ -485,7 +520,7 @@ PYBIND11_MODULE(_nauplius, m) {
         py::arg("nodes"), py::arg("vary"), py::arg("from_"), py::arg("to"), py::arg("steps"),
         py::arg("probe_every"), py::arg("method"), py::arg("max_points"), py::arg("seed"),
         py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
-        py::arg("start"), py::arg("examples"));
+        py::arg("start"), py::arg("examples"), py::arg("progress"));
   m.def("atlas", &Atlas, py::arg("bc"), py::arg("grid"), py::arg("T"), py::arg("box"),
         py::arg("nodes"), py::arg("out"), py::arg("tile"), py::arg("max_rounds"),
         py::arg("rotation"), py::arg("second_order"), py::arg("starts"), py::arg("seed"),

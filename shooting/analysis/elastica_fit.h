@@ -20,11 +20,11 @@ inline constexpr double kElasticaResidualTolerance = 1e-4;
 
 struct EulerElasticaFit {
   bool fitted = false;
-  std::string message;  // why not, when not fitted
+  std::string message;               // why not, when not fitted
   double a = 0.0, b = 0.0, c = 0.0;  // κ ≈ a·x + b·y + c
   double relative_residual = 0.0;    // RMS_s(κ − fit) / RMS_s(κ)
   int samples_used = 0;
-  int samples_excluded = 0;          // near cusps
+  int samples_excluded = 0;  // near cusps
   bool is_elastica() const { return fitted && relative_residual <= kElasticaResidualTolerance; }
 };
 

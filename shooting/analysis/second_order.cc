@@ -206,7 +206,8 @@ Eigen::MatrixXd Orthonormal(const Eigen::MatrixXd& m) {
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(m, Eigen::ComputeThinU);
   const double scale = svd.singularValues()(0);
   int rank = 0;
-  for (int i = 0; i < svd.singularValues().size(); ++i) rank += svd.singularValues()(i) > 1e-10 * scale;
+  for (int i = 0; i < svd.singularValues().size(); ++i)
+    rank += svd.singularValues()(i) > 1e-10 * scale;
   return svd.matrixU().leftCols(rank);
 }
 
@@ -283,18 +284,20 @@ void MarginOnTangentSpace(const Nodes& nodes, const Eigen::MatrixXd& rows, Secon
     all_rows.bottomRows(scan.trivial) = joinable_rows;
   }
   const Eigen::MatrixXd joinable = NullSpace(joinable_rows, 10);
-  const Eigen::MatrixXd q_joinable = joinable.transpose() *
+  const Eigen::MatrixXd q_joinable =
+      joinable.transpose() *
       SecondVariationResponse(scan.segment_stms, scan.trivial_start, joinable);
   if (!q_joinable.allFinite()) return;
   result.form_computed = true;
-  result.asymmetry = (q_joinable - q_joinable.transpose()).norm() / std::max(q_joinable.norm(), 1e-300);
+  result.asymmetry =
+      (q_joinable - q_joinable.transpose()).norm() / std::max(q_joinable.norm(), 1e-300);
   const double scale = std::max(SymmetricEigenvalues(q_joinable).cwiseAbs().maxCoeff(), 1e-300);
   const Eigen::MatrixXd tangent = NullSpace(all_rows, 10);
   result.variations = static_cast<int>(tangent.cols());
   result.basis = tangent;
   if (tangent.cols() == 0) return;
-  result.form = tangent.transpose() *
-                SecondVariationResponse(scan.segment_stms, scan.trivial_start, tangent);
+  result.form =
+      tangent.transpose() * SecondVariationResponse(scan.segment_stms, scan.trivial_start, tangent);
   const Eigen::MatrixXd modes = ZeroModes(result.form, all_rows, tangent, scale,
                                           SymmetryGenerators(nodes), result.symmetries);
   result.quotiented = static_cast<int>(modes.cols());
@@ -343,20 +346,23 @@ void DecideVerdict(double horizon, SecondOrder& result) {
       result.verdict = margin > tolerance    ? SecondOrderVerdict::kLocalMin
                        : margin < -tolerance ? SecondOrderVerdict::kNotMin
                                              : SecondOrderVerdict::kDegenerate;
-      result.reason = fmt::format("no conjugate time in (0, T]; smallest eigenvalue of the second "
-                                  "variation on the admissible endpoint variations {:.3e} "
-                                  "(relative)", margin);
+      result.reason = fmt::format(
+          "no conjugate time in (0, T]; smallest eigenvalue of the second "
+          "variation on the admissible endpoint variations {:.3e} "
+          "(relative)",
+          margin);
     }
   }
   // Also abnormal: the normal second variation is a sufficient test only; a negative one
   // does not decide (another multiplier may make the Hessian of the Lagrangian positive).
   if (result.scan.trivial > 0 && result.verdict == SecondOrderVerdict::kNotMin) {
     result.verdict = SecondOrderVerdict::kDegenerate;
-    result.reason += fmt::format("; the extremal is also abnormal (corank {}), where this "
-                                 "does not decide", result.scan.trivial);
+    result.reason += fmt::format(
+        "; the extremal is also abnormal (corank {}), where this "
+        "does not decide",
+        result.scan.trivial);
   }
 }
-
 
 // One sub-step of the scan: Φ over it, a located sign change of f, the segment products.
 struct ScanStep {
@@ -371,7 +377,8 @@ void RecordSample(const SubspaceState& state, double horizon, ConjugateScan& sca
   scan.f.push_back(ConjugateFunction(state.y, state.sign, state.trivial));
   scan.sigma_min.push_back(SigmaMin(state.y, state.trivial));
   if (state.trivial > 0) {
-    scan.trivial_drift = std::max(scan.trivial_drift, state.y.topLeftCorner(5, state.trivial).norm());
+    scan.trivial_drift =
+        std::max(scan.trivial_drift, state.y.topLeftCorner(5, state.trivial).norm());
   }
   if (std::abs(state.t - horizon) <= 1e-12 * horizon) scan.sigma_min_at_end = scan.sigma_min.back();
 }
@@ -436,19 +443,26 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const Nodes& nodes,
 
 const char* SecondOrderTestName(SecondOrderTest test) {
   switch (test) {
-    case SecondOrderTest::kConjugate: return "conjugate";
-    case SecondOrderTest::kFocal: return "focal";
-    case SecondOrderTest::kPeriodic: return "periodic";
+    case SecondOrderTest::kConjugate:
+      return "conjugate";
+    case SecondOrderTest::kFocal:
+      return "focal";
+    case SecondOrderTest::kPeriodic:
+      return "periodic";
   }
   return "conjugate";
 }
 
 const char* SecondOrderVerdictName(SecondOrderVerdict verdict) {
   switch (verdict) {
-    case SecondOrderVerdict::kLocalMin: return "local_min";
-    case SecondOrderVerdict::kNotMin: return "not_min";
-    case SecondOrderVerdict::kDegenerate: return "degenerate";
-    case SecondOrderVerdict::kNotAnalyzed: return "not_analyzed";
+    case SecondOrderVerdict::kLocalMin:
+      return "local_min";
+    case SecondOrderVerdict::kNotMin:
+      return "not_min";
+    case SecondOrderVerdict::kDegenerate:
+      return "degenerate";
+    case SecondOrderVerdict::kNotAnalyzed:
+      return "not_analyzed";
   }
   return "not_analyzed";
 }
@@ -478,7 +492,8 @@ Eigen::MatrixXd SecondVariationResponse(const std::vector<Matrix10>& segment_stm
   for (int k = 0; k < segments; ++k) {  // J(t_{k+1}) − Φ_k J(t_k) = 0
     for (int i = 0; i < 10; ++i) {
       entries.emplace_back(10 * k + i, 10 * (k + 1) + i, 1.0);
-      for (int j = 0; j < 10; ++j) entries.emplace_back(10 * k + i, 10 * k + j, -segment_stms[k](i, j));
+      for (int j = 0; j < 10; ++j)
+        entries.emplace_back(10 * k + i, 10 * k + j, -segment_stms[k](i, j));
     }
   }
   const int ends_row = 10 * segments;
@@ -499,7 +514,8 @@ Eigen::MatrixXd SecondVariationResponse(const std::vector<Matrix10>& segment_stm
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns + trivial, ends.cols());
   rhs.middleRows(ends_row, 10) = ends;
   const Eigen::MatrixXd fields = qr.solve(rhs);
-  // Column j: the Jacobi field with (a, b) = ends_j; Q (a, b) = 2 (−δp(0), δp(T)) by (M8.1), (M8.3).
+  // Column j: the Jacobi field with (a, b) = ends_j; Q (a, b) = 2 (−δp(0), δp(T)) by (M8.1),
+  // (M8.3).
   response.topRows<5>() = -2.0 * fields.middleRows(5, 5);
   response.bottomRows<5>() = 2.0 * fields.middleRows(10 * segments + 5, 5);
   return response;

@@ -31,12 +31,12 @@ const char* SecondOrderVerdictName(SecondOrderVerdict verdict);  // "local_min",
 // asymmetry of Q measures its numerical error (exactly symmetric in exact arithmetic).
 inline constexpr double kMarginTolerance = 1e-9;
 inline constexpr double kMarginErrorFactor = 100.0;
-inline constexpr double kDoubleConjugateSigma = 1e-6;    // σ_min dip without a sign change
+inline constexpr double kDoubleConjugateSigma = 1e-6;  // σ_min dip without a sign change
 // σ_min of the orthonormal q-block below this is rounding (the basis is accurate to ~1e-12):
 // sign changes of f are counted only once σ_min has risen above it after t = 0.
 inline constexpr double kResolvedSigma = 1e-9;
-inline constexpr double kZeroModeTolerance = 1e-6;       // a symmetry direction in ker Q
-inline constexpr double kGeneratorInV = 1e-7;            // a symmetry generator satisfies (M8.4)
+inline constexpr double kZeroModeTolerance = 1e-6;  // a symmetry direction in ker Q
+inline constexpr double kGeneratorInV = 1e-7;       // a symmetry generator satisfies (M8.4)
 // A direction of δp(0) is a trivial-field candidate when σ of ∂q(t)/∂p(0) over one time unit is
 // below this (relative); it is confirmed when the field's δq stays below kTrivialFieldDrift.
 inline constexpr double kTrivialFieldSigma = 1e-13;
@@ -54,11 +54,11 @@ struct SecondOrderOptions {
 // Conjugate times of the fixed-endpoint problem along the extremal (M8.2).
 struct ConjugateScan {
   bool integrated = false;
-  std::string message;                  // integration failure, if any
-  std::vector<double> times;            // sign changes of f, located to ~1e-11
-  std::vector<double> double_suspects;  // σ_min dips below kDoubleConjugateSigma
+  std::string message;                             // integration failure, if any
+  std::vector<double> times;                       // sign changes of f, located to ~1e-11
+  std::vector<double> double_suspects;             // σ_min dips below kDoubleConjugateSigma
   std::vector<double> sample_times, f, sigma_min;  // the scan itself, for plots
-  double sigma_min_at_end = 0.0;        // σ_min of the orthonormal q-block at T
+  double sigma_min_at_end = 0.0;                   // σ_min of the orthonormal q-block at T
   // Trivial Jacobi fields (δq ≡ 0, δp an abnormal covector): their number k (the corank of
   // the endpoint map), p-parts at 0 and T (5 × k), and how far their δq strayed from 0.
   int trivial = 0;
@@ -74,15 +74,15 @@ struct SecondOrder {
   std::string reason;
   std::optional<double> first_conjugate_time;
   ConjugateScan scan;
-  int variations = 0;        // dim V of (M8.4)
-  int quotiented = 0;        // symmetry directions removed from V
-  std::vector<std::string> symmetries;  // generators taking part in them
-  std::optional<double> margin;         // (M8.5) when V minus symmetries is not {0}
+  int variations = 0;                          // dim V of (M8.4)
+  int quotiented = 0;                          // symmetry directions removed from V
+  std::vector<std::string> symmetries;         // generators taking part in them
+  std::optional<double> margin;                // (M8.5) when V minus symmetries is not {0}
   double margin_tolerance = kMarginTolerance;  // what |margin| must exceed for a sign
-  double asymmetry = 0.0;    // |Q − Qᵀ| / |Q| on the ends Jacobi fields join
+  double asymmetry = 0.0;                      // |Q − Qᵀ| / |Q| on the ends Jacobi fields join
   bool form_computed = false;
-  Eigen::MatrixXd basis;     // orthonormal basis of V (10 × variations), (a, b) per column
-  Eigen::MatrixXd form;      // Q of (M8.3) in that basis
+  Eigen::MatrixXd basis;  // orthonormal basis of V (10 × variations), (a, b) per column
+  Eigen::MatrixXd form;   // Q of (M8.3) in that basis
 };
 
 SecondOrder AnalyzeSecondOrder(const ShootingProblem& problem, const Extremal& extremal,

@@ -31,6 +31,9 @@ constexpr double kSingularStart = 1e-10;
 // A branch with this many folds within one grid step chatters; at most kMaxRecoveries jumps
 // ahead past branches that ended.
 constexpr int kChatterFolds = 6;
+// An arclength step is accepted when the corrected point lies within this multiple of the
+// step length of the predictor, which holds on a smooth branch as the step shrinks.
+constexpr double kMaxCorrectionDistance = 1.0;
 constexpr int kMaxRecoveries = 50;
 
 struct Linearization {
@@ -165,6 +168,17 @@ class BranchFollower {
     const Eigen::VectorXd anchor = trial;
     report.iterations = Correct(trial, &tangent_, anchor);
     if (report.iterations < 0) return report;
+    // The corrector may converge onto another branch the hyperplane cuts (measured: a step
+    // from distance 0.17 towards 0.1 landed on the rest state at distance 0, 1.5 ds from the
+    // predictor, from which the sweep chattered for 280 s). On a branch followed with a small
+    // enough step the corrected point stays near the predictor: otherwise the step is
+    // rejected like a failed correction, and halved. (A bound on the tangent's turn as well,
+    // cos > 0.7, also rejected sharp but genuine turns and changed which branch a stroke
+    // sweep in φ(T) followed; the jumps it was meant for all moved > 1.4 ds.)
+    if ((trial - anchor).norm() > kMaxCorrectionDistance * ds) {
+      report.iterations = -1;
+      return report;
+    }
     const Eigen::VectorXd next = TangentFrom(tangent_);
     const double next_tau = TestFunction(next);
     report.fold = next[n_] * tangent_[n_] < 0.0;
@@ -231,7 +245,8 @@ class BranchFollower {
   }
 
   bool Linearize(const Eigen::VectorXd& x) {
-    for (const SweptEquation& s : swept_) system_.SetEquationValue(s.equation, s.coefficient * x[n_]);
+    for (const SweptEquation& s : swept_)
+      system_.SetEquationValue(s.equation, s.coefficient * x[n_]);
     const ArcStructure structure = StructureOf(x);
     const SystemEvaluation e = system_.Evaluate(NodesOf(x), structure.junctions, true);
     if (!e.ok()) return false;
@@ -306,8 +321,7 @@ class Sweep {
     double from_value = options_.from;
     bool first_segment = true;
     for (;;) {
-      BranchFollower f(generic_, from.structure, swept_, from.nodes, from_value,
-                       options_);
+      BranchFollower f(generic_, from.structure, swept_, from.nodes, from_value, options_);
       std::optional<Extremal> next = FollowBranch(f, first_segment, from_value);
       integrations_ += f.integrations();
       if (!next) break;
@@ -320,7 +334,8 @@ class Sweep {
     if (!options_.verify_every_point && !result_.points.empty()) {
       ContinuationPoint& last = result_.points.back();
       ShootingProblem here = problem_;
-      for (const SweptEquation& s : swept_) here.bc.SetValue(s.equation, s.coefficient * last.value);
+      for (const SweptEquation& s : swept_)
+        here.bc.SetValue(s.equation, s.coefficient * last.value);
       last.extremal.verification =
           VerifyExtremal(here, last.extremal.structure, last.extremal.nodes, options_.verification);
     }
@@ -332,8 +347,7 @@ class Sweep {
  private:
   // Follows one branch; returns the extremal to restart from (a jump or a singular start's
   // replacement), or nothing when the sweep is over. `from_value` is updated for restarts.
-  std::optional<Extremal> FollowBranch(BranchFollower& f, bool& first_segment,
-                                       double& from_value) {
+  std::optional<Extremal> FollowBranch(BranchFollower& f, bool& first_segment, double& from_value) {
     bool singular = false;
     const int first = f.Start(singular);
     if (first < 0) {
@@ -358,7 +372,8 @@ class Sweep {
     Eigen::VectorXd previous;
     for (;;) {
       if (Stopped()) return std::nullopt;
-      const int k = static_cast<int>(std::llround(std::abs(f.lambda() - options_.from) / grid_)) + 1;
+      const int k =
+          static_cast<int>(std::llround(std::abs(f.lambda() - options_.from) / grid_)) + 1;
       if (k > options_.steps) {
         Finish(ContinuationStatus::kCompleted, "completed");
         return std::nullopt;
@@ -423,7 +438,8 @@ class Sweep {
         return std::nullopt;
       }
       // Never coarser than the requested resolution in λ.
-      const double step = std::min({ds, ds_cap, grid_ / std::max(std::abs(f.tangent_lambda()), 1e-3)});
+      const double step =
+          std::min({ds, ds_cap, grid_ / std::max(std::abs(f.tangent_lambda()), 1e-3)});
       const BranchFollower::StepReport report = f.ArclengthStep(step);
       if (report.iterations < 0) {
         ds = step * 0.5;
@@ -467,7 +483,7 @@ class Sweep {
   bool LandedOnEnd(BranchFollower& f, const BranchFollower::StepReport& report) {
     if ((f.lambda() - options_.to) * direction_ < 0.0 || report.fold) return false;
     const int landed = std::abs(f.lambda() - options_.to) <= 1e-12 * span_ ? report.iterations
-                                                                            : f.LandOn(options_.to);
+                                                                           : f.LandOn(options_.to);
     if (landed < 0) return false;
     Record(f, landed);
     ProbeGridValue(options_.steps);  // a lower extremal at `to` only replaces the grid point
@@ -482,7 +498,8 @@ class Sweep {
     const double e1 = result_.points[last].extremal.energy();
     if (report.fold) {
       const double w = report.fold_fraction;
-      result_.folds.push_back({before + w * (f.lambda() - before), e0 * (1 - w) + e1 * w, last - 1});
+      result_.folds.push_back(
+          {before + w * (f.lambda() - before), e0 * (1 - w) + e1 * w, last - 1});
     }
     if (report.branch) {
       result_.branch_points.push_back({0.5 * (before + f.lambda()), 0.5 * (e0 + e1), last - 1});
@@ -495,11 +512,10 @@ class Sweep {
     if (result_.status == ContinuationStatus::kStopped) return;
     std::string missing;
     for (long j = 0; j <= options_.steps; ++j) {
-      const bool covered = std::any_of(result_.grid.begin(), result_.grid.end(),
-                                       [&](const ContinuationPoint& p) {
-                                         return std::abs(p.value - GridValue(j)) <= 1e-9 * span_ &&
-                                                p.extremal.converged();
-                                       });
+      const bool covered =
+          std::any_of(result_.grid.begin(), result_.grid.end(), [&](const ContinuationPoint& p) {
+            return std::abs(p.value - GridValue(j)) <= 1e-9 * span_ && p.extremal.converged();
+          });
       if (!covered) missing += fmt::format("{}{:.6g}", missing.empty() ? "" : ", ", GridValue(j));
     }
     if (missing.empty()) {
@@ -609,8 +625,8 @@ class Sweep {
     ShootingProblem at = problem_;
     for (const SweptEquation& s : swept_) at.bc.SetValue(s.equation, s.coefficient * GridValue(j));
     std::optional<Extremal> found = options_.probe(at);
-    const double current = have ? slot->second.extremal.energy()
-                                : std::numeric_limits<double>::infinity();
+    const double current =
+        have ? slot->second.extremal.energy() : std::numeric_limits<double>::infinity();
     if (!found || !found->converged() || !Lower(found->energy(), current)) return std::nullopt;
     result_.jumps.push_back({GridValue(j), have ? current : std::nan(""), found->energy(),
                              static_cast<int>(result_.points.size()) - 1});
@@ -639,7 +655,8 @@ class Sweep {
     std::optional<Extremal> found = options_.probe(at);
     if (!found || !found->converged()) return std::nullopt;
     ++recoveries_;
-    result_.jumps.push_back({value, result_.points.empty() ? 0.0 : result_.points.back().extremal.energy(),
+    result_.jumps.push_back({value,
+                             result_.points.empty() ? 0.0 : result_.points.back().extremal.energy(),
                              found->energy(), static_cast<int>(result_.points.size()) - 1});
     finished_ = false;
     from_value = value;
@@ -661,8 +678,8 @@ class Sweep {
     if (!found || !found->converged() || !Lower(found->energy(), current)) {
       return std::nullopt;
     }
-    result_.jumps.push_back({f.lambda(), current, found->energy(),
-                             static_cast<int>(result_.points.size()) - 1});
+    result_.jumps.push_back(
+        {f.lambda(), current, found->energy(), static_cast<int>(result_.points.size()) - 1});
     return found;
   }
 
@@ -718,8 +735,8 @@ int ContinuationOptions::point_limit() const {
   // 20 points per grid step, and at least kMinPointLimit: a coarse grid over a branch with
   // folds needs the points of the folds whatever the grid (measured: 4 steps over a branch
   // with 3 folds hit 80 points). Computed in 64 bits, then capped.
-  return static_cast<int>(std::min<long long>(std::max(20LL * steps, kMinPointLimit),
-                                              kMaxContinuationPoints));
+  return static_cast<int>(
+      std::min<long long>(std::max(20LL * steps, kMinPointLimit), kMaxContinuationPoints));
 }
 
 const char* StructureEventName(StructureEventKind kind) {
@@ -767,9 +784,8 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
   return Continue(problem, std::vector<SweptEquation>{{parameter_equation, 1.0}}, start, options);
 }
 
-ContinuationResult Continue(const ShootingProblem& problem,
-                            const std::vector<SweptEquation>& swept, const Extremal& start,
-                            const ContinuationOptions& options) {
+ContinuationResult Continue(const ShootingProblem& problem, const std::vector<SweptEquation>& swept,
+                            const Extremal& start, const ContinuationOptions& options) {
   options.Validate();
   problem.Validate();
   if (swept.empty()) throw core::InputError("a sweep needs an equation to vary");

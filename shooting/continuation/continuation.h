@@ -77,17 +77,17 @@ struct TurningPoint {
 };
 
 struct Jump {
-  double value = 0.0;  // where the probe found a lower extremal
+  double value = 0.0;                         // where the probe found a lower extremal
   double from_energy = 0.0, to_energy = 0.0;  // from_energy NaN: the branch had no point there
-  int after_point = 0;  // the point before the jump; the next is its target
+  int after_point = 0;                        // the point before the jump; the next is its target
 };
 
 // With the leg box: where the arc structure of consecutive grid points differs (docs/box.md,
 // "Sweeps with the box").
 enum class StructureEventKind {
-  kArcAppears,    // a boundary arc or end face more: an interior arc came to touch a face
-  kArcVanishes,   // one fewer: a boundary arc shrank to zero, or a multiplier reached zero
-  kArcsChange,    // as many, on other faces
+  kArcAppears,   // a boundary arc or end face more: an interior arc came to touch a face
+  kArcVanishes,  // one fewer: a boundary arc shrank to zero, or a multiplier reached zero
+  kArcsChange,   // as many, on other faces
 };
 const char* StructureEventName(StructureEventKind kind);  // "boundary arc appears", ...
 
@@ -130,9 +130,8 @@ struct ContinuationResult {
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
                             const Extremal& start, const ContinuationOptions& options);
 // The same moving several equations at once (values coefficient·λ, λ from options.from).
-ContinuationResult Continue(const ShootingProblem& problem,
-                            const std::vector<SweptEquation>& swept, const Extremal& start,
-                            const ContinuationOptions& options);
+ContinuationResult Continue(const ShootingProblem& problem, const std::vector<SweptEquation>& swept,
+                            const Extremal& start, const ContinuationOptions& options);
 // The same from the nodes of an unconstrained extremal.
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
                             const Nodes& start, const ContinuationOptions& options);

@@ -40,7 +40,8 @@ std::string Trimmed(const std::string& text) {
 }
 
 bool IsIdentifier(const std::string& name) {
-  if (name.empty() || !(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_')) return false;
+  if (name.empty() || !(std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_'))
+    return false;
   for (char c : name) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
   }
@@ -53,9 +54,11 @@ GridEntry ParseGridEntry(const std::string& entry) {
   if (eq == std::string::npos) throw core::InputError(where + " must be NAME=FROM:TO:COUNT");
   GridEntry g;
   g.name = Trimmed(entry.substr(0, eq));
-  static const std::set<std::string> reserved = {"x", "y", "phi", "theta1", "theta2", "T", "pi", "stroke"};
+  static const std::set<std::string> reserved = {"x",      "y", "phi", "theta1",
+                                                 "theta2", "T", "pi",  "stroke"};
   if (!IsIdentifier(g.name) || reserved.count(g.name)) {
-    throw core::InputError(where + ": the name must be an identifier other than x, y, phi, theta1, "
+    throw core::InputError(where +
+                           ": the name must be an identifier other than x, y, phi, theta1, "
                            "theta2, T, pi, stroke");
   }
   const std::string range = entry.substr(eq + 1);
@@ -70,9 +73,11 @@ GridEntry ParseGridEntry(const std::string& entry) {
     throw core::InputError(where + ": " + e.what());
   }
   const std::string count = Trimmed(range.substr(c2 + 1));
-  if (count.empty() || count.size() > 5 || count.find_first_not_of("0123456789") != std::string::npos ||
-      std::stoi(count) < 1 || std::stoi(count) > kMaxAtlasAxisPoints) {
-    throw core::InputError(fmt::format("{}: COUNT must be a whole number from 1 to {}", where, kMaxAtlasAxisPoints));
+  if (count.empty() || count.size() > 5 ||
+      count.find_first_not_of("0123456789") != std::string::npos || std::stoi(count) < 1 ||
+      std::stoi(count) > kMaxAtlasAxisPoints) {
+    throw core::InputError(
+        fmt::format("{}: COUNT must be a whole number from 1 to {}", where, kMaxAtlasAxisPoints));
   }
   g.count = std::stoi(count);
   if (g.count > 1 && g.from == g.to) throw core::InputError(where + ": FROM and TO must differ");
@@ -84,7 +89,8 @@ std::vector<GridEntry> ParseGrid(const std::string& text) {
   std::size_t start = 0;
   while (start <= text.size()) {
     const auto comma = text.find(',', start);
-    const std::string part = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    const std::string part =
+        text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
     if (!Trimmed(part).empty()) entries.push_back(ParseGridEntry(part));
     if (comma == std::string::npos) break;
     start = comma + 1;
@@ -92,7 +98,8 @@ std::vector<GridEntry> ParseGrid(const std::string& text) {
   if (entries.size() != 2) {
     throw core::InputError("--grid needs two axes, e.g. \"X=-1:1:41, Y=-1:1:41\"");
   }
-  if (entries[0].name == entries[1].name) throw core::InputError("--grid names the same axis twice");
+  if (entries[0].name == entries[1].name)
+    throw core::InputError("--grid names the same axis twice");
   return entries;
 }
 
@@ -104,7 +111,9 @@ std::string Substituted(const std::string& text, const std::map<std::string, dou
     const char c = text[k];
     if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       std::size_t end = k;
-      while (end < text.size() && (std::isalnum(static_cast<unsigned char>(text[end])) || text[end] == '_')) ++end;
+      while (end < text.size() &&
+             (std::isalnum(static_cast<unsigned char>(text[end])) || text[end] == '_'))
+        ++end;
       const std::string word = text.substr(k, end - k);
       const auto it = values.find(word);
       if (it != values.end()) {
@@ -136,7 +145,8 @@ AtlasAxis AxisOf(const ProblemRequest& request, const std::map<std::string, doub
   const auto& e0 = at_first.equations();
   for (std::size_t k = 0; k < e0.size(); ++k) {
     if (b1.equations()[k].value == e0[k].value) continue;
-    if (axis.equation >= 0) throw core::InputError("grid axis " + g.name + " moves more than one boundary equation");
+    if (axis.equation >= 0)
+      throw core::InputError("grid axis " + g.name + " moves more than one boundary equation");
     axis.equation = static_cast<int>(k);
     axis.slope = b1.equations()[k].value - e0[k].value;
     axis.offset = e0[k].value - axis.slope * v0;
@@ -145,7 +155,8 @@ AtlasAxis AxisOf(const ProblemRequest& request, const std::map<std::string, doub
       throw core::InputError("grid axis " + g.name + " must enter its boundary equation linearly");
     }
   }
-  if (axis.equation < 0) throw core::InputError("grid axis " + g.name + " moves no boundary equation");
+  if (axis.equation < 0)
+    throw core::InputError("grid axis " + g.name + " moves no boundary equation");
   return axis;
 }
 
@@ -165,7 +176,8 @@ std::string LogLine(const nlohmann::json& doc) {
 // The JSON of a checked line, or nullopt (torn, corrupt, not JSON).
 std::optional<nlohmann::json> CheckedLine(const std::string& line) {
   const auto tab = line.rfind('\t');
-  if (tab == std::string::npos || line.substr(tab + 1) != Checksum(line.substr(0, tab))) return std::nullopt;
+  if (tab == std::string::npos || line.substr(tab + 1) != Checksum(line.substr(0, tab)))
+    return std::nullopt;
   try {
     return nlohmann::json::parse(line.substr(0, tab));
   } catch (const nlohmann::json::exception&) {
@@ -176,29 +188,31 @@ std::optional<nlohmann::json> CheckedLine(const std::string& line) {
 nlohmann::json Identity(const AtlasProblem& p, const AtlasSettings& s) {
   const GlobalSearchOptions& search = s.shoot.search;
   const auto& integrator = s.shoot.integrator;
-  return {{"atlas_log", 1},
-          {"bc", p.spec.bc_text},
-          {"grid", {{p.x.name, p.x.from, p.x.to, p.x.count}, {p.y.name, p.y.from, p.y.to, p.y.count}}},
-          {"T", p.spec.problem.horizon},
-          {"box", p.spec.box},
-          {"segments", p.spec.problem.segments},
-          {"segments_given", s.shoot.segments_given},
-          {"seed", search.seed},
-          {"starts", search.starts},
-          {"shoot_best", search.shoot_best},
-          {"energy_window", search.energy_window},
-          {"random_starts", search.random_costate_starts},
-          {"rtol", integrator.rtol},
-          {"atol", integrator.atol},
-          {"max_iterations", s.shoot.max_iterations},
-          {"tile", s.atlas.tile},
-          {"rotation", s.atlas.use_rotation},
-          {"max_rounds", s.atlas.max_rounds}};
+  return {
+      {"atlas_log", 1},
+      {"bc", p.spec.bc_text},
+      {"grid", {{p.x.name, p.x.from, p.x.to, p.x.count}, {p.y.name, p.y.from, p.y.to, p.y.count}}},
+      {"T", p.spec.problem.horizon},
+      {"box", p.spec.box},
+      {"segments", p.spec.problem.segments},
+      {"segments_given", s.shoot.segments_given},
+      {"seed", search.seed},
+      {"starts", search.starts},
+      {"shoot_best", search.shoot_best},
+      {"energy_window", search.energy_window},
+      {"random_starts", search.random_costate_starts},
+      {"rtol", integrator.rtol},
+      {"atol", integrator.atol},
+      {"max_iterations", s.shoot.max_iterations},
+      {"tile", s.atlas.tile},
+      {"rotation", s.atlas.use_rotation},
+      {"max_rounds", s.atlas.max_rounds}};
 }
 
 nlohmann::json SiteJson(const AtlasSiteRecord& r, double horizon) {
-  nlohmann::json doc = {{"site", r.site}, {"solved", r.solved}, {"source", AtlasSourceName(r.source)},
-                        {"label", r.label}, {"parent", r.parent}, {"reason", r.reason}};
+  nlohmann::json doc = {
+      {"site", r.site},   {"solved", r.solved}, {"source", AtlasSourceName(r.source)},
+      {"label", r.label}, {"parent", r.parent}, {"reason", r.reason}};
   if (!r.solved) return doc;
   doc["arcs"] = ArcsJson(r.structure, horizon);
   doc["end_faces"] = EndFacesJson(r.structure);
@@ -244,7 +258,9 @@ nlohmann::json RecordJson(const AtlasRecord& r, double horizon) {
   nlohmann::json sites = nlohmann::json::array();
   for (const AtlasSiteRecord& s : r.sites) sites.push_back(SiteJson(s, horizon));
   return {{"kind", r.kind == AtlasRecord::Kind::kTile ? "tile" : "round"},
-          {"index", r.index}, {"sites", std::move(sites)}, {"merges", r.merges}};
+          {"index", r.index},
+          {"sites", std::move(sites)},
+          {"merges", r.merges}};
 }
 
 std::optional<AtlasRecord> RecordFromJson(const nlohmann::json& doc, double horizon) {
@@ -315,7 +331,9 @@ class LogWriter {
     fd_ = open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0) throw core::IoError("cannot write '" + path + "': " + std::strerror(errno));
   }
-  ~LogWriter() { if (fd_ >= 0) close(fd_); }
+  ~LogWriter() {
+    if (fd_ >= 0) close(fd_);
+  }
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
   void Append(const std::string& line) {
@@ -364,7 +382,8 @@ void AddSecondOrder(const AtlasProblem& p, const AtlasSettings& settings, AtlasR
         AtlasPointProblem(p.spec.problem, p.x, p.y, point.i, point.j), point.extremal, options);
   });
   std::map<int, std::size_t> of_site;
-  for (std::size_t n = 0; n < points.size(); ++n) of_site[r.points[std::size_t(points[n])].site] = n;
+  for (std::size_t n = 0; n < points.size(); ++n)
+    of_site[r.points[std::size_t(points[n])].site] = n;
   for (std::size_t k = 0; k < r.points.size(); ++k) {
     const auto it = of_site.find(r.points[k].site);
     if (r.points[k].solved && it != of_site.end()) run.second_order[k] = verdicts[it->second];
@@ -372,17 +391,20 @@ void AddSecondOrder(const AtlasProblem& p, const AtlasSettings& settings, AtlasR
 }
 
 std::string CsvText(const AtlasProblem& p, const AtlasRun& run) {
-  std::string text = fmt::format("i,j,{},{},energy,converged,residual,H_drift,box_violation,source,site,label,second_order,extremal_file\n",
-                                 p.x.name, p.y.name);
+  std::string text = fmt::format(
+      "i,j,{},{},energy,converged,residual,H_drift,box_violation,source,site,label,second_order,"
+      "extremal_file\n",
+      p.x.name, p.y.name);
   for (std::size_t k = 0; k < run.result.points.size(); ++k) {
     const AtlasPoint& a = run.result.points[k];
     const Verification& v = a.extremal.verification;
-    const char* verdict = run.second_order[k] ? SecondOrderVerdictName(run.second_order[k]->verdict) : "not_analyzed";
-    text += fmt::format("{},{},{:.17g},{:.17g},{},{},{:.3e},{:.3e},{:.3e},{},{},{},{},{}\n", a.i, a.j,
-                        a.x, a.y, a.solved ? fmt::format("{:.17g}", v.energy) : "nan",
-                        a.solved ? 1 : 0, v.residual, v.hamiltonian_drift, v.box_violation,
-                        AtlasSourceName(a.source), a.site, a.label, verdict,
-                        a.solved ? AtlasExtremalFile(a.i, a.j) : "");
+    const char* verdict =
+        run.second_order[k] ? SecondOrderVerdictName(run.second_order[k]->verdict) : "not_analyzed";
+    text +=
+        fmt::format("{},{},{:.17g},{:.17g},{},{},{:.3e},{:.3e},{:.3e},{},{},{},{},{}\n", a.i, a.j,
+                    a.x, a.y, a.solved ? fmt::format("{:.17g}", v.energy) : "nan", a.solved ? 1 : 0,
+                    v.residual, v.hamiltonian_drift, v.box_violation, AtlasSourceName(a.source),
+                    a.site, a.label, verdict, a.solved ? AtlasExtremalFile(a.i, a.j) : "");
   }
   return text;
 }
@@ -397,8 +419,10 @@ void WriteOutputs(const AtlasProblem& p, const AtlasRun& run, const std::string&
     ProblemSpec spec = p.spec;
     spec.problem = AtlasPointProblem(p.spec.problem, p.x, p.y, a.i, a.j);
     spec.bc_text = spec.problem.bc.ToText();
-    const SecondOrder* so = run.second_order[std::size_t(k)] ? &*run.second_order[std::size_t(k)] : nullptr;
-    WriteFileAtomically(dir + "/" + AtlasExtremalFile(a.i, a.j), ExtremalJson(spec, a.extremal, true, so).dump(1) + "\n");
+    const SecondOrder* so =
+        run.second_order[std::size_t(k)] ? &*run.second_order[std::size_t(k)] : nullptr;
+    WriteFileAtomically(dir + "/" + AtlasExtremalFile(a.i, a.j),
+                        ExtremalJson(spec, a.extremal, true, so).dump(1) + "\n");
   });
   WriteFileAtomically(dir + "/atlas.csv", CsvText(p, run));
   WriteFileAtomically(dir + "/atlas.json", AtlasJson(p, run, dir).dump(1) + "\n");
@@ -409,12 +433,14 @@ void WriteOutputs(const AtlasProblem& p, const AtlasRun& run, const std::string&
 AtlasProblem ResolveAtlasProblem(const ProblemRequest& request, const std::string& grid_text) {
   const std::vector<GridEntry> grid = ParseGrid(grid_text);
   std::map<std::string, double> first;
-  for (const GridEntry& g : grid) first[g.name] = AtlasAxis{g.name, 0, 0.0, 1.0, g.from, g.to, g.count}.value(0);
+  for (const GridEntry& g : grid)
+    first[g.name] = AtlasAxis{g.name, 0, 0.0, 1.0, g.from, g.to, g.count}.value(0);
   std::map<std::string, int> uses;
   ProblemRequest at_first = request;
   at_first.bc = Substituted(request.bc, first, &uses);
   for (const GridEntry& g : grid) {
-    if (!uses.count(g.name)) throw core::InputError("grid axis " + g.name + " does not appear in --bc");
+    if (!uses.count(g.name))
+      throw core::InputError("grid axis " + g.name + " does not appear in --bc");
   }
   AtlasProblem p;
   p.spec = ResolveProblem(at_first);
@@ -422,11 +448,14 @@ AtlasProblem ResolveAtlasProblem(const ProblemRequest& request, const std::strin
   p.grid_text = grid_text;
   p.x = AxisOf(request, first, grid[0], p.spec.problem.bc);
   p.y = AxisOf(request, first, grid[1], p.spec.problem.bc);
-  if (p.x.equation == p.y.equation) throw core::InputError("the two grid axes move the same boundary equation");
+  if (p.x.equation == p.y.equation)
+    throw core::InputError("the two grid axes move the same boundary equation");
   return p;
 }
 
-std::string AtlasExtremalFile(int i, int j) { return fmt::format("extremals/i{:03d}_j{:03d}.json", i, j); }
+std::string AtlasExtremalFile(int i, int j) {
+  return fmt::format("extremals/i{:03d}_j{:03d}.json", i, j);
+}
 
 std::string AtlasRecordText(const AtlasRecord& record, double horizon) {
   return RecordJson(record, horizon).dump();
@@ -440,7 +469,8 @@ std::optional<AtlasRecord> AtlasRecordFromText(const std::string& text, double h
   }
 }
 
-std::unique_ptr<AtlasRun> RunAtlasInFolder(const AtlasProblem& problem, const AtlasSettings& settings) {
+std::unique_ptr<AtlasRun> RunAtlasInFolder(const AtlasProblem& problem,
+                                           const AtlasSettings& settings) {
   AtlasOptions options = settings.atlas;
   options.search = settings.shoot.search;
   options.search.extremal = ShootExtremalOptions(settings.shoot, problem.spec.box);
@@ -469,7 +499,9 @@ std::unique_ptr<AtlasRun> RunAtlasInFolder(const AtlasProblem& problem, const At
     run->log_records = static_cast<int>(log.records.size());
     options.resume = std::move(log.records);
     writer = std::make_unique<LogWriter>(path);
-    options.record = [&writer, horizon](const AtlasRecord& r) { writer->Append(LogLine(RecordJson(r, horizon))); };
+    options.record = [&writer, horizon](const AtlasRecord& r) {
+      writer->Append(LogLine(RecordJson(r, horizon)));
+    };
   }
   run->result = RunAtlas(problem.spec.problem, problem.x, problem.y, options);
   if (!lead) return run;
@@ -482,29 +514,56 @@ nlohmann::json AtlasJson(const AtlasProblem& p, const AtlasRun& run, const std::
   const AtlasResult& r = run.result;
   nlohmann::json axes = nlohmann::json::array();
   for (const AtlasAxis* a : {&p.x, &p.y}) {
-    axes.push_back({{"name", a->name}, {"equation", p.spec.problem.bc.equations()[std::size_t(a->equation)].lhs()},
-                    {"from", a->from}, {"to", a->to}, {"count", a->count}});
+    axes.push_back({{"name", a->name},
+                    {"equation", p.spec.problem.bc.equations()[std::size_t(a->equation)].lhs()},
+                    {"from", a->from},
+                    {"to", a->to},
+                    {"count", a->count}});
   }
   nlohmann::json points = nlohmann::json::array();
   for (std::size_t k = 0; k < r.points.size(); ++k) {
     const AtlasPoint& a = r.points[k];
     const Verification& v = a.extremal.verification;
-    points.push_back({{"i", a.i}, {"j", a.j}, {"values", {a.x, a.y}},
+    points.push_back({{"i", a.i},
+                      {"j", a.j},
+                      {"values", {a.x, a.y}},
                       {"energy", a.solved ? nlohmann::json(v.energy) : nlohmann::json(nullptr)},
-                      {"converged", a.solved}, {"residual", v.residual}, {"H_drift", v.hamiltonian_drift},
-                      {"box_violation", v.box_violation}, {"source", AtlasSourceName(a.source)},
-                      {"site", a.site}, {"label", a.label}, {"reason", a.solved ? "" : a.reason},
-                      {"second_order", run.second_order[k] ? SecondOrderJson(*run.second_order[k]) : nlohmann::json(nullptr)},
-                      {"extremal_file", a.solved && !out_dir.empty() ? nlohmann::json(AtlasExtremalFile(a.i, a.j)) : nlohmann::json(nullptr)}});
+                      {"converged", a.solved},
+                      {"residual", v.residual},
+                      {"H_drift", v.hamiltonian_drift},
+                      {"box_violation", v.box_violation},
+                      {"source", AtlasSourceName(a.source)},
+                      {"site", a.site},
+                      {"label", a.label},
+                      {"reason", a.solved ? "" : a.reason},
+                      {"second_order", run.second_order[k] ? SecondOrderJson(*run.second_order[k])
+                                                           : nlohmann::json(nullptr)},
+                      {"extremal_file", a.solved && !out_dir.empty()
+                                            ? nlohmann::json(AtlasExtremalFile(a.i, a.j))
+                                            : nlohmann::json(nullptr)}});
   }
-  return {{"command", "atlas"}, {"status", AtlasStatusName(r.status)}, {"message", r.message},
-          {"bc", p.spec.bc_text}, {"grid", p.grid_text}, {"T", p.spec.problem.horizon},
-          {"box", p.spec.box}, {"axes", std::move(axes)}, {"rotation_reduced", r.rotation_reduced},
-          {"sites", r.sites}, {"tiles", r.tiles}, {"tiles_resumed", r.tiles_resumed},
-          {"log_records", run.log_records}, {"dropped_records", run.dropped_records},
-          {"rounds", r.rounds}, {"searches", r.searches}, {"neighbour_solves", r.neighbour_solves},
-          {"improvements", r.improvements}, {"seconds", r.seconds},
-          {"search_seconds", r.search_seconds}, {"continuation_seconds", r.continuation_seconds}, {"points", std::move(points)}};
+  return {{"command", "atlas"},
+          {"status", AtlasStatusName(r.status)},
+          {"message", r.message},
+          {"bc", p.spec.bc_text},
+          {"grid", p.grid_text},
+          {"T", p.spec.problem.horizon},
+          {"box", p.spec.box},
+          {"axes", std::move(axes)},
+          {"rotation_reduced", r.rotation_reduced},
+          {"sites", r.sites},
+          {"tiles", r.tiles},
+          {"tiles_resumed", r.tiles_resumed},
+          {"log_records", run.log_records},
+          {"dropped_records", run.dropped_records},
+          {"rounds", r.rounds},
+          {"searches", r.searches},
+          {"neighbour_solves", r.neighbour_solves},
+          {"improvements", r.improvements},
+          {"seconds", r.seconds},
+          {"search_seconds", r.search_seconds},
+          {"continuation_seconds", r.continuation_seconds},
+          {"points", std::move(points)}};
 }
 
 }  // namespace nauplius::shooting

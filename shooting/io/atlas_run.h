@@ -41,21 +41,23 @@ struct AtlasSettings {
 struct AtlasRun {
   AtlasResult result;
   std::vector<std::optional<SecondOrder>> second_order;  // per point, when asked for
-  int log_records = 0;      // records read back from DIR/atlas.log
-  int dropped_records = 0;  // torn, corrupt or unusable lines dropped
+  int log_records = 0;                                   // records read back from DIR/atlas.log
+  int dropped_records = 0;                               // torn, corrupt or unusable lines dropped
 };
 
 // Runs the atlas, resuming from DIR/atlas.log when it holds this atlas (a log of another
 // atlas is an InputError naming what differs), and writes the outputs into DIR. With a
 // cluster, rank 0 cleans the log before the others read it, every rank appends its own tiles,
 // and only rank 0 runs the rounds and writes the outputs (result.worker on the others).
-std::unique_ptr<AtlasRun> RunAtlasInFolder(const AtlasProblem& problem, const AtlasSettings& settings);
+std::unique_ptr<AtlasRun> RunAtlasInFolder(const AtlasProblem& problem,
+                                           const AtlasSettings& settings);
 
 // {"command": "atlas", "status", "message", "bc", "grid", "axes", "rotation_reduced", "sites",
 //  "tiles", "tiles_resumed", "rounds", "searches", "neighbour_solves", "improvements",
 //  "seconds", "points": [{"i", "j", X, Y, "energy", "converged", "residual", "H_drift",
 //  "box_violation", "source", "site", "label", "reason", "second_order", "extremal_file"}]}
-nlohmann::json AtlasJson(const AtlasProblem& problem, const AtlasRun& run, const std::string& out_dir);
+nlohmann::json AtlasJson(const AtlasProblem& problem, const AtlasRun& run,
+                         const std::string& out_dir);
 
 // A record as one line of text (the log's JSON, no newline) and back (nullopt: malformed).
 std::string AtlasRecordText(const AtlasRecord& record, double horizon);

@@ -29,9 +29,8 @@ std::vector<std::string> Split(std::string_view line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    fields.emplace_back(
-        Trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                : comma - start)));
+    fields.emplace_back(Trim(line.substr(
+        start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) return fields;
     start = comma + 1;
   }
@@ -134,8 +133,8 @@ void RequireColumns(const CsvTable& table, const std::vector<std::string>& names
     if (table.column(name) < 0) missing.push_back(name);
   }
   if (!missing.empty()) {
-    throw core::InputError(where + ": header must have the columns " + Join(names) +
-                           " (missing " + Join(missing) + ")");
+    throw core::InputError(where + ": header must have the columns " + Join(names) + " (missing " +
+                           Join(missing) + ")");
   }
 }
 
@@ -168,7 +167,8 @@ CsvWriter::CsvWriter(const std::string& path, const std::vector<std::string>& he
 
 void CsvWriter::Row(const double* values, std::size_t count) {
   line_.clear();
-  for (std::size_t i = 0; i < count; ++i) fmt::format_to(std::back_inserter(line_), "{}{:.17g}", i ? "," : "", values[i]);
+  for (std::size_t i = 0; i < count; ++i)
+    fmt::format_to(std::back_inserter(line_), "{}{:.17g}", i ? "," : "", values[i]);
   line_ += '\n';
   file_.Append(line_);
 }

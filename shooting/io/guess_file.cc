@@ -46,11 +46,13 @@ ArcStructure ArcsFromJson(const nlohmann::json& arcs, double horizon, const std:
       a.kind = ArcKind::kBoundary;
       a.face = ParseFace(arc.at("face").get<std::string>());
     } else if (kind != "interior") {
-      throw core::InputError(where + ": arc kind must be 'interior' or 'boundary', got '" + kind + "'");
+      throw core::InputError(where + ": arc kind must be 'interior' or 'boundary', got '" + kind +
+                             "'");
     }
     a.segments = arc.at("segments").get<int>();
     if (a.segments < 1 || a.segments > kMaxSegments) {
-      throw core::InputError(fmt::format("{}: every arc needs 1 to {} segments", where, kMaxSegments));
+      throw core::InputError(
+          fmt::format("{}: every arc needs 1 to {} segments", where, kMaxSegments));
     }
     if (!s.arcs.empty()) s.junctions.push_back(arc.at("t0").get<double>());
     s.arcs.push_back(a);
@@ -68,7 +70,8 @@ std::vector<EndFace> EndFacesFromJson(const nlohmann::json& faces, const std::st
   std::vector<EndFace> out;
   for (const auto& f : faces) {
     const std::string at = f.at("at").get<std::string>();
-    if (at != "0" && at != "T") throw core::InputError(where + ": end_faces 'at' must be \"0\" or \"T\"");
+    if (at != "0" && at != "T")
+      throw core::InputError(where + ": end_faces 'at' must be \"0\" or \"T\"");
     out.push_back({at == "T", ParseFace(f.at("face").get<std::string>())});
   }
   if (out.size() > 4) throw core::InputError(where + ": at most four end faces");
@@ -101,8 +104,8 @@ Guess FromJson(const std::string& text, const std::string& where, const Shooting
         times.push_back(v[0]);
         states.push_back(v.tail(10));
       }
-      const bool keep = has_arcs || (grid == GuessGrid::kSavedWhenEqual &&
-                                     OnEqualGrid(times, problem.horizon));
+      const bool keep =
+          has_arcs || (grid == GuessGrid::kSavedWhenEqual && OnEqualGrid(times, problem.horizon));
       if (keep) {
         // A multi-arc solution, or nodes kept as saved: its own nodes, exactly.
         guess.structure = has_arcs ? ArcsFromJson(doc["arcs"], problem.horizon, where)
@@ -113,7 +116,8 @@ Guess FromJson(const std::string& text, const std::string& where, const Shooting
           throw core::InputError(where + ": the node count does not match the arcs");
         }
         guess.nodes.resize(10, Eigen::Index(states.size()));
-        for (std::size_t k = 0; k < states.size(); ++k) guess.nodes.col(Eigen::Index(k)) = states[k];
+        for (std::size_t k = 0; k < states.size(); ++k)
+          guess.nodes.col(Eigen::Index(k)) = states[k];
       } else {
         guess.nodes = NodesFromTrajectory(problem, times, states, true);
       }
@@ -143,9 +147,10 @@ Nodes FromPathWithoutCostates(const ShootingProblem& problem, const CsvTable& ta
                               const std::string& where) {
   const auto rows = Columns(table, kStateColumns);
   if (rows.size() < 3) throw core::InputError(where + ": a path needs at least 3 rows");
-  if (std::abs(rows.front()[0]) > 1e-9 || std::abs(rows.back()[0] - problem.horizon) > 1e-6 * problem.horizon) {
-    throw core::InputError(fmt::format("{}: the path must run from t = 0 to T = {:g}", where,
-                                       problem.horizon));
+  if (std::abs(rows.front()[0]) > 1e-9 ||
+      std::abs(rows.back()[0] - problem.horizon) > 1e-6 * problem.horizon) {
+    throw core::InputError(
+        fmt::format("{}: the path must run from t = 0 to T = {:g}", where, problem.horizon));
   }
   for (std::size_t i = 1; i < rows.size(); ++i) {
     if (!(rows[i][0] > rows[i - 1][0])) {
@@ -200,7 +205,8 @@ bool LooksLikeJson(std::string_view text) {
   while (first < text.size() && std::isspace(static_cast<unsigned char>(text[first]))) ++first;
   if (first == text.size()) return false;
   const char c = text[first];
-  return c == '{' || c == '[' || c == '"' || c == '-' || std::isdigit(static_cast<unsigned char>(c));
+  return c == '{' || c == '[' || c == '"' || c == '-' ||
+         std::isdigit(static_cast<unsigned char>(c));
 }
 
 // Lone carriage returns (old Mac line endings) as newlines, so the CSV reader sees its rows.
@@ -214,8 +220,8 @@ std::string WithNewlines(std::string_view text) {
 
 }  // namespace
 
-Guess ParseGuess(const std::string& raw, const std::string& where,
-                 const ShootingProblem& problem, GuessGrid grid) {
+Guess ParseGuess(const std::string& raw, const std::string& where, const ShootingProblem& problem,
+                 GuessGrid grid) {
   const std::string_view text = WithoutByteOrderMark(raw);
   if (text.find_first_not_of(" \t\r\n\f\v") == std::string_view::npos) {
     throw core::InputError(where + " is empty");

@@ -31,10 +31,9 @@ std::string KnownCases(const std::string& directory) {
 }
 
 bool ValidCaseName(const std::string& name) {
-  return !name.empty() && name.size() <= 64 &&
-         std::all_of(name.begin(), name.end(), [](char c) {
-           return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-         });
+  return !name.empty() && name.size() <= 64 && std::all_of(name.begin(), name.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
+  });
 }
 
 void ReadCase(const ProblemRequest& request, ProblemSpec& spec, std::string& horizon) {
@@ -42,23 +41,35 @@ void ReadCase(const ProblemRequest& request, ProblemSpec& spec, std::string& hor
   const std::string path = directory + "/" + request.case_name + ".json";
   std::error_code error;
   if (!ValidCaseName(request.case_name) || !std::filesystem::is_regular_file(path, error)) {
-    throw core::InputError("unknown case '" + request.case_name + "' (known: " +
-                           KnownCases(directory) + ")");
+    throw core::InputError("unknown case '" + request.case_name +
+                           "' (known: " + KnownCases(directory) + ")");
   }
-  try {
-    const nlohmann::json doc = ParseJsonInput(ReadInputFile(path, "case file"), "case file '" + path + "'");
-    spec.bc_text = doc.at("bc").get<std::string>();
-    if (horizon.empty() && doc.contains("T")) horizon = doc["T"].get<std::string>();
-    spec.box = doc.value("box", false);
-    if (doc.contains("paper_energy")) spec.paper_energy = doc["paper_energy"].get<double>();
-    if (doc.contains("peer_energy")) spec.peer_energy = doc["peer_energy"].get<double>();
-  } catch (const nlohmann::json::exception& e) {
-    throw core::InputError("case file '" + path + "' is malformed: " + e.what());
-  }
+  CaseFile file = ParseCaseFile(ReadInputFile(path, "case file"), "case file '" + path + "'");
+  spec.bc_text = std::move(file.bc);
+  if (horizon.empty() && file.horizon) horizon = *file.horizon;
+  spec.box = file.box;
+  spec.paper_energy = file.paper_energy;
+  spec.peer_energy = file.peer_energy;
   spec.name = request.case_name;
 }
 
 }  // namespace
+
+CaseFile ParseCaseFile(const std::string& text, const std::string& origin) {
+  const nlohmann::json doc = ParseJsonInput(text, origin);
+  if (!doc.is_object()) throw core::InputError(origin + " is malformed: not a JSON object");
+  CaseFile file;
+  try {
+    file.bc = doc.at("bc").get<std::string>();
+    if (doc.contains("T")) file.horizon = doc["T"].get<std::string>();
+    file.box = doc.value("box", false);
+    if (doc.contains("paper_energy")) file.paper_energy = doc["paper_energy"].get<double>();
+    if (doc.contains("peer_energy")) file.peer_energy = doc["peer_energy"].get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw core::InputError(origin + " is malformed: " + e.what());
+  }
+  return file;
+}
 
 std::string DefaultExamplesDirectory() {
   if (const char* dir = std::getenv("NAUPLIUS_EXAMPLES"); dir && *dir) return dir;

@@ -13,8 +13,8 @@ namespace nauplius::shooting {
 struct ProblemSpec {
   ShootingProblem problem;
   bool box = false;
-  std::string name;     // case name, or empty
-  std::string bc_text;  // as given
+  std::string name;                                 // case name, or empty
+  std::string bc_text;                              // as given
   std::optional<double> paper_energy, peer_energy;  // from a case file, for information
 };
 
@@ -24,8 +24,20 @@ struct ProblemRequest {
   std::optional<std::string> horizon;  // expression; default: the case's T, else 2π
   std::optional<bool> box;             // default: the case's setting, else off
   int segments = kDefaultSegments;
-  std::string examples_directory;      // where case files live
+  std::string examples_directory;  // where case files live
 };
+
+// The fields of a case file: a JSON object with "bc" (BC text), optional "T" (an expression),
+// "box" (bool), "paper_energy" and "peer_energy" (numbers); other keys ("name",
+// "description") are ignored. Throws core::InputError naming `origin`: not JSON, not an
+// object, "bc" missing, a field of the wrong type.
+struct CaseFile {
+  std::string bc;
+  std::optional<std::string> horizon;
+  bool box = false;
+  std::optional<double> paper_energy, peer_energy;
+};
+CaseFile ParseCaseFile(const std::string& text, const std::string& origin);
 
 // Throws core::InputError: neither or both of case and bc, an unknown case (listing the known
 // ones), a malformed case file, bad BC text, a bad horizon or segment count.

@@ -169,14 +169,15 @@ nlohmann::json ExtremalJson(const ProblemSpec& spec, const Extremal& extremal, b
 nlohmann::json ExtremalSummaryJson(const ProblemSpec& spec, const Extremal& extremal,
                                    const SecondOrder* second_order) {
   const auto& v = extremal.verification;
-  return {{"second_order",
-           second_order ? SecondOrderJson(*second_order) : nlohmann::json(nullptr)},
+  return {{"second_order", second_order ? SecondOrderJson(*second_order) : nlohmann::json(nullptr)},
           {"converged", v.converged},
           {"energy", v.energy},
           {"residual", v.residual},
           {"box_violation", v.box_violation},
-          {"q0", extremal.nodes.cols() > 0 ? Array(extremal.nodes.col(0).head(5)) : nlohmann::json(nullptr)},
-          {"p0", extremal.nodes.cols() > 0 ? Array(extremal.nodes.col(0).tail(5)) : nlohmann::json(nullptr)},
+          {"q0", extremal.nodes.cols() > 0 ? Array(extremal.nodes.col(0).head(5))
+                                           : nlohmann::json(nullptr)},
+          {"p0", extremal.nodes.cols() > 0 ? Array(extremal.nodes.col(0).tail(5))
+                                           : nlohmann::json(nullptr)},
           {"arcs", ArcsJson(extremal, spec.problem.horizon)}};
 }
 
@@ -221,7 +222,8 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
                               {"label", found.best_origin.label}}}};
     if (!found.outside_box.empty()) {
       stats["outside_box"] = nlohmann::json::array();
-      for (const auto& e : found.outside_box) stats["outside_box"].push_back(ExtremalSummaryJson(spec, e));
+      for (const auto& e : found.outside_box)
+        stats["outside_box"].push_back(ExtremalSummaryJson(spec, e));
     }
     doc["search"] = stats;
   }
@@ -229,8 +231,7 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
 }
 
 nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
-                         const std::string& method, const SweepOutcome& outcome,
-                         int probe_every) {
+                         const std::string& method, const SweepOutcome& outcome, int probe_every) {
   const ContinuationResult& result = outcome.result;
   nlohmann::json doc;
   doc["vary"] = vary;
@@ -284,8 +285,8 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
 TrajectoryTable Trajectory(const Extremal& extremal) {
   const hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
   TrajectoryTable table;
-  table.header = {"t",  "x",   "y",    "phi",     "theta1",  "theta2", "px",
-                  "py", "pphi", "ptheta1", "ptheta2", "u1",      "u2",     "arc"};
+  table.header = {"t",  "x",    "y",       "phi",     "theta1", "theta2", "px",
+                  "py", "pphi", "ptheta1", "ptheta2", "u1",     "u2",     "arc"};
   const auto& v = extremal.verification;
   // CVODES' first internal step of a segment can be ~1e-15 long: rows closer than this to the
   // previous one are dropped (the last one, at T, replaces its neighbour), so t increases by
@@ -339,8 +340,8 @@ ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
   if (!found.extremals.empty()) {
     report.best = &found.extremals.front();
     report.status = ShootStatus::kConverged;
-    report.reason = fmt::format("lowest of {} distinct converged extremals{}",
-                                found.extremals.size(), limited);
+    report.reason =
+        fmt::format("lowest of {} distinct converged extremals{}", found.extremals.size(), limited);
   } else if (!found.outside_box.empty()) {
     report.best = &found.outside_box.front();
     report.status = ShootStatus::kOutsideBox;
@@ -349,7 +350,8 @@ ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
   } else if (found.any_attempt) {
     report.best = &found.best_failed;
     report.status = found.time_limited ? ShootStatus::kStopped : ShootStatus::kNotConverged;
-    report.reason = fmt::format("no shooting run converged ({} runs){}", found.shooting_runs, limited);
+    report.reason =
+        fmt::format("no shooting run converged ({} runs){}", found.shooting_runs, limited);
   } else {
     report.status = found.time_limited ? ShootStatus::kStopped : ShootStatus::kNoStart;
     report.reason = fmt::format("the global search found no usable start ({} candidates){}",

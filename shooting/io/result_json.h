@@ -52,7 +52,7 @@ const char* ShootStatusName(ShootStatus status);  // "converged", "not_converged
 
 struct ShootReport {
   const Extremal* best = nullptr;
-  std::vector<const Extremal*> extremals;  // distinct converged ones, lowest first
+  std::vector<const Extremal*> extremals;      // distinct converged ones, lowest first
   const GlobalSearchResult* search = nullptr;  // null for a local solve from a guess
   unsigned seed = 1;
   ShootStatus status = ShootStatus::kNotConverged;
@@ -74,8 +74,7 @@ ShootReport LocalSolveReport(const Extremal& extremal);
 // "status", "reason", ...}.
 // Grid points carry their "second_order" verdict and the document the "verdict_events".
 nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
-                         const std::string& method, const SweepOutcome& outcome,
-                         int probe_every);
+                         const std::string& method, const SweepOutcome& outcome, int probe_every);
 
 // Rows of a trajectory table are at least this far apart (relative to max(1, T)).
 inline constexpr double kMinRowSpacing = 1e-9;

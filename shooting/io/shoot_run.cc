@@ -41,16 +41,17 @@ void AddSecondOrder(const ProblemSpec& spec, const ShootSettings& settings, Shoo
   for (const Extremal* e : report.extremals) {
     if (report.SecondOrderOf(e)->verdict != SecondOrderVerdict::kLocalMin) continue;
     if (e != report.best) {
-      report.reason += fmt::format("; best: the lowest certified local minimum (E = {:.10g})",
-                                   e->energy());
+      report.reason +=
+          fmt::format("; best: the lowest certified local minimum (E = {:.10g})", e->energy());
       report.best = e;
     }
     return;
   }
   report.status = ShootStatus::kNoLocalMin;
-  report.reason = fmt::format("none of the {} verified extremals is certified a local minimum "
-                              "(lowest: {})", report.extremals.size(),
-                              report.SecondOrderOf(report.extremals.front())->reason);
+  report.reason = fmt::format(
+      "none of the {} verified extremals is certified a local minimum "
+      "(lowest: {})",
+      report.extremals.size(), report.SecondOrderOf(report.extremals.front())->reason);
 }
 
 }  // namespace
@@ -70,9 +71,9 @@ std::unique_ptr<ShootRun> RunShoot(const ProblemSpec& spec, const ShootSettings&
   if (guess_text) {
     Guess guess;
     try {
-      guess = ParseGuess(*guess_text, guess_name, spec.problem,
-                         settings.segments_given ? GuessGrid::kProblemSegments
-                                                 : GuessGrid::kSavedWhenEqual);
+      guess = ParseGuess(
+          *guess_text, guess_name, spec.problem,
+          settings.segments_given ? GuessGrid::kProblemSegments : GuessGrid::kSavedWhenEqual);
     } catch (const core::NumericalError& e) {
       run->report.status = ShootStatus::kNotConverged;
       run->report.reason = e.what();

@@ -18,10 +18,10 @@ namespace nauplius::shooting {
 
 struct ShootSettings {
   hamiltonian::IntegratorOptions integrator;  // the solve's tolerances (verified 100× tighter)
-  GlobalSearchOptions search;    // starts, seed, threads, ...; `extremal` is filled in here
-  int max_iterations = 100;      // Levenberg–Marquardt iterations per local solve
-  bool segments_given = false;   // the user fixed K: no automatic or adaptive segments
-  core::StopToken stop;          // deadline and cancellation for the whole run
+  GlobalSearchOptions search;   // starts, seed, threads, ...; `extremal` is filled in here
+  int max_iterations = 100;     // Levenberg–Marquardt iterations per local solve
+  bool segments_given = false;  // the user fixed K: no automatic or adaptive segments
+  core::StopToken stop;         // deadline and cancellation for the whole run
   std::function<void(int iteration, double residual)> lm_progress;  // local solves only
   // Second-order verdicts (docs/methods.md §M8) on the best and every listed extremal.
   bool second_order = true;

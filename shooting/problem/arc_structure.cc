@@ -102,9 +102,8 @@ void ArcStructure::Validate(double horizon) const {
   double previous = 0.0;
   for (double t : junctions) {
     if (!std::isfinite(t) || !(t > previous) || !(t < horizon)) {
-      throw core::InputError(
-          fmt::format("junction times must increase strictly inside (0, {:g}): {}", horizon,
-                      Describe()));
+      throw core::InputError(fmt::format(
+          "junction times must increase strictly inside (0, {:g}): {}", horizon, Describe()));
     }
     previous = t;
   }

@@ -18,9 +18,9 @@ namespace nauplius::shooting {
 struct Face {
   int leg = 0;
   bool upper = false;
-  double bound() const;                                     // 0, π (leg 0); π, 2π (leg 1)
-  double inward() const { return upper ? -1.0 : 1.0; }      // s: h = s·(θ_leg − bound) ≥ 0
-  std::string name() const;                                 // "theta1=0", "theta2=2*pi", ...
+  double bound() const;                                 // 0, π (leg 0); π, 2π (leg 1)
+  double inward() const { return upper ? -1.0 : 1.0; }  // s: h = s·(θ_leg − bound) ≥ 0
+  std::string name() const;                             // "theta1=0", "theta2=2*pi", ...
   bool operator==(const Face&) const = default;
 };
 // The four faces, in the order theta1=0, theta1=pi, theta2=pi, theta2=2*pi.
@@ -55,8 +55,9 @@ struct ArcStructure {
 
   int arc_count() const { return static_cast<int>(arcs.size()); }
   int total_segments() const;
-  bool unconstrained() const { return arcs.size() == 1 && arcs[0].kind == ArcKind::kInterior &&
-                                      end_faces.empty(); }
+  bool unconstrained() const {
+    return arcs.size() == 1 && arcs[0].kind == ArcKind::kInterior && end_faces.empty();
+  }
   // Start and end time of arc a (τ_0 = 0, τ_A = horizon).
   double arc_start(int a, double horizon) const;
   double arc_end(int a, double horizon) const;

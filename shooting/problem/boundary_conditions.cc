@@ -52,7 +52,7 @@ int ComponentIndex(const std::string& name, const std::string& item) {
     if (name == kNames[c]) return c;
   }
   throw core::InputError("unknown component '" + name + "' in '" + item +
-                              "' (components: x, y, phi, theta1, theta2)");
+                         "' (components: x, y, phi, theta1, theta2)");
 }
 
 // Reads "name(0)" or "name(T)" at the start of s; returns the component and end flag and
@@ -74,7 +74,7 @@ bool ReadReference(const std::string& s, std::size_t& pos, const std::string& it
     at_end = true;
   } else {
     throw core::InputError("'" + name + "(" + when + ")' in '" + item +
-                                "': a component is evaluated at 0 or T");
+                           "': a component is evaluated at 0 or T");
   }
   pos = close + 1;
   return true;
@@ -90,8 +90,8 @@ double Value(const std::string& text, const std::string& item) {
   // Beyond this, energies (∝ distance² or angle²) and the work to reach them leave double
   // precision and any time budget; refused before computing (docs/guarantees.md, "Limits").
   if (std::abs(value) > kMaxBoundaryValue) {
-    throw core::InputError(fmt::format("in '{}': the value {:g} is beyond the supported ±{:g}", item,
-                                       value, kMaxBoundaryValue));
+    throw core::InputError(fmt::format("in '{}': the value {:g} is beyond the supported ±{:g}",
+                                       item, value, kMaxBoundaryValue));
   }
   return value;
 }
@@ -101,8 +101,8 @@ BoundaryEquation ParseEquation(const std::string& item) {
   const std::size_t eq = s.find('=');
   if (eq == std::string::npos || s.find('=', eq + 1) != std::string::npos) {
     throw core::InputError("'" + item +
-                                "' is not an equation 'c(0)=v', 'c(T)=v' or "
-                                "'c(T)=c(0)+v'");
+                           "' is not an equation 'c(0)=v', 'c(T)=v' or "
+                           "'c(T)=c(0)+v'");
   }
   const std::string left = s.substr(0, eq), right = s.substr(eq + 1);
   std::size_t pos = 0;
@@ -126,8 +126,8 @@ BoundaryEquation ParseEquation(const std::string& item) {
   // A coupling c(T) = c(0) ± v (or c(0) = c(T) ± v).
   if (other != component) {
     throw core::InputError("'" + item +
-                                "' couples two different components; only "
-                                "c(T)=c(0)+v is supported");
+                           "' couples two different components; only "
+                           "c(T)=c(0)+v is supported");
   }
   if (right_at_end == left_at_end) {
     throw core::InputError("'" + item + "' relates a component to itself at the same end");
@@ -136,7 +136,7 @@ BoundaryEquation ParseEquation(const std::string& item) {
   if (rpos < right.size()) {
     if (right[rpos] != '+' && right[rpos] != '-') {
       throw core::InputError("in '" + item + "': expected '+' or '-' after " +
-                                  right.substr(0, rpos));
+                             right.substr(0, rpos));
     }
     offset = Value(right.substr(rpos), item);  // the sign is part of the expression
   }
@@ -262,8 +262,8 @@ void BoundaryConditions::Validate() const {
                                                     : mine[1]->at_end / mine[0]->at_end;
       const bool same = std::abs(mine[1]->value - scale * mine[0]->value) <= 1e-12;
       throw core::InputError(fmt::format("{} equations for {}: '{}' and '{}'",
-                                              same ? "duplicate" : "contradictory", kNames[c],
-                                              mine[0]->text, mine[1]->text));
+                                         same ? "duplicate" : "contradictory", kNames[c],
+                                         mine[0]->text, mine[1]->text));
     }
   }
 }
@@ -370,8 +370,8 @@ double BoundaryConditions::time_shift_defect() const {
     for (const auto& e : equations_) {
       if (e.component == c) mine.push_back(&e);
     }
-    const bool coupled = mine.size() == 1 && mine[0]->at_start == -mine[0]->at_end &&
-                         mine[0]->at_start != 0.0;
+    const bool coupled =
+        mine.size() == 1 && mine[0]->at_start == -mine[0]->at_end && mine[0]->at_start != 0.0;
     if (c >= 3) {
       // Legs: periodic strokes only.
       if (!coupled || !IsMultipleOfTwoPi(mine[0]->value)) return kNever;
@@ -385,7 +385,8 @@ double BoundaryConditions::time_shift_defect() const {
     }
     if (mine.size() == 2 && fixed_at_start(2) && fixed_at_end(2)) {
       double start = 0.0, end = 0.0;
-      for (const auto* e : mine) (e->at_end != 0.0 ? end : start) = e->value / (e->at_end != 0.0 ? e->at_end : e->at_start);
+      for (const auto* e : mine)
+        (e->at_end != 0.0 ? end : start) = e->value / (e->at_end != 0.0 ? e->at_end : e->at_start);
       if (!xy_free_at_end) defect = std::max(defect, to_turn(end - start));
       continue;
     }

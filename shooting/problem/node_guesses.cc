@@ -25,8 +25,8 @@ hamiltonian::NormalFlow GuessFlow(const core::StopToken& stop) {
 }
 }  // namespace
 
-Nodes NodesFromInitialState(const ShootingProblem& problem,
-                            const Eigen::Matrix<double, 10, 1>& z0, const core::StopToken& stop) {
+Nodes NodesFromInitialState(const ShootingProblem& problem, const Eigen::Matrix<double, 10, 1>& z0,
+                            const core::StopToken& stop) {
   return NodesFromTrajectory(problem, {0.0}, {z0}, true, stop);
 }
 
@@ -68,8 +68,8 @@ Nodes NodesAtTimes(const std::vector<double>& node_times, const std::vector<doub
   ValidateSamples(times, states);
   const double horizon = node_times.back();
   if (!propagate && times.back() < horizon * (1 - 1e-12)) {
-    throw core::InputError(fmt::format("guess trajectory ends at t = {:g}, before T = {:g}",
-                                       times.back(), horizon));
+    throw core::InputError(
+        fmt::format("guess trajectory ends at t = {:g}, before T = {:g}", times.back(), horizon));
   }
   hamiltonian::NormalFlow flow = GuessFlow(stop);
   Nodes nodes(10, static_cast<Eigen::Index>(node_times.size()));
@@ -80,8 +80,7 @@ Nodes NodesAtTimes(const std::vector<double>& node_times, const std::vector<doub
     const Eigen::Index column = static_cast<Eigen::Index>(k);
     if (propagate) {
       // From the nearest sample (forward or backward): the flow error grows with the distance.
-      const std::size_t from =
-          i + 1 < times.size() && times[i + 1] - t < t - times[i] ? i + 1 : i;
+      const std::size_t from = i + 1 < times.size() && times[i + 1] - t < t - times[i] ? i + 1 : i;
       Eigen::VectorXd z = states[from];
       // A sample at the node time (to rounding) is the node; CVODES refuses such a step.
       const bool at_sample = std::abs(t - times[from]) <= 1e-12 * std::max(1.0, std::abs(t));

@@ -10,8 +10,7 @@ namespace nauplius::shooting {
 
 void ShootingProblem::Validate() const {
   if (!(horizon > 0.0) || !(horizon <= kMaxHorizon)) {
-    throw core::InputError("--T must be a number in (0, " + std::to_string(int(kMaxHorizon)) +
-                           "]");
+    throw core::InputError("--T must be a number in (0, " + std::to_string(int(kMaxHorizon)) + "]");
   }
   if (segments < 1 || segments > kMaxSegments) {
     throw core::InputError("--nodes must be between 1 and " + std::to_string(kMaxSegments));

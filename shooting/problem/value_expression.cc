@@ -32,8 +32,8 @@ class ExpressionParser {
  private:
   [[noreturn]] void Fail(const std::string& why) const {
     // Long input is cut in the message (one readable line).
-    const std::string shown = text_.size() > 60 ? std::string(text_.substr(0, 57)) + "..."
-                                                : std::string(text_);
+    const std::string shown =
+        text_.size() > 60 ? std::string(text_.substr(0, 57)) + "..." : std::string(text_);
     throw core::InputError("bad value '" + shown + "': " + why);
   }
   void SkipSpace() {
@@ -164,8 +164,8 @@ std::vector<double> ParseNumberList(std::string_view text, std::string_view what
   }
   if (expected >= 0 && static_cast<int>(values.size()) != expected) {
     throw core::InputError(std::string(what) + " expects " + std::to_string(expected) +
-                                " comma-separated numbers (" + std::string(layout) + "), got " +
-                                std::to_string(values.size()));
+                           " comma-separated numbers (" + std::string(layout) + "), got " +
+                           std::to_string(values.size()));
   }
   return values;
 }

@@ -26,18 +26,24 @@ double AtlasAxis::value(int i) const {
 
 const char* AtlasSourceName(AtlasSource source) {
   switch (source) {
-    case AtlasSource::kSearch: return "search";
-    case AtlasSource::kNeighbour: return "neighbour";
-    case AtlasSource::kImproved: return "improved";
+    case AtlasSource::kSearch:
+      return "search";
+    case AtlasSource::kNeighbour:
+      return "neighbour";
+    case AtlasSource::kImproved:
+      return "improved";
   }
   return "?";
 }
 
 const char* AtlasStatusName(AtlasStatus status) {
   switch (status) {
-    case AtlasStatus::kCompleted: return "completed";
-    case AtlasStatus::kIncomplete: return "incomplete";
-    case AtlasStatus::kStopped: return "stopped";
+    case AtlasStatus::kCompleted:
+      return "completed";
+    case AtlasStatus::kIncomplete:
+      return "incomplete";
+    case AtlasStatus::kStopped:
+      return "stopped";
   }
   return "?";
 }
@@ -45,14 +51,18 @@ const char* AtlasStatusName(AtlasStatus status) {
 void AtlasOptions::Validate() const {
   search.Validate();
   if (tile < 1 || tile > kMaxAtlasAxisPoints) {
-    throw core::InputError(fmt::format("the tile size must be 1 to {}, got {}", kMaxAtlasAxisPoints, tile));
+    throw core::InputError(
+        fmt::format("the tile size must be 1 to {}, got {}", kMaxAtlasAxisPoints, tile));
   }
   if (threads < 1 || threads > core::kMaxThreads) {
-    throw core::InputError(fmt::format("--threads must be 1 to {}, got {}", core::kMaxThreads, threads));
+    throw core::InputError(
+        fmt::format("--threads must be 1 to {}, got {}", core::kMaxThreads, threads));
   }
-  if (cluster && (!encode || !decode)) throw core::InputError("an atlas cluster needs encode and decode");
+  if (cluster && (!encode || !decode))
+    throw core::InputError("an atlas cluster needs encode and decode");
   if (max_rounds < 0 || max_rounds > kMaxAtlasRounds) {
-    throw core::InputError(fmt::format("--max-rounds must be 0 to {}, got {}", kMaxAtlasRounds, max_rounds));
+    throw core::InputError(
+        fmt::format("--max-rounds must be 0 to {}, got {}", kMaxAtlasRounds, max_rounds));
   }
 }
 
@@ -69,9 +79,11 @@ namespace {
 // Adds the seconds of its lifetime to a shared total (threads add concurrently).
 class Stopwatch {
  public:
-  explicit Stopwatch(std::atomic<double>& total) : total_(total), started_(std::chrono::steady_clock::now()) {}
+  explicit Stopwatch(std::atomic<double>& total)
+      : total_(total), started_(std::chrono::steady_clock::now()) {}
   ~Stopwatch() {
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+    const double s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     double old = total_.load();
     while (!total_.compare_exchange_weak(old, old + s)) {
     }
@@ -105,7 +117,8 @@ void ValidateAxes(const ShootingProblem& problem, const AtlasAxis& x, const Atla
       throw core::InputError("grid axis " + a->name + " names no boundary equation");
     }
   }
-  if (x.equation == y.equation) throw core::InputError("the two grid axes move the same boundary equation");
+  if (x.equation == y.equation)
+    throw core::InputError("the two grid axes move the same boundary equation");
 }
 
 struct Site {
@@ -171,13 +184,14 @@ std::optional<Layout> RotationLayout(const ShootingProblem& base, const AtlasAxi
       double distance = 0.0;
       if (frame) {
         any_frame = true;
-        const BoundaryEquation& e = frame->problem.bc.equations()[std::size_t(
-            ex.component == 0 ? x.equation : y.equation)];
+        const BoundaryEquation& e =
+            frame->problem.bc.equations()[std::size_t(ex.component == 0 ? x.equation : y.equation)];
         distance = e.value / e.at_end;
       } else if (x.equation_value(i) != 0.0 || y.equation_value(j) != 0.0) {
         return std::nullopt;  // not of the canonical form
       }
-      auto [it, inserted] = by_distance.try_emplace(distance, frame ? frame->problem : p, std::vector<int>{});
+      auto [it, inserted] =
+          by_distance.try_emplace(distance, frame ? frame->problem : p, std::vector<int>{});
       it->second.second.push_back(j * x.count + i);
       layout.point_angle.push_back(frame ? frame->angle : 0.0);
     }
@@ -259,8 +273,9 @@ class Atlas {
   // Applies a record's sites; false when one of them does not verify again (or is not ours).
   bool Apply(const AtlasRecord& record, int round) {
     std::vector<std::optional<Extremal>> verified(record.sites.size());
-    core::ParallelFor(static_cast<int>(record.sites.size()), options_.threads,
-                      [&](int k) { verified[std::size_t(k)] = Reverified(record.sites[std::size_t(k)]); });
+    core::ParallelFor(static_cast<int>(record.sites.size()), options_.threads, [&](int k) {
+      verified[std::size_t(k)] = Reverified(record.sites[std::size_t(k)]);
+    });
     for (std::size_t k = 0; k < record.sites.size(); ++k) {
       const AtlasSiteRecord& r = record.sites[k];
       if (r.site < 0 || r.site >= static_cast<int>(states_.size())) return false;
@@ -282,7 +297,9 @@ class Atlas {
     bool all_tiles_intact = true;
     for (const AtlasRecord& r : options_.resume) {
       if (r.kind != AtlasRecord::Kind::kTile) continue;
-      if (r.index < 0 || r.index >= static_cast<int>(layout_.tiles.size()) || tile_done_[std::size_t(r.index)]) continue;
+      if (r.index < 0 || r.index >= static_cast<int>(layout_.tiles.size()) ||
+          tile_done_[std::size_t(r.index)])
+        continue;
       if (Apply(r, 0)) {
         tile_done_[std::size_t(r.index)] = true;
         ++result.tiles_resumed;
@@ -320,7 +337,9 @@ class Atlas {
     const Site& start = layout_.sites[std::size_t(from_site)];
     int equation = -1;
     for (int e : {x_.equation, y_.equation}) {
-      if (to.problem.bc.equations()[std::size_t(e)].value == start.problem.bc.equations()[std::size_t(e)].value) continue;
+      if (to.problem.bc.equations()[std::size_t(e)].value ==
+          start.problem.bc.equations()[std::size_t(e)].value)
+        continue;
       if (equation >= 0) return std::nullopt;  // not neighbours along one axis
       equation = e;
     }
@@ -340,7 +359,8 @@ class Atlas {
     // The last grid value is from + (to − from), which may miss `to` by an ulp: the point is
     // verified again on the site's own problem.
     for (const ContinuationPoint& p : r.grid) {
-      if (std::abs(p.value - c.to) > 1e-12 * (1.0 + std::abs(c.to)) || p.extremal.nodes.cols() == 0) continue;
+      if (std::abs(p.value - c.to) > 1e-12 * (1.0 + std::abs(c.to)) || p.extremal.nodes.cols() == 0)
+        continue;
       ShootingProblem sized = to.problem;
       sized.segments = p.extremal.structure.total_segments();
       Extremal e = VerifyNodes(sized, p.extremal.structure, p.extremal.nodes, local_);
@@ -353,7 +373,8 @@ class Atlas {
     ++searches;
     const Stopwatch watch(search_seconds_);
     SiteState state;
-    const GlobalSearchResult found = FindExtremals(layout_.sites[std::size_t(site)].problem, search_);
+    const GlobalSearchResult found =
+        FindExtremals(layout_.sites[std::size_t(site)].problem, search_);
     if (!found.extremals.empty()) {
       state.extremal = found.extremals.front();
       state.label = site;
@@ -365,7 +386,8 @@ class Atlas {
   }
 
   // From the solved neighbours in the tile (the one that reached it first, then the others).
-  std::optional<SiteState> FromNeighbours(int site, int first, const std::map<int, SiteState>& solved,
+  std::optional<SiteState> FromNeighbours(int site, int first,
+                                          const std::map<int, SiteState>& solved,
                                           int& solves) const {
     std::vector<int> order;
     if (first >= 0) order.push_back(first);
@@ -407,7 +429,8 @@ class Atlas {
     int seed = members.front();
     for (int s : members) {
       if ((layout_.sites[std::size_t(s)].coordinate - centre).norm() <
-          (layout_.sites[std::size_t(seed)].coordinate - centre).norm() - 1e-12) seed = s;
+          (layout_.sites[std::size_t(seed)].coordinate - centre).norm() - 1e-12)
+        seed = s;
     }
     TileOutcome out;
     std::deque<std::pair<int, int>> queue = {{seed, -1}};
@@ -473,7 +496,8 @@ class Atlas {
     }
     // Farthest targets first: their searches take longest, and a long tile last would leave
     // the other threads idle. (Tiles are independent: the order changes no result.)
-    std::stable_sort(todo.begin(), todo.end(), [&](int a, int b) { return Centroid(a).norm() > Centroid(b).norm(); });
+    std::stable_sort(todo.begin(), todo.end(),
+                     [&](int a, int b) { return Centroid(a).norm() > Centroid(b).norm(); });
     int done = static_cast<int>(layout_.tiles.size() - todo.size());
     done_at_start_ = done;
     Report("tiles", done, static_cast<int>(layout_.tiles.size()));
@@ -524,7 +548,8 @@ class Atlas {
     });
     // Every worker thread of every rank drew exactly one value past the end.
     task_base_ += static_cast<int>(todo.size()) + cluster.size() * options_.threads;
-    const std::vector<std::string> all = cluster.AllGather(fmt::format("{} {}\n", searches, solves) + mine);
+    const std::vector<std::string> all =
+        cluster.AllGather(fmt::format("{} {}\n", searches, solves) + mine);
     std::vector<AtlasRecord> records;
     for (const std::string& text : all) {
       std::size_t start = text.find('\n') + 1;
@@ -539,9 +564,12 @@ class Atlas {
         start = end + 1;
       }
     }
-    std::sort(records.begin(), records.end(), [](const AtlasRecord& a, const AtlasRecord& b) { return a.index < b.index; });
+    std::sort(records.begin(), records.end(),
+              [](const AtlasRecord& a, const AtlasRecord& b) { return a.index < b.index; });
     for (const AtlasRecord& r : records) {
-      if (!Apply(r, 0)) throw core::NumericalError(fmt::format("tile {} from another rank does not verify here", r.index));
+      if (!Apply(r, 0))
+        throw core::NumericalError(
+            fmt::format("tile {} from another rank does not verify here", r.index));
       tile_done_[std::size_t(r.index)] = true;
     }
   }
@@ -555,7 +583,10 @@ class Atlas {
     return l;
   }
   void Merge(int a, int b) {
-    auto root = [&](int l) { while (labels_[std::size_t(l)] != l) l = labels_[std::size_t(l)]; return l; };
+    auto root = [&](int l) {
+      while (labels_[std::size_t(l)] != l) l = labels_[std::size_t(l)];
+      return l;
+    };
     if (a < 0 || b < 0 || a >= int(labels_.size()) || b >= int(labels_.size())) return;
     const int ra = root(a), rb = root(b);
     if (ra != rb) labels_[std::size_t(std::max(ra, rb))] = std::min(ra, rb);
@@ -630,7 +661,8 @@ class Atlas {
     std::vector<int> solves(tasks.size(), 0);
     auto run = [&](int k) {
       bool s = false;
-      TryEdges(tasks[std::size_t(k)]->second, round, improved[std::size_t(k)], s, solves[std::size_t(k)]);
+      TryEdges(tasks[std::size_t(k)]->second, round, improved[std::size_t(k)], s,
+               solves[std::size_t(k)]);
       same[std::size_t(k)] = s;
       taken[std::size_t(k)] = 1;
     };
@@ -683,7 +715,9 @@ class Atlas {
       for (const auto& m : r->merges) out.merges.push_back(m);
       for (const AtlasSiteRecord& site : r->sites) {
         std::optional<Extremal> e = Reverified(site);
-        if (!e) throw core::NumericalError(fmt::format("round {}: site {} from another rank does not verify here", round, site.site));
+        if (!e)
+          throw core::NumericalError(fmt::format(
+              "round {}: site {} from another rank does not verify here", round, site.site));
         SiteState state;
         state.extremal = std::move(e);
         state.source = site.source, state.label = site.label, state.parent = site.parent;
@@ -758,11 +792,14 @@ class Atlas {
     });
     int unsolved = 0;
     for (const AtlasPoint& p : result.points) unsolved += !p.solved;
-    result.status = stopped ? AtlasStatus::kStopped
-                    : unsolved > 0 ? AtlasStatus::kIncomplete : AtlasStatus::kCompleted;
-    result.message = stopped ? std::string("stopped: ") + options_.stop.reason()
-                     : unsolved > 0 ? fmt::format("{} of {} points without a converged extremal", unsolved, result.points.size())
-                                    : fmt::format("every point converged ({} sites, {} rounds)", result.sites, result.rounds);
+    result.status = stopped        ? AtlasStatus::kStopped
+                    : unsolved > 0 ? AtlasStatus::kIncomplete
+                                   : AtlasStatus::kCompleted;
+    result.message = stopped        ? std::string("stopped: ") + options_.stop.reason()
+                     : unsolved > 0 ? fmt::format("{} of {} points without a converged extremal",
+                                                  unsolved, result.points.size())
+                                    : fmt::format("every point converged ({} sites, {} rounds)",
+                                                  result.sites, result.rounds);
   }
 
   const ShootingProblem& problem_;

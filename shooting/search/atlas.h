@@ -98,11 +98,11 @@ class AtlasCluster {
 };
 
 struct AtlasOptions {
-  GlobalSearchOptions search;  // seeds and fallbacks; search.extremal for the neighbour solves
+  GlobalSearchOptions search;    // seeds and fallbacks; search.extremal for the neighbour solves
   int tile = kDefaultAtlasTile;  // tile edge in grid points (runs of `tile` distances)
   int threads = 2;               // tiles and rounds in parallel (each solve on one thread)
   int max_rounds = 100;
-  bool use_rotation = true;      // one site per distance when the BCs allow it
+  bool use_rotation = true;  // one site per distance when the BCs allow it
   core::StopToken stop;
   std::function<void(const AtlasProgress&)> progress;
   // Called once per finished tile and round, from one thread at a time, in a deterministic
@@ -122,7 +122,7 @@ struct AtlasOptions {
 };
 
 struct AtlasPoint {
-  int i = 0, j = 0;     // indices on the X and Y axes
+  int i = 0, j = 0;  // indices on the X and Y axes
   double x = 0.0, y = 0.0;
   int site = 0;
   bool solved = false;  // a converged, verified extremal (else `reason`)

@@ -106,8 +106,8 @@ Eigen::Vector2d LoopOffset(const Motion& m, double tau) {
 
 // The grid path of a motion, with the BC's θ equations imposed exactly.
 LegMotion BuildPath(const Setting& setting, const Motion& m) {
-  Eigen::Vector2d start = setting.periodic ? Eigen::Vector2d(m.centre + LoopOffset(m, 0.0))
-                                           : m.centre;
+  Eigen::Vector2d start =
+      setting.periodic ? Eigen::Vector2d(m.centre + LoopOffset(m, 0.0)) : m.centre;
   Eigen::Vector2d delta = m.displacement;
   for (int i = 0; i < 2; ++i) {
     const LegConditions& leg = setting.legs[i];
@@ -151,16 +151,17 @@ std::optional<Eigen::Vector2d> TargetDisplacement(const BoundaryConditions& bc) 
 
 // A loop scaled so that its net displacement has the target's size (it grows like the
 // square of the size for small loops), and turned to point at the target: by the choice of
-// φ(0) (a rotation of the plane) when it is free, else by a common shift of the leg angles. The direct method then starts near
-// its constraints instead of spending most of its iterations growing the loop (measured:
-// median iterations 22 → see benchmarks/README.md).
+// φ(0) (a rotation of the plane) when it is free, else by a common shift of the leg angles. The
+// direct method then starts near its constraints instead of spending most of its iterations growing
+// the loop (measured: median iterations 22 → see benchmarks/README.md).
 LegMotion Build(const Setting& setting, const ShootingProblem& problem, Motion m) {
   LegMotion motion = BuildPath(setting, m);
   const std::optional<Eigen::Vector2d> target = TargetDisplacement(problem.bc);
   if (!setting.periodic || !target || m.a <= 0.0 || target->norm() < 1e-9) return motion;
   const double largest = setting.box ? 1.3 : 3.0, smallest = 0.15;
   auto displacement = [&](const LegMotion& lm) {
-    const Eigen::MatrixXd pose = IntegratePose(lm.theta, Eigen::Vector3d(0, 0, lm.phi0), problem.horizon);
+    const Eigen::MatrixXd pose =
+        IntegratePose(lm.theta, Eigen::Vector3d(0, 0, lm.phi0), problem.horizon);
     return Eigen::Vector2d(pose.col(pose.cols() - 1).head<2>());
   };
   // Secant-like updates on the size; the displacement of a large loop stops growing (and
@@ -203,9 +204,9 @@ Eigen::Vector2d CentreWithPsi(const Setting& s, double psi, int slot) {
 }
 
 std::string LoopLabel(const Motion& m, double psi) {
-  return fmt::format("{}{:.0f}-lap {} {}, psi {:.0f} deg, a {:.2g}", m.figure_eight ? "figure-eight " : "",
-                     m.laps, m.b == m.a ? "circle" : "ellipse", m.sense > 0 ? "+" : "-",
-                     psi * 180 / kPi, m.a);
+  return fmt::format(
+      "{}{:.0f}-lap {} {}, psi {:.0f} deg, a {:.2g}", m.figure_eight ? "figure-eight " : "", m.laps,
+      m.b == m.a ? "circle" : "ellipse", m.sense > 0 ? "+" : "-", psi * 180 / kPi, m.a);
 }
 
 // Tier 0 and 1 for periodic legs without the box.
@@ -267,7 +268,8 @@ std::vector<Motion> BoxStrokeTiers(const Setting& s) {
   std::vector<Motion> motions;
   int slot = 0;
   for (int tier = 0; tier < 2; ++tier) {
-    for (double laps : tier == 0 ? std::vector<double>{2.0, 1.0} : std::vector<double>{3.0, 1.0, 2.0}) {
+    for (double laps :
+         tier == 0 ? std::vector<double>{2.0, 1.0} : std::vector<double>{3.0, 1.0, 2.0}) {
       for (double orientation : {kPi / 4, 3 * kPi / 4}) {
         for (double sense : {1.0, -1.0}) {
           for (double size : tier == 0 ? std::vector<double>{0.9} : std::vector<double>{0.5}) {
@@ -353,7 +355,8 @@ std::vector<Motion> OpenTiers(const Setting& s) {
   for (double psi : {-kPi, 0.0}) {
     for (int direction = 0; direction < 8; ++direction) {
       const double angle = direction * kPi / 4 + kPi / 8;
-      add(1, psi, angle, direction % 2 == 0 ? 3.0 : 0.7, direction % 4 == 1 ? 1.0 : (direction % 4 == 3 ? -1.0 : 0.0));
+      add(1, psi, angle, direction % 2 == 0 ? 3.0 : 0.7,
+          direction % 4 == 1 ? 1.0 : (direction % 4 == 3 ? -1.0 : 0.0));
     }
     if (s.box) break;
   }
@@ -391,7 +394,8 @@ Motion RandomMotion(const Setting& s, std::mt19937& rng) {
     m.a = s.box ? uniform(0.3, 1.2) : uniform(0.4, 2.5);
     m.b = uniform(0.3, 1.0) * m.a;
   } else {
-    const double angle = uniform(0.0, 2 * kPi), length = s.box ? uniform(0.3, 1.2) : uniform(0.3, 3.0);
+    const double angle = uniform(0.0, 2 * kPi),
+                 length = s.box ? uniform(0.3, 1.2) : uniform(0.3, 3.0);
     m.displacement = length * Eigen::Vector2d(std::cos(angle), std::sin(angle));
     m.centre -= 0.5 * m.displacement;
     if (unit(rng) < 0.5) {
@@ -414,8 +418,7 @@ int CandidateTierSize(const ShootingProblem& problem, int tier, bool box) {
 }
 
 std::vector<LegMotion> CandidateLegMotions(const ShootingProblem& problem, int count, unsigned seed,
-                                           int intervals, bool box,
-                                           const core::StopToken& stop) {
+                                           int intervals, bool box, const core::StopToken& stop) {
   const Setting setting = SettingOf(problem, box, intervals);
   std::vector<LegMotion> motions;
   for (const Motion& m : StructuredMotions(setting)) {

@@ -21,7 +21,7 @@
 namespace nauplius::shooting {
 
 struct LegMotion {
-  std::string label;      // readable description ("2-lap loop +, psi -180 deg, r 1.2")
+  std::string label;  // readable description ("2-lap loop +, psi -180 deg, r 1.2")
   int tier = 0;
   Eigen::MatrixXd theta;  // 2 × (intervals + 1) on an equal grid over [0, T]
   double phi0 = 0.0;      // φ(0) guess

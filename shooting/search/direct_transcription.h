@@ -21,7 +21,6 @@
 #include <vector>
 
 #include "nauplius/core/stop_token.h"
-
 #include "nauplius/shooting/problem/arc_structure.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 
@@ -43,7 +42,8 @@ struct DirectOptions {
   // Impose the leg box 0 ≤ θ1 ≤ π ≤ θ2 ≤ 2π as bounds on the unknown angles (docs/box.md §B8);
   // the QP steps then keep an active set of angles resting on faces.
   bool box = false;
-  int max_iterations = 30;  // SQP iterations (measured 2026-12-18: converging candidates take 38–174)
+  int max_iterations =
+      30;  // SQP iterations (measured 2026-12-18: converging candidates take 38–174)
   // The result only seeds the shooting, whose own tolerances decide; these sit well above
   // the rounding level of the merit function (where the line search stalls, ~1e-9).
   double constraint_tolerance = 1e-8;  // max |boundary equation| to call it feasible
@@ -87,7 +87,7 @@ struct DirectSolution {
   bool feasible = false;    // constraints met
   bool converged = false;   // feasible and stationary
   DirectTermination termination = DirectTermination::kMaxIterations;
-  int iterations = 0;       // SQP iterations
+  int iterations = 0;                     // SQP iterations
   std::vector<double> violation_history;  // constraint violation at each iteration
   // With the box: which angles rest on a face at the solution (2 × (N+1), 0/1) and their
   // bound multipliers ∂L/∂θ (≥ 0 at lower, ≤ 0 at upper bounds).

@@ -16,8 +16,8 @@
 #include "nauplius/shooting/continuation/continuation.h"
 #include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/box_structure.h"
-#include "nauplius/shooting/search/canonical_frame.h"
 #include "nauplius/shooting/search/candidates.h"
+#include "nauplius/shooting/search/canonical_frame.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 
 namespace nauplius::shooting {
@@ -163,14 +163,12 @@ class GlobalSearch {
         started_(Clock::now()) {
     direct_options_.intervals = kSearchDirectIntervals;
     direct_options_.stop = stop_;
-    // Measured on the random-target benchmark (2026-12-18): the SQP's candidates converge in
-    // 38–174 iterations; with this limit of 30 most end infeasible (violation ~1e-2) and
-    // `--targets 10` finds 34/40 (median 0.85–0.95 s), with 100 40/40 (median 0.86 s). But
-    // with 100 the direct stage lands on other members of the periodic extremals' symmetry
-    // families, from which the atlas's continuation crawls (the 2×3 map of the Python test
-    // 2 s → 556 s), the defect that also kept the SQP's second-order correction out; until
-    // that is fixed the limit stays (benchmarks/README.md, "search_quality").
-    direct_options_.max_iterations = 30;
+    // The SQP's candidates converge in 38–174 iterations: with a limit of 30 most ended
+    // infeasible and the random-target benchmark found 34/40, with 100 it finds 40/40 at the
+    // same median time (benchmarks/README.md, "search_quality"). 100 became possible once the
+    // continuation rejected corrector jumps between branches (docs/methods.md §M7): before,
+    // the other symmetric members this reaches made the atlas's continuations crawl.
+    direct_options_.max_iterations = 100;
     direct_options_.abandon_after = 0;
     // Near-symmetric problems (a φ offset within 0.3 of a whole turn) are nearly singular;
     // measured: without the regularization the direct stage found no usable start near
@@ -910,8 +908,8 @@ class GlobalSearch {
     progress_.total = total;
     progress_.done = ++stage_done_[stage];
     progress_.elapsed = Elapsed();
-    progress_.stage_eta = progress_.elapsed / progress_.done *
-                          std::max(0, progress_.total - progress_.done);
+    progress_.stage_eta =
+        progress_.elapsed / progress_.done * std::max(0, progress_.total - progress_.done);
     if (shot && shot->converged()) {
       ++progress_.converged;
       if (progress_.best_energy == 0.0 || shot->energy() < progress_.best_energy) {
@@ -1045,7 +1043,8 @@ std::optional<GlobalSearchResult> AtRest(const ShootingProblem& problem,
   result.any_attempt = true;
   result.best_origin = {SearchStage::kRestState, -1, -1, "the legs at rest"};
   result.stop = SearchStop::kRestState;
-  result.stop_message = "the rest state meets every boundary condition: energy 0 is the global minimum";
+  result.stop_message =
+      "the rest state meets every boundary condition: energy 0 is the global minimum";
   return result;
 }
 
@@ -1060,7 +1059,8 @@ GlobalSearchResult InCanonicalFrame(const ShootingProblem& problem, const Canoni
     for (Extremal& e : *list) e = RotatedExtremal(e, frame.angle, problem, verification, cut_short);
   }
   if (result.any_attempt) {
-    result.best_failed = RotatedExtremal(result.best_failed, frame.angle, problem, verification, cut_short);
+    result.best_failed =
+        RotatedExtremal(result.best_failed, frame.angle, problem, verification, cut_short);
   }
   return result;
 }

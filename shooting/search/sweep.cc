@@ -157,8 +157,9 @@ void AddSecondOrder(const ShootingProblem& problem, const SweepRequest& request,
   const auto& verdicts = outcome.grid_second_order;
   for (std::size_t i = 1; i < verdicts.size(); ++i) {
     if (verdicts[i].verdict == verdicts[i - 1].verdict) continue;
-    outcome.verdict_events.push_back({outcome.result.grid[i - 1].value, outcome.result.grid[i].value,
-                                      verdicts[i - 1].verdict, verdicts[i].verdict});
+    outcome.verdict_events.push_back({outcome.result.grid[i - 1].value,
+                                      outcome.result.grid[i].value, verdicts[i - 1].verdict,
+                                      verdicts[i].verdict});
   }
 }
 

@@ -5,11 +5,10 @@
 // `nauplius.sweep()` are this function.
 #pragma once
 
-#include "nauplius/shooting/analysis/second_order.h"
-
 #include <optional>
 #include <string>
 
+#include "nauplius/shooting/analysis/second_order.h"
 #include "nauplius/shooting/continuation/continuation.h"
 #include "nauplius/shooting/search/global_search.h"
 
@@ -18,11 +17,11 @@ namespace nauplius::shooting {
 struct SweepRequest {
   int equation = 0;  // index of the swept BC equation (BoundaryConditions::FindEquation)
   ContinuationOptions continuation;
-  GlobalSearchOptions search;   // for the start and the probes (seed, threads, budget)
-  std::optional<Nodes> start;   // a guess at `from` instead of the global search
+  GlobalSearchOptions search;  // for the start and the probes (seed, threads, budget)
+  std::optional<Nodes> start;  // a guess at `from` instead of the global search
   std::optional<ArcStructure> start_structure;
-  bool box = false;             // impose the leg box on every point
-  bool second_order = true;     // verdicts (docs/methods.md §M8) at every grid point
+  bool box = false;          // impose the leg box on every point
+  bool second_order = true;  // verdicts (docs/methods.md §M8) at every grid point
 };
 
 // Where the second-order verdict changes between consecutive grid points (a conjugate time
@@ -34,8 +33,8 @@ struct VerdictEvent {
 };
 
 struct SweepOutcome {
-  bool started = false;   // a converged start extremal was found
-  std::string reason;     // why not, when !started
+  bool started = false;  // a converged start extremal was found
+  std::string reason;    // why not, when !started
   Extremal start;
   ContinuationResult result;
   std::vector<SecondOrder> grid_second_order;  // one per result.grid point (if requested)

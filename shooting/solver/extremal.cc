@@ -34,7 +34,8 @@ Extremal SolveOnce(const ShootingProblem& problem, Nodes guess, const ExtremalOp
   extremal.nodes = std::move(guess);
   if (extremal.nodes.allFinite()) {
     // Exact symmetries: they move the solution within its family, never off it.
-    const auto samples = SampleLegAngles(problem, extremal.nodes, options.shooting.flow.integrator.stop);
+    const auto samples =
+        SampleLegAngles(problem, extremal.nodes, options.shooting.flow.integrator.stop);
     if (samples) extremal.box_shift = FitToBox(problem.bc, *samples);
     if (extremal.box_shift.any()) ApplyBoxShift(extremal.box_shift, extremal.nodes);
   }
@@ -71,7 +72,8 @@ Extremal SolveExtremal(const ShootingProblem& problem, Nodes guess,
   problem.Validate();
   ShootingProblem current = problem;
   Extremal extremal = SolveOnce(current, std::move(guess), options);
-  while (options.refine && WorthRefining(extremal) && 2 * current.segments <= options.max_segments) {
+  while (options.refine && WorthRefining(extremal) &&
+         2 * current.segments <= options.max_segments) {
     ShootingProblem finer = current;
     finer.segments = 2 * current.segments;
     Nodes resampled;

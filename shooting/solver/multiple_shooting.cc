@@ -4,13 +4,12 @@
 #include <fmt/format.h>
 #include <glog/logging.h>
 
-#include <mutex>
-
-#include <chrono>
 #include <Eigen/QR>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
@@ -36,7 +35,6 @@ constexpr double kPolishFrom = 100.0;
 constexpr double kGaussNewtonBelow = 1e-2;
 constexpr int kMaxDenseSegments = 120;
 
-
 // Evaluates the whole system once per point Ceres asks for (every segment integrated on the
 // thread pool) and hands each residual block its rows.
 class SharedEvaluation final : public ceres::EvaluationCallback {
@@ -54,7 +52,7 @@ class SharedEvaluation final : public ceres::EvaluationCallback {
 
  private:
   const ShootingSystem& system_;
-  const Nodes& nodes_;                    // Ceres writes each trial point into these
+  const Nodes& nodes_;  // Ceres writes each trial point into these
   const std::vector<double>& junctions_;
   SystemEvaluation evaluation_;
   bool have_jacobians_ = false;
@@ -66,7 +64,8 @@ class GroupResidual final : public ceres::CostFunction {
   GroupResidual(const ShootingSystem& system, const SharedEvaluation& shared, int group)
       : shared_(shared), group_(group), spec_(system.groups()[group]) {
     set_num_residuals(spec_.rows);
-    for (int id : spec_.parameters) mutable_parameter_block_sizes()->push_back(system.parameter_size(id));
+    for (int id : spec_.parameters)
+      mutable_parameter_block_sizes()->push_back(system.parameter_size(id));
   }
 
   bool Evaluate(double const* const* /*parameters*/, double* residuals,
@@ -214,8 +213,8 @@ double EvaluateWorst(ceres::Problem& problem) {
   return worst;
 }
 
-void SetTermination(const ProgressCallback& callback, const ShootingOptions& options,
-                    double worst, const std::string& ceres_message, ShootingSummary& summary) {
+void SetTermination(const ProgressCallback& callback, const ShootingOptions& options, double worst,
+                    const std::string& ceres_message, ShootingSummary& summary) {
   // A deadline aborts the integrations it interrupts, so it is asked first: a stopped run is
   // not an integration failure.
   if (worst <= options.target_residual) {
@@ -233,9 +232,9 @@ void SetTermination(const ProgressCallback& callback, const ShootingOptions& opt
                                   options.abandon_above, options.abandon_after);
   } else {
     summary.termination = ShootingTermination::kNoConvergence;
-    summary.message = fmt::format("residual {:.2e} > {:.0e}: {}", worst, options.target_residual,
-                                  callback.stalled() ? "stalled (less than 10 % decrease in 15 iterations)"
-                                                     : ceres_message);
+    summary.message = fmt::format(
+        "residual {:.2e} > {:.0e}: {}", worst, options.target_residual,
+        callback.stalled() ? "stalled (less than 10 % decrease in 15 iterations)" : ceres_message);
   }
 }
 
@@ -342,8 +341,8 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
   return SolveShooting(problem, structure, nodes, options);
 }
 
-ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& structure,
-                              Nodes& nodes, const ShootingOptions& options) {
+ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& structure, Nodes& nodes,
+                              const ShootingOptions& options) {
   problem.Validate();
   options.Validate();
   structure.Validate(problem.horizon);

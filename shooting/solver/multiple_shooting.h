@@ -77,8 +77,8 @@ struct ShootingSummary {
 // Solves in place: nodes (10 × (K+1), K = structure.total_segments()) and the structure's
 // junction times hold the guess on entry and the last iterate on exit. Throws core::InputError
 // for a size mismatch, an invalid problem or structure, or invalid options.
-ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& structure,
-                              Nodes& nodes, const ShootingOptions& options = {});
+ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& structure, Nodes& nodes,
+                              const ShootingOptions& options = {});
 // The unconstrained case: one interior arc of problem.segments segments.
 ShootingSummary SolveShooting(const ShootingProblem& problem, Nodes& nodes,
                               const ShootingOptions& options = {});

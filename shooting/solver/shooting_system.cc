@@ -87,7 +87,8 @@ void ShootingSystem::BuildBoundary(const Nodes& reference) {
   const int last = structure_.arc_count() - 1;
   auto drop = [&](int leg, bool at_end) {
     const int row = TransversalityRow(boundary_, 3 + leg, at_end);
-    if (row >= 0) ClearRow(boundary_, row, fmt::format("(endpoint multiplier of theta{})", leg + 1));
+    if (row >= 0)
+      ClearRow(boundary_, row, fmt::format("(endpoint multiplier of theta{})", leg + 1));
   };
   if (structure_.arcs[0].kind == ArcKind::kBoundary) drop(structure_.arcs[0].face.leg, false);
   if (structure_.arcs[last].kind == ArcKind::kBoundary) drop(structure_.arcs[last].face.leg, true);
@@ -95,8 +96,9 @@ void ShootingSystem::BuildBoundary(const Nodes& reference) {
     const int c = 3 + end_face.face.leg;
     const int row = TransversalityRow(boundary_, c, end_face.at_end);
     if (row < 0) continue;  // already replaced (a coupled leg on the face at both ends)
-    ClearRow(boundary_, row, fmt::format("{}({})={}", ComponentName(c), end_face.at_end ? "T" : "0",
-                                         end_face.face.name()));
+    ClearRow(boundary_, row,
+             fmt::format("{}({})={}", ComponentName(c), end_face.at_end ? "T" : "0",
+                         end_face.face.name()));
     (end_face.at_end ? boundary_.end : boundary_.start)(row, c) = 1.0;
     boundary_.rhs[row] = end_face.face.bound();
     boundary_.transversality[row] = false;
@@ -126,8 +128,8 @@ void ShootingSystem::BuildNodeConditions() {
     node_conditions_.push_back({NodeCondition::Kind::kMomentumZero, node, arc.face});
   }
   for (const NodeCondition& c : node_conditions_) {
-    const int index = c.kind == NodeCondition::Kind::kThetaOnFace ? 3 + c.face.leg
-                                                                  : 5 + 3 + c.face.leg;
+    const int index =
+        c.kind == NodeCondition::Kind::kThetaOnFace ? 3 + c.face.leg : 5 + 3 + c.face.leg;
     node_condition_weights_.push_back(weights_[index]);
   }
 }
@@ -182,7 +184,8 @@ void ShootingSystem::EvaluateSegment(int k, const Nodes& nodes,
   // map for residuals and Jacobians (docs/methods.md, "Consistent map"), which Gauss–Newton
   // needs to go below ~1e-10; otherwise they take the 4× cheaper flow without Φ.
   const bool with_stm = jacobians || consistent_map_;
-  result.status = flow->Propagate(start, end, result.end.data(), with_stm ? result.stm.data() : nullptr);
+  result.status =
+      flow->Propagate(start, end, result.end.data(), with_stm ? result.stm.data() : nullptr);
   if (result.status.ok() && jacobians) {
     flow->hamiltonian().VectorField(result.end.data(), result.field_at_end.data());
   }
@@ -240,8 +243,7 @@ void ShootingSystem::NodeConditionRows(const Nodes& nodes, bool jacobians,
   }
 }
 
-void ShootingSystem::BoundaryRows(const Nodes& nodes, bool jacobians,
-                                  SystemEvaluation& out) const {
+void ShootingSystem::BoundaryRows(const Nodes& nodes, bool jacobians, SystemEvaluation& out) const {
   const RowGroup& group = groups_.back();
   const Vector10 z0 = nodes.col(0), zT = nodes.col(nodes.cols() - 1);
   out.residual.segment(group.first_row, 10) =
@@ -264,9 +266,8 @@ SystemEvaluation ShootingSystem::Evaluate(const Nodes& nodes, const std::vector<
   NAUPLIUS_DEMAND(static_cast<int>(junctions.size()) == junction_count(),
                   "junction count matches the structure");
   std::vector<SegmentResult> results(segments);
-  core::ParallelFor(segments, std::min(threads_, segments), [&](int k) {
-    EvaluateSegment(k, nodes, junctions, jacobians, results[k]);
-  });
+  core::ParallelFor(segments, std::min(threads_, segments),
+                    [&](int k) { EvaluateSegment(k, nodes, junctions, jacobians, results[k]); });
   integrations_ += segments;
   return Assemble(nodes, results, jacobians);
 }

@@ -20,7 +20,8 @@ using Vector10 = Eigen::Matrix<double, 10, 1>;
 
 hamiltonian::OutputRequest Samples(double t0, double t1, int count) {
   hamiltonian::OutputRequest output;
-  for (int j = 0; j <= count; ++j) output.times.push_back(j == count ? t1 : t0 + (t1 - t0) * j / count);
+  for (int j = 0; j <= count; ++j)
+    output.times.push_back(j == count ? t1 : t0 + (t1 - t0) * j / count);
   return output;
 }
 
@@ -98,8 +99,8 @@ bool TraceSegments(const ShootingProblem& problem, const ArcStructure& structure
     const hamiltonian::IntegrationStatus status =
         flow.Trace(node_times[k], node_times[k + 1], z.data(), output, &energy);
     if (!status.ok()) {
-      v.message = fmt::format("segment {} failed at t = {:.6g}: {}", k, status.t_reached,
-                              status.message);
+      v.message =
+          fmt::format("segment {} failed at t = {:.6g}: {}", k, status.t_reached, status.message);
       return false;
     }
     v.energy_quadrature += energy;
@@ -182,8 +183,8 @@ void CollectUnmet(const ShootingProblem& problem, const VerificationOptions& opt
   const double energy_gap =
       std::abs(v.energy_quadrature - v.energy) / std::max(std::abs(v.energy), 1e-12);
   if (!(energy_gap <= kVerifiedEnergyAgreement)) {
-    unmet(UnmetKind::kEnergy, fmt::format("energy by quadrature differs from 2HT by {:.2e}",
-                                          energy_gap));
+    unmet(UnmetKind::kEnergy,
+          fmt::format("energy by quadrature differs from 2HT by {:.2e}", energy_gap));
   }
   if (options.require_box && !(v.box_violation <= kBoxTolerance)) {
     unmet(UnmetKind::kBox, fmt::format("leaves the leg box by {:.3g}", v.box_violation));

@@ -43,8 +43,8 @@ struct VerificationOptions {
 
 // Which acceptance test failed.
 enum class UnmetKind {
-  kIntegration,     // a segment could not be re-integrated
-  kResidual,        // an equation of the shooting system
+  kIntegration,  // a segment could not be re-integrated
+  kResidual,     // an equation of the shooting system
   kHamiltonianDrift,
   kEnergy,          // quadrature of |u|² against 2HT
   kBox,             // the legs leave the box (with require_box)
@@ -74,9 +74,9 @@ struct EndpointMultiplier {
 
 struct Verification {
   double rtol = 0.0, atol = 0.0;  // the tolerances it integrated at
-  bool integrated = false;  // every segment integrated without failure
-  std::string message;      // integration failure, if any
-  double residual = 0.0;    // max over all equations (scaled)
+  bool integrated = false;        // every segment integrated without failure
+  std::string message;            // integration failure, if any
+  double residual = 0.0;          // max over all equations (scaled)
   double continuity_residual = 0.0;
   double boundary_residual = 0.0;        // boundary equations on q (and node conditions)
   double transversality_residual = 0.0;  // transversality equations on p

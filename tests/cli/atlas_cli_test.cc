@@ -23,7 +23,8 @@ std::string ReadText(const std::string& path) {
 
 TEST(AtlasCliTest, SmallMapWritesItsFilesAndEachExtremalSolvesAgain) {
   const std::string out = TempPath("atlas_small");
-  const std::string args = std::string("atlas ") + kFamily + "--grid 'X=0.1:0.3:3, Y=0.2:0.3:2' --out " + out;
+  const std::string args =
+      std::string("atlas ") + kFamily + "--grid 'X=0.1:0.3:3, Y=0.2:0.3:2' --out " + out;
   const CommandResult r = RunNauplius(args + " --json -");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto doc = nlohmann::json::parse(r.out);
@@ -39,9 +40,9 @@ TEST(AtlasCliTest, SmallMapWritesItsFilesAndEachExtremalSolvesAgain) {
     const std::string file = out + "/" + p["extremal_file"].get<std::string>();
     const double x = p["values"][0], y = p["values"][1];
     // The saved extremal as a guess of an ordinary local solve on the point's own problem.
-    const CommandResult again = RunNauplius(
-        "shoot --bc 'x(T)=" + std::to_string(x) + ", y(T)=" + std::to_string(y) +
-        ", phi(T)=phi(0), stroke' --no-second-order --guess " + file + " --json -");
+    const CommandResult again =
+        RunNauplius("shoot --bc 'x(T)=" + std::to_string(x) + ", y(T)=" + std::to_string(y) +
+                    ", phi(T)=phi(0), stroke' --no-second-order --guess " + file + " --json -");
     ASSERT_EQ(again.status, 0) << again.err;
     const double energy = nlohmann::json::parse(again.out)["energy"];
     EXPECT_NEAR(energy, p["energy"].get<double>(), 1e-6 * energy) << file;  // to_string rounds x, y

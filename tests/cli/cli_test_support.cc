@@ -82,10 +82,13 @@ CommandResult RunNauplius(const std::string& arguments, const std::string& input
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, in.c_str(), O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
   pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, NAUPLIUS_EXECUTABLE, &actions, nullptr, argv.data(), environ);
+  const int spawned =
+      posix_spawn(&pid, NAUPLIUS_EXECUTABLE, &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   CommandResult result;
   int raw = 0;

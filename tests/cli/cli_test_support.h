@@ -12,7 +12,8 @@ struct CommandResult {
 };
 
 // Runs `nauplius <arguments>` without a shell: the text is split into words as a shell would
-// (quotes and backslashes), then passed as the argument vector. Optional `input` is fed on standard input.
+// (quotes and backslashes), then passed as the argument vector. Optional `input` is fed on standard
+// input.
 CommandResult RunNauplius(const std::string& arguments, const std::string& input = "");
 
 // A fresh path in the test's temporary directory.

@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
-#include "tests/core/test_reference.h"
 #include "tests/cli/cli_test_support.h"
+#include "tests/core/test_reference.h"
 
 namespace nauplius::testing {
 namespace {

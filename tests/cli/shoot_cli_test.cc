@@ -6,8 +6,8 @@
 #include <iterator>
 #include <nlohmann/json.hpp>
 
-#include "tests/shooting/reference_extremals.h"
 #include "tests/cli/cli_test_support.h"
+#include "tests/shooting/reference_extremals.h"
 
 namespace nauplius::testing {
 namespace {
@@ -65,8 +65,8 @@ TEST(ShootCliTest, GuessNodesOnAnEqualGridAreKeptUnlessNodesAreGiven) {
   // Either way the same extremal (the prototype's value, tests/data/reference).
   const std::string guess = GuessFile("elastica", false);
   for (const auto& [extra, nodes] : {std::pair{"", 11u}, std::pair{" --nodes 20", 21u}}) {
-    const CommandResult r = RunNauplius("shoot --case elastica --no-second-order --guess " +
-                                        guess + extra + " --json -");
+    const CommandResult r = RunNauplius("shoot --case elastica --no-second-order --guess " + guess +
+                                        extra + " --json -");
     ASSERT_EQ(r.status, 0) << r.err;
     const auto doc = nlohmann::json::parse(r.out);
     EXPECT_EQ(doc["nodes"].size(), nodes) << extra;
@@ -154,7 +154,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"shoot --case a --guess " +
                      Written("short.json", "{\"q0\": [0,0,0], \"p0\": [1,2,3,4,5]}"),
                  "q0 must be an array of 5 numbers"},
-        BadInput{"shoot --case a --guess " + Written("header.csv", "t,x\n0,1\n"), "header must have the columns"},
+        BadInput{"shoot --case a --guess " + Written("header.csv", "t,x\n0,1\n"),
+                 "header must have the columns"},
         BadInput{
             "shoot --case a --guess " +
                 Written(
@@ -181,8 +182,8 @@ namespace {
 TEST(ShootCliTest, PlotsAPdfWhole) {
   // docs/cli.md: --plot takes .png, .svg and .pdf (as the Python figures do); written whole.
   const std::string pdf = TempPath("j.pdf");
-  const CommandResult r = RunNauplius("shoot --case j --guess " + GuessFile("j", false) +
-                                      " --plot " + pdf);
+  const CommandResult r =
+      RunNauplius("shoot --case j --guess " + GuessFile("j", false) + " --plot " + pdf);
   ASSERT_EQ(r.status, 0) << r.err;
   std::ifstream in(pdf, std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -221,7 +222,8 @@ TEST(ShootCliTest, ColdStartFindsElasticaAndListsDistinctExtremals) {
       << stage;
   // A whole PNG: the signature, a plausible size, and the IEND chunk at the end.
   std::ifstream image(png, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(image)), std::istreambuf_iterator<char>());
+  const std::string bytes((std::istreambuf_iterator<char>(image)),
+                          std::istreambuf_iterator<char>());
   ASSERT_GT(bytes.size(), 10000u);
   EXPECT_EQ(bytes.substr(1, 3), "PNG");
   EXPECT_EQ(bytes.substr(bytes.size() - 8, 4), "IEND");

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <functional>
-
 #include <random>
 
 #include "nauplius/core/swimmer_model.h"
@@ -125,9 +124,11 @@ TEST(LieBracketTest, ManyLegBracketsMatchFiniteDifferences) {
   for (int legs : {1, 3, 4}) {
     const SwimmerModel model{legs};
     const Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(model.state_dim(), 0.1, 2.9);
-    for (const std::vector<int>& word : {std::vector<int>{0, legs - 1}, std::vector<int>{legs - 1, 0, legs - 1}}) {
+    for (const std::vector<int>& word :
+         {std::vector<int>{0, legs - 1}, std::vector<int>{legs - 1, 0, legs - 1}}) {
       const Eigen::VectorXd exact = EvaluateBracket(model, word, q);
-      const Eigen::VectorXd fd = FiniteDifferenceBracket(model, word, q, word.size() == 2 ? 1e-5 : 1e-3);
+      const Eigen::VectorXd fd =
+          FiniteDifferenceBracket(model, word, q, word.size() == 2 ? 1e-5 : 1e-3);
       EXPECT_LT((exact - fd).cwiseAbs().maxCoeff(), word.size() == 2 ? 1e-8 : 1e-5)
           << legs << " legs, word length " << word.size();
       if (legs == 1) {

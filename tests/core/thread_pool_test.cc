@@ -46,7 +46,8 @@ TEST(ThreadPoolTest, NestedLoopsDoNotDeadlock) {
 
 TEST(ThreadPoolTest, StopPreventsFurtherTasks) {
   std::atomic<int> ran{0};
-  ParallelFor(100000, 2, [&](int) { ++ran; }, [&] { return ran.load() >= 10; });
+  ParallelFor(
+      100000, 2, [&](int) { ++ran; }, [&] { return ran.load() >= 10; });
   // The stop is asked before every task: once it holds, each of the 2 threads finishes at most
   // the task it already took.
   EXPECT_GE(ran.load(), 10);

@@ -6,6 +6,7 @@
 #include "nauplius/core/errors.h"
 #include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/shooting/io/guess_file.h"
+#include "nauplius/shooting/io/problem_spec.h"
 #include "nauplius/shooting/problem/boundary_conditions.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
@@ -52,13 +53,23 @@ void CsvTable(const std::uint8_t* data, std::size_t size) {
   Guarded([&] { (void)shooting::ParseCsv(Text(data, size), "fuzz"); });
 }
 
+// A case file as `--case` reads it, then its BC text and horizon as ResolveProblem uses them.
+void CaseFile(const std::uint8_t* data, std::size_t size) {
+  Guarded([&] {
+    const shooting::CaseFile file = shooting::ParseCaseFile(Text(data, size), "fuzz");
+    (void)shooting::BoundaryConditions::Parse(file.bc).System();
+    if (file.horizon) (void)shooting::EvaluateExpression(*file.horizon);
+  });
+}
+
 }  // namespace
 
 const std::vector<Target>& Targets() {
   static const std::vector<Target> targets = {{"bc_text", BcText},
                                               {"value_expression", ValueExpression},
                                               {"guess_file", GuessFile},
-                                              {"csv_table", CsvTable}};
+                                              {"csv_table", CsvTable},
+                                              {"case_file", CaseFile}};
   return targets;
 }
 

@@ -16,7 +16,7 @@ struct Target {
   void (*run)(const std::uint8_t* data, std::size_t size);
 };
 
-// bc_text, value_expression, guess_file, csv_table.
+// bc_text, value_expression, guess_file, csv_table, case_file.
 const std::vector<Target>& Targets();
 const Target* FindTarget(const std::string& name);
 

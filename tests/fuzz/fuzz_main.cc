@@ -1,8 +1,8 @@
 // One libFuzzer program per target (scripts/fuzz.sh): NAUPLIUS_FUZZ_TARGET names the entry of
 // fuzz_entries.h it feeds.
 #include <cstdint>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 
 #include "tests/fuzz/fuzz_entries.h"
 

@@ -3,17 +3,17 @@
 // sensitivity methods and of Adams/BDF, and segments of independently computed extremals
 // (tests/data/reference/extremals.json, scipy DOP853 at rtol 1e-11).
 #include "nauplius/hamiltonian/normal_flow.h"
-#include "nauplius/hamiltonian/abnormal_flow.h"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <numbers>
 #include <memory>
+#include <numbers>
 #include <random>
 #include <vector>
 
+#include "nauplius/hamiltonian/abnormal_flow.h"
 #include "tests/core/test_reference.h"
 
 namespace nauplius::hamiltonian {

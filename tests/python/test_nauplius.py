@@ -364,6 +364,23 @@ def test_atlas_progress_reaches_every_site():
         nauplius.atlas("x(T)=X, y(T)=0", grid="X=0.1:0.3:2", progress=1)
 
 
+def test_sweep_progress_reports_its_points():
+    seen = []
+    s = nauplius.sweep("phi(0)=0, phi(T)=0", vary="phi(T)", from_=0, to=1, steps=4,
+                       probe_every=0, progress=seen.append)
+    assert s.completed and seen
+    assert set(seen[0]) == {"stage", "done", "total", "value", "energy", "from", "to", "elapsed"}
+    assert all(p["stage"] == "points" and 0 < p["done"] <= p["total"] for p in seen)
+    assert [p["done"] for p in seen] == sorted(p["done"] for p in seen)
+    assert [p["elapsed"] for p in seen] == sorted(p["elapsed"] for p in seen)
+    # The rotation's closed form E = 9v²/(4π) (docs/model.md §8) at every reported point.
+    assert all(math.isclose(p["energy"], 9 * p["value"] ** 2 / (4 * math.pi), rel_tol=1e-8,
+                            abs_tol=1e-12) for p in seen)
+    assert math.isclose(seen[-1]["value"], 1.0, rel_tol=1e-12)
+    with pytest.raises(TypeError, match="progress"):
+        nauplius.sweep("phi(0)=0, phi(T)=0", vary="phi(T)", from_=0, to=1, progress="yes")
+
+
 @pytest.mark.parametrize("call, keyword", [
     (lambda: nauplius.shoot("x(T)=0.1, y(T)=0.1, stroke", T=-1), "T must"),
     (lambda: nauplius.shoot("x(T)=0.1, y(T)=0.1, stroke", threads=0), "threads must"),

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "tests/core/test_reference.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
+#include "tests/core/test_reference.h"
 
 namespace nauplius::testing {
 

@@ -225,23 +225,31 @@ class _ProgressBar:
         self._drawn = False
 
     def __call__(self, p):
-        search = "converged" in p  # a search's report; else an atlas's
+        search = "converged" in p  # a search's report; else a sweep's or an atlas's
         if search:
             best = "-" if p["best_energy"] is None else f"{p['best_energy']:.8g}"
             detail = f"converged {p['converged']}   best E {best}"
             eta = p["stage_eta"]
+            run = "global search"
+        elif "value" in p:
+            detail = (f"at {p['value']:.6g} (from {p['from']:.6g} to {p['to']:.6g})   "
+                      f"E {p['energy']:.8g}")
+            eta = None
+            run = "sweep"
         else:
             detail = f"sites {p['solved_sites']}/{p['sites']}"
             eta = p["eta"]
+            run = "atlas"
         if self._tqdm is not None:
-            self._tqdm.set_description(f"{'global search' if search else 'atlas'}: {p['stage']}")
+            self._tqdm.set_description(f"{run}: {p['stage']}")
             self._tqdm.total = p["total"]
             self._tqdm.n = p["done"]
             self._tqdm.set_postfix_str(detail)
             return
-        count = f"{p['done']} (of at most {p['total']})" if search else f"{p['done']}/{p['total']}"
+        at_most = run != "atlas"  # the stop rule or the sweep's end usually comes sooner
+        count = f"{p['done']} (of at most {p['total']})" if at_most else f"{p['done']}/{p['total']}"
         more = "" if eta is None else f" ({'stage ' if search else ''}<= {eta:.0f} s more)"
-        _sys.stderr.write(f"\r  {'global search' if search else 'atlas'}: {p['stage']:<10} "
+        _sys.stderr.write(f"\r  {run}: {p['stage']:<10} "
                           f"{count}   {detail}   {p['elapsed']:.1f} s{more}   ")
         _sys.stderr.flush()
         self._drawn = True
@@ -299,15 +307,19 @@ def analyze(extremal, *, conjugate_horizon=0.0, max_seconds=0.0):
 def sweep(bc=None, *, vary, from_, to, case=None, targets=None, steps=20, T=None, box=None,
           nodes=None, probe_every=1, continuation="arclength", max_points=0, seed=1,
           threads=2, max_seconds=0.0, rtol=_nauplius.default_shoot_rtol,
-          atol=_nauplius.default_shoot_atol, start=None, examples=_EXAMPLES):
+          atol=_nauplius.default_shoot_atol, start=None, examples=_EXAMPLES, progress=None):
     """Continuation in the constant of the equation whose left side is `vary`, as
-    `nauplius sweep`. `start`: an Extremal (or shoot JSON dict) at `from_`."""
+    `nauplius sweep`. `start`: an Extremal (or shoot JSON dict) at `from_`.
+    progress: as in shoot(), with dicts {"stage": "points", "done" (points so far), "total"
+    (the point limit), "value" (of `vary` at the latest point), "energy", "from", "to",
+    "elapsed"}."""
     text = bc_text(bc, targets)
     horizon = None if T is None else _value_text(T, "T")
-    document = _nauplius.sweep(
-        text, case, horizon, box, nodes, vary, _value_text(from_, "from_"),
-        _value_text(to, "to"), steps, probe_every, continuation, max_points, seed, threads,
-        max_seconds, rtol, atol, _guess_text(start), examples)
+    with _progress_reporter(progress) as report:
+        document = _nauplius.sweep(
+            text, case, horizon, box, nodes, vary, _value_text(from_, "from_"),
+            _value_text(to, "to"), steps, probe_every, continuation, max_points, seed, threads,
+            max_seconds, rtol, atol, _guess_text(start), examples, report)
     return SweepResult(_json.loads(document))
 
 

@@ -29,14 +29,16 @@ using Vector10 = Eigen::Matrix<double, 10, 1>;
 Extremal SolveReference(const std::string& name) {
   const auto reference = testing::FindReference(name);
   ShootingProblem problem{BoundaryConditions::Parse(reference.bc)};
-  return SolveExtremal(problem, NodesFromTrajectory(problem, reference.times, reference.states, true));
+  return SolveExtremal(problem,
+                       NodesFromTrajectory(problem, reference.times, reference.states, true));
 }
 
 // All of q(0) and q(T) fixed at the values of the flow from z0 over [0, horizon].
 std::string FixedEndpointText(const Vector10& z0, const Vector10& zT) {
   std::string text;
   for (int c = 0; c < 5; ++c) {
-    text += fmt::format("{}(0)={:.17g}, {}(T)={:.17g}, ", ComponentName(c), z0[c], ComponentName(c), zT[c]);
+    text += fmt::format("{}(0)={:.17g}, {}(T)={:.17g}, ", ComponentName(c), z0[c], ComponentName(c),
+                        zT[c]);
   }
   return text.substr(0, text.size() - 2);
 }
@@ -88,7 +90,8 @@ Eigen::MatrixXd PerturbedLegPath(const Extremal& extremal, double horizon, int i
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   double c[2][3];
-  for (auto& leg : c) for (double& v : leg) v = normal(rng);
+  for (auto& leg : c)
+    for (double& v : leg) v = normal(rng);
   Eigen::MatrixXd theta(2, intervals + 1);
   std::size_t j = 0;
   for (int k = 0; k <= intervals; ++k) {
@@ -97,7 +100,8 @@ Eigen::MatrixXd PerturbedLegPath(const Extremal& extremal, double horizon, int i
     const double w = times[j + 1] > times[j] ? (t - times[j]) / (times[j + 1] - times[j]) : 0.0;
     for (int leg = 0; leg < 2; ++leg) {
       double bump = 0.0;
-      for (int m = 0; m < 3; ++m) bump += c[leg][m] * std::sin((m + 1) * std::numbers::pi * t / horizon);
+      for (int m = 0; m < 3; ++m)
+        bump += c[leg][m] * std::sin((m + 1) * std::numbers::pi * t / horizon);
       theta(leg, k) = (1 - w) * states[j][3 + leg] + w * states[j + 1][3 + leg] + 1e-2 * bump;
     }
   }
@@ -192,7 +196,8 @@ TEST(SecondOrderTest, SecondVariationMatchesEnergiesOfPerturbedEndpoints) {
     ends.normalize();
     const double predicted =
         ends.dot(SecondVariationResponse(so.scan.segment_stms, so.scan.trivial_start, ends).col(0));
-    const double gradient = 2 * (zT.tail<5>().dot(ends.tail<5>()) - z0.tail<5>().dot(ends.head<5>()));
+    const double gradient =
+        2 * (zT.tail<5>().dot(ends.tail<5>()) - z0.tail<5>().dot(ends.head<5>()));
     const double eps = 1e-2;
     double energy[3];
     for (int s = -1; s <= 1; ++s) {
@@ -232,7 +237,8 @@ TEST(SecondOrderTest, SymmetryDirectionsAreQuotientedOnStrokeTargets) {
   // sign. Three targets of the family (the 0.9 one once kept the time shift: its generator
   // met the boundary rows only to the nodes' 1e-9).
   for (const char* target : {"x(T)=0.1, y(T)=0.5", "x(T)=0.1, y(T)=0.9", "x(T)=-0.2, y(T)=0.3"}) {
-    ShootingProblem problem{BoundaryConditions::Parse(std::string(target) + ", phi(T)=phi(0), stroke")};
+    ShootingProblem problem{
+        BoundaryConditions::Parse(std::string(target) + ", phi(T)=phi(0), stroke")};
     GlobalSearchOptions search;
     search.threads = 1;
     const GlobalSearchResult found = FindExtremals(problem, search);
@@ -252,7 +258,8 @@ TEST(SecondOrderTest, TrivialJacobiFieldsAreAbnormalCovectors) {
   ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.8, y(T)=0.8, phi(T)=phi(0)")};
   const SecondOrder so = AnalyzeSecondOrder(problem, d);
   ASSERT_EQ(so.scan.trivial, 1);
-  const Eigen::Matrix<double, 5, 2> fields = core::ControlFields(core::SwimmerModel{2}, d.nodes.col(0).head<5>());
+  const Eigen::Matrix<double, 5, 2> fields =
+      core::ControlFields(core::SwimmerModel{2}, d.nodes.col(0).head<5>());
   const Eigen::Matrix<double, 5, 1> lambda = so.scan.trivial_start.col(0);
   EXPECT_LT(std::abs(lambda.dot(fields.col(0))), 1e-8);
   EXPECT_LT(std::abs(lambda.dot(fields.col(1))), 1e-8);
@@ -301,9 +308,8 @@ std::vector<PathPoint> CurveByArcLength(Curvature curvature, double length, int 
 TEST(ElasticaFitTest, RecoversAnEulerElasticaAndRejectsAnotherCurve) {
   // κ = 2x − 3y + 0.5 exactly: the fit returns those coefficients with zero residual; a curve
   // with κ = 1 + sin 3s is no elastica.
-  const EulerElasticaFit elastica =
-      FitCurvature(CurveByArcLength([](double, double x, double y) { return 2 * x - 3 * y + 0.5; },
-                                    2.0, 2000));
+  const EulerElasticaFit elastica = FitCurvature(
+      CurveByArcLength([](double, double x, double y) { return 2 * x - 3 * y + 0.5; }, 2.0, 2000));
   ASSERT_TRUE(elastica.fitted);
   EXPECT_NEAR(elastica.a, 2.0, 1e-9);
   EXPECT_NEAR(elastica.b, -3.0, 1e-9);

@@ -1,13 +1,14 @@
 // Continuation: the rotation problem against E = 9v²/(4π) (docs/model.md §8), a
 // stroke with rotation against independent cold-start searches, the x(T) sweep of row (a),
-// and a fold on the elastica's second branch, confirmed independently by natural-parameter
-// stepping failing beyond it.
+// a fold on the elastica's second branch, confirmed independently by natural-parameter
+// stepping failing beyond it, and a shrinking target that must not fall onto the rest state.
 #include "nauplius/shooting/continuation/continuation.h"
 
 #include <gtest/gtest.h>
 
 #include <numbers>
 
+#include "nauplius/shooting/io/guess_file.h"
 #include "nauplius/shooting/search/global_search.h"
 
 namespace nauplius::shooting {
@@ -110,18 +111,16 @@ TEST(ContinuationTest, FollowsAnElasticaBranchThroughAFold) {
   // The second-lowest extremal of the elastica problem (E ≈ 45.60, just above the optimum
   // 45.1266), swept in y(T) downwards: the branch turns back near y(T) ≈ 0.245.
   // Independently, natural-parameter stepping on the same branch must succeed up to the fold
-  // and fail beyond it.
+  // and fail beyond it. The start is a stored q0/p0 (tests/data), solved again here: which
+  // of the higher extremals the global search lists depends on its direct stage.
   ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.5, phi(T)=phi(0), stroke")};
   const int equation = problem.bc.FindEquation("y(T)");
-  GlobalSearchOptions wide;
-  wide.energy_window = 0.5;
-  wide.shoot_best = 8;
-  const GlobalSearchResult found = FindExtremals(problem, wide);
-  const Extremal* second = nullptr;
-  for (const auto& e : found.extremals) {
-    if (std::abs(e.energy() - 45.60) < 0.01) second = &e;
-  }
-  ASSERT_NE(second, nullptr) << "the 45.60 extremal was not found";
+  const Guess guess =
+      ReadGuess(std::string(NAUPLIUS_TEST_DATA_DIR) + "/elastica_second_extremal.json", problem);
+  const Extremal start = SolveExtremal(problem, guess.nodes);
+  ASSERT_TRUE(start.converged());
+  ASSERT_NEAR(start.energy(), 45.6011, 1e-3);
+  const Extremal* second = &start;
   ContinuationOptions options;
   options.from = 0.5;
   options.to = 0.1;
@@ -145,6 +144,38 @@ TEST(ContinuationTest, FollowsAnElasticaBranchThroughAFold) {
   natural.to = fold - 0.03;
   natural.steps = 12;
   EXPECT_FALSE(Continue(problem, equation, *second, natural).completed());
+}
+
+TEST(ContinuationTest, ShrinkingATargetStaysOnTheBranchAndOffTheRestState) {
+  // The periodic stroke to (0.3, 0) shrunk to (0.1, 0) in one grid step, as the atlas moves
+  // between neighbouring sites. Near distance 0 the hyperplane of an arclength step also
+  // cuts the rest state's branch (E = 0 at distance 0); a corrector that lands there must be
+  // rejected (the step halved), or the sweep chatters between the two (measured: 280 s).
+  // Independent value: a cold-start search at (0.1, 0).
+  ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.3, y(T)=0, phi(T)=phi(0), stroke")};
+  const int equation = problem.bc.FindEquation("x(T)");
+  ContinuationOptions options;
+  options.from = 0.3;
+  options.to = 0.1;
+  options.steps = 1;
+  options.max_points = 60;
+  options.threads = 1;
+  options.verify_every_point = false;
+  const ContinuationResult r = Continue(problem, equation, ColdStart(problem), options);
+  ASSERT_TRUE(r.completed()) << r.message;
+  for (const ContinuationPoint& p : r.points) {
+    EXPECT_GE(p.value, 0.1 - 1e-12);
+    EXPECT_LE(p.value, 0.3 + 1e-12);
+    EXPECT_GT(p.extremal.energy(), 1.0) << "at x(T) = " << p.value;
+  }
+  ShootingProblem end = problem;
+  end.bc.SetValue(equation, 0.1);
+  const double expected = ColdStart(end).energy();
+  // Only the last point is verified (verify_every_point = false).
+  const ContinuationPoint& last = r.points.back();
+  EXPECT_NEAR(last.value, 0.1, 1e-12);
+  EXPECT_TRUE(last.extremal.converged());
+  EXPECT_NEAR(last.extremal.energy(), expected, 1e-8 * expected);
 }
 
 TEST(ContinuationTest, RejectsBadArguments) {

@@ -20,14 +20,14 @@ TEST(ValueExpressionTest, EvaluatesPrecedenceSignsAndPi) {
   EXPECT_DOUBLE_EQ(EvaluateExpression("2*pi/3"), 2 * kPi / 3);
   EXPECT_DOUBLE_EQ(EvaluateExpression("-(1.5e-1 + pi)"), -(0.15 + kPi));
   EXPECT_DOUBLE_EQ(EvaluateExpression("--2"), 2.0);
-  EXPECT_DOUBLE_EQ(EvaluateExpression("8/4/2"), 1.0);   // left associative
+  EXPECT_DOUBLE_EQ(EvaluateExpression("8/4/2"), 1.0);  // left associative
   EXPECT_DOUBLE_EQ(EvaluateExpression("10-4-3"), 3.0);
   EXPECT_DOUBLE_EQ(EvaluateExpression(" 1.25e1 "), 12.5);
 }
 
 TEST(ValueExpressionTest, RejectsMalformedText) {
-  for (const std::string bad : {"", "   ", "1 0", "1+", "(1", "1)", "pi pi", "2*", "1/0",
-                                "1e400", "nan", "inf", "abc", "1,2", "0x10", "p i"}) {
+  for (const std::string bad : {"", "   ", "1 0", "1+", "(1", "1)", "pi pi", "2*", "1/0", "1e400",
+                                "nan", "inf", "abc", "1,2", "0x10", "p i"}) {
     EXPECT_THROW(EvaluateExpression(bad), std::invalid_argument) << "'" << bad << "'";
   }
 }

@@ -17,7 +17,8 @@ struct Grid {
   AtlasAxis x, y;
 };
 
-Grid TargetGrid(const std::string& rest, double x0, double x1, int nx, double y0, double y1, int ny) {
+Grid TargetGrid(const std::string& rest, double x0, double x1, int nx, double y0, double y1,
+                int ny) {
   Grid g{ShootingProblem{BoundaryConditions::Parse("x(T)=0.3, y(T)=0.2, " + rest)}, {}, {}};
   g.x = {"X", g.problem.bc.FindEquation("x(T)"), 0.0, 1.0, x0, x1, nx};
   g.y = {"Y", g.problem.bc.FindEquation("y(T)"), 0.0, 1.0, y0, y1, ny};
@@ -69,7 +70,8 @@ TEST(AtlasTest, RotationReducedMapEqualsTheUnreducedGridAndColdStarts) {
     EXPECT_TRUE(a.points[k].extremal.converged());
     EXPECT_LT(a.points[k].extremal.verification.residual, 1e-9);
     EXPECT_NEAR(a.points[k].extremal.energy(), b.points[k].extremal.energy(),
-                1e-8 * (1.0 + b.points[k].extremal.energy())) << k;
+                1e-8 * (1.0 + b.points[k].extremal.energy()))
+        << k;
   }
 }
 

@@ -38,7 +38,8 @@ TEST(CandidatesTest, StrokesArePeriodicAndStartInsideTheBoxWithIt) {
 
 TEST(CandidatesTest, StructuredTiersAreSeedIndependentAndRandomOnesAreNot) {
   const ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.3, y(T)=-0.2, stroke")};
-  const int structured = CandidateTierSize(problem, 0, false) + CandidateTierSize(problem, 1, false);
+  const int structured =
+      CandidateTierSize(problem, 0, false) + CandidateTierSize(problem, 1, false);
   const auto a = CandidateLegMotions(problem, structured + 5, 1, 40);
   const auto b = CandidateLegMotions(problem, structured + 5, 2, 40);
   for (int i = 0; i < structured; ++i) EXPECT_EQ(a[i].theta, b[i].theta) << a[i].label;

@@ -2,7 +2,6 @@
 // RK4 pose against an independent integration (CVODES, hamiltonian/prescribed_stroke.h), the
 // rotation problem's closed form E = 9Δφ²/(4π) (docs/model.md §8), and the costate fit against an
 // independently computed extremal (tests/data/reference).
-#include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +10,7 @@
 #include <random>
 
 #include "nauplius/hamiltonian/prescribed_stroke.h"
+#include "nauplius/shooting/problem/node_guesses.h"
 #include "tests/shooting/reference_extremals.h"
 
 namespace nauplius::shooting {
@@ -115,7 +115,9 @@ TEST(DirectTranscriptionTest, BoxedRotationStaysInsideTheBoxOrSaysItFailed) {
       // the other (measured: stalls at a face after 100 iterations, optimality 2.8) it need
       // not, but must then not claim convergence outside the box.
       if (v == 1.0 && slope < 0.0) {
-        ASSERT_TRUE(d.converged) << DirectTerminationName(d.termination) << " violation " << d.constraint_violation << " optimality " << d.optimality << " E " << d.energy << " slope " << slope;
+        ASSERT_TRUE(d.converged) << DirectTerminationName(d.termination) << " violation "
+                                 << d.constraint_violation << " optimality " << d.optimality
+                                 << " E " << d.energy << " slope " << slope;
         EXPECT_NEAR(d.energy, unconstrained, 1e-6);
       }
       if (!d.feasible) continue;

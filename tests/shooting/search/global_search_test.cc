@@ -4,10 +4,10 @@
 // independent estimate: the direct method on fine grids, Richardson-extrapolated.
 #include "nauplius/shooting/search/global_search.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <fmt/format.h>
 #include <numbers>
 #include <random>
 
@@ -188,8 +188,8 @@ TEST(GlobalSearchFarTargetTest, FourTimesTheElasticaDistanceConvergesWithDefault
   // problem's: the interior-point transcription warm-started from its legs at N = 200 and
   // 400, extrapolated (measured remainder ~1e-5 relative; bound 2e-4).
   const double r = 2.1, a = 2.3;
-  const std::string bc =
-      fmt::format("x(T)={:.17g}, y(T)={:.17g}, phi(T)=phi(0), stroke", r * std::cos(a), r * std::sin(a));
+  const std::string bc = fmt::format("x(T)={:.17g}, y(T)={:.17g}, phi(T)=phi(0), stroke",
+                                     r * std::cos(a), r * std::sin(a));
   ShootingProblem problem{BoundaryConditions::Parse(bc)};
   const GlobalSearchResult found = FindExtremals(problem, GlobalSearchOptions{});
   ASSERT_FALSE(found.extremals.empty()) << found.stop_message;

@@ -1,7 +1,6 @@
 // The shooting engine against independent solutions: the reference extremals of docs/model.md §8
 // (scipy prototype), and, for boundary-condition families not in the table, solutions
 // converged at one resolution (K = 10) and re-found at another (K = 20) from 1e-3 guesses.
-#include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/solver/multiple_shooting.h"
 
 #include <gtest/gtest.h>
@@ -9,8 +8,9 @@
 #include <Eigen/SVD>
 
 #include "nauplius/hamiltonian/normal_flow.h"
-#include "tests/shooting/reference_extremals.h"
+#include "nauplius/shooting/problem/node_guesses.h"
 #include "nauplius/shooting/solver/extremal.h"
+#include "tests/shooting/reference_extremals.h"
 
 namespace nauplius::shooting {
 namespace {
@@ -34,7 +34,8 @@ TEST(MultipleShootingTest, ConvergesBackToEveryReferenceExtremal) {
 }
 
 TEST(MultipleShootingTest, RowAAndElasticaMatchPeerEnergies) {
-  // docs/model.md §8: row (a) 3.86826 (three peer methods), elastica 45.12655 (to the digits given).
+  // docs/model.md §8: row (a) 3.86826 (three peer methods), elastica 45.12655 (to the digits
+  // given).
   for (const auto& [name, peer, digits] :
        {std::tuple{"a", 3.86826, 1e-5}, std::tuple{"elastica", 45.12655, 1e-5}}) {
     const auto reference = FindReference(name);
@@ -101,7 +102,8 @@ TEST_P(FamilyTest, ConvergesAtTwoResolutionsToTheSameExtremal) {
   options.shooting.max_iterations = 200;
   const Extremal first = SolveExtremal(
       coarse, NodesFromTrajectory(coarse, reference.times, reference.states, true), options);
-  ASSERT_TRUE(first.converged()) << GetParam().bc << ": " << first.verification.unmet.front().message;
+  ASSERT_TRUE(first.converged()) << GetParam().bc << ": "
+                                 << first.verification.unmet.front().message;
   // Re-find it with K = 20 from a 1e-3 perturbation of the K = 10 solution.
   ShootingProblem fine = coarse;
   fine.segments = 20;
