@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <utility>
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
@@ -472,6 +473,10 @@ class Sweep {
           from_value = f.lambda();
           return jump;
         }
+        // At a branch point the branches meet, so the probe there cannot tell which is lower;
+        // one grid value on they have separated (measured: a stroke sweep in φ(T) stayed
+        // 0.1–4.8 above the cold starts from a branch point at 2.23 to the end, π).
+        if (report.branch) probe_next_grid_value_ = true;
       }
       if (report.iterations <= 2) ds = std::min(1.5 * step, ds_cap);
       if (report.iterations >= 5) ds = step * 0.6;
@@ -620,7 +625,9 @@ class Sweep {
     auto slot = grid_points_.find(j);
     const bool have = slot != grid_points_.end() && slot->second.extremal.converged();
     // A grid value without a converged point is always probed: the grid must be covered.
-    const bool scheduled = options_.probe_every > 0 && j % options_.probe_every == 0;
+    const bool after_branch_point = std::exchange(probe_next_grid_value_, false);
+    const bool scheduled =
+        (options_.probe_every > 0 && j % options_.probe_every == 0) || after_branch_point;
     if (!options_.probe || (have && !scheduled)) return std::nullopt;
     ShootingProblem at = problem_;
     for (const SweptEquation& s : swept_) at.bc.SetValue(s.equation, s.coefficient * GridValue(j));
@@ -706,6 +713,7 @@ class Sweep {
   long integrations_ = 0;
   double furthest_ = 0.0;  // the furthest value reached in the sweep's direction
   int recoveries_ = 0;
+  bool probe_next_grid_value_ = false;  // a branch point was passed since the last grid value
   std::map<long, ContinuationPoint> grid_points_;
 };
 

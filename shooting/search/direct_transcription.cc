@@ -323,7 +323,7 @@ class DirectSqp {
         break;
       }
       Eigen::VectorXd mu_new;
-      const Eigen::VectorXd step = QpStep(mu_new);
+      Eigen::VectorXd step = QpStep(mu_new);
       double alpha = 1.0;
       if (!LineSearch(step, mu_new, alpha)) {
         result.termination = DirectTermination::kLineSearchFailure;  // report the current point
@@ -494,21 +494,41 @@ class DirectSqp {
   }
 
   // ℓ1 merit function with backtracking; bounds hold along the whole step (a convex set).
-  bool LineSearch(const Eigen::VectorXd& step, const Eigen::VectorXd& mu_new, double& alpha) {
+  // When the full step is refused, a second-order correction is tried first (Nocedal–Wright
+  // §18.3): the curvature of the constraints makes the merit refuse good steps near a
+  // solution (the Maratos effect; measured: ⅛-steps for a dozen iterations), and the
+  // minimum-norm step back onto c = 0 from the trial point repairs that. Accepted, it
+  // replaces `step` (alpha = 1).
+  bool LineSearch(Eigen::VectorXd& step, const Eigen::VectorXd& mu_new, double& alpha) {
     penalty_ = std::max(penalty_, 1.1 * mu_new.cwiseAbs().maxCoeff() + 1e-3);
     const double merit = Energy(v_) + penalty_ * c_.lpNorm<1>();
     // The model's decrease along the step (|c + J d| is 0 unless C is rank-deficient).
     const double slope =
         gradient_.dot(step) + penalty_ * ((c_ + jacobian_ * step).lpNorm<1>() - c_.lpNorm<1>());
+    const auto accepted = [&](const Eigen::VectorXd& trial, double fraction) {
+      const Eigen::VectorXd trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
+      return Energy(trial) + penalty_ * trial_c.lpNorm<1>() <=
+             merit + 1e-4 * fraction * std::min(slope, 0.0);
+    };
     for (alpha = 1.0; alpha >= 1e-6; alpha *= 0.5) {
       const Eigen::VectorXd trial = v_ + alpha * step;
-      const Eigen::VectorXd trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
-      if (Energy(trial) + penalty_ * trial_c.lpNorm<1>() <=
-          merit + 1e-4 * alpha * std::min(slope, 0.0)) {
-        return true;
+      if (accepted(trial, alpha)) return true;
+      if (alpha == 1.0 && !options_.box) {
+        const Eigen::VectorXd trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
+        const Eigen::VectorXd corrected = step + MinimumNormStep(trial_c);
+        if (accepted(v_ + corrected, 1.0)) {
+          step = corrected;
+          return true;
+        }
       }
     }
     return false;
+  }
+
+  // The shortest d with C d = −c (C the Jacobian at the current point).
+  Eigen::VectorXd MinimumNormStep(const Eigen::VectorXd& c) const {
+    return -jacobian_.transpose() *
+           (jacobian_ * jacobian_.transpose()).completeOrthogonalDecomposition().solve(c);
   }
 
   DirectSolution Finish(DirectSolution& result) const {

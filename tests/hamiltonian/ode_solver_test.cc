@@ -9,8 +9,8 @@
 #include <limits>
 #include <numbers>
 #include <set>
-#include <string>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace nauplius::hamiltonian {
@@ -116,7 +116,8 @@ TEST(OdeSolverTest, DenseOutputVisitsEveryRequestedTimeInOrder) {
   output.every_step = true;
   output.observer = [&](double, const double*) { ++steps; };
   y[0] = 1.0, y[1] = 0.0;
-  const IntegrationStatus status = solver.Integrate(problem, 0.0, 2.0, y, nullptr, nullptr, &output);
+  const IntegrationStatus status =
+      solver.Integrate(problem, 0.0, 2.0, y, nullptr, nullptr, &output);
   ASSERT_TRUE(status.ok());
   EXPECT_GE(steps, status.steps);  // at least once after each internal step
 }

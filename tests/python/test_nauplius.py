@@ -235,6 +235,30 @@ def test_plot_draws_six_panels(row_a, tmp_path):
     assert len(figure.axes) == 6 and (tmp_path / "a.png").stat().st_size > 1000
 
 
+def test_plots_draw_into_given_axes(row_a, tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, 4, figsize=(16, 7))  # two spare panels the caller keeps
+    drawn = nauplius.plot(row_a, axes=axes[:, :3])
+    assert drawn is fig and len(fig.axes) == 8
+    # The path panel holds the trajectory's (x, y), the other panels theirs.
+    x, y = axes[0, 0].lines[0].get_data()
+    assert np.allclose(x, row_a.q[:, 0]) and np.allclose(y, row_a.q[:, 1])
+    assert not axes[0, 3].lines and not axes[1, 3].lines
+    with pytest.raises(ValueError, match="six"):
+        nauplius.plot(row_a, axes=axes[0])
+    s = nauplius.sweep("phi(0)=0, phi(T)=0", vary="phi(T)", from_=0, to=1, steps=2)
+    fig2, ax = plt.subplots()
+    assert nauplius.plot_sweep(s, str(tmp_path / "s.png"), ax=ax) is fig2
+    values, energies = ax.lines[0].get_data()
+    assert np.allclose(energies, 9 * np.asarray(values) ** 2 / (4 * math.pi), rtol=1e-8, atol=1e-12)
+    assert (tmp_path / "s.png").stat().st_size > 1000
+    with pytest.raises(ValueError, match="Axes"):
+        nauplius.plot_sweep(s, ax="left")
+    plt.close("all")
+
+
 @pytest.mark.parametrize("script,args,after", [("elastica.py", [], []),
                                                ("energy_map.py", ["3"], ["0.3"]),
                                                ("phi_sweep.py", ["4"], [])])

@@ -25,14 +25,21 @@ def boundary_samples(extremal):
     return resting
 
 
-def plot(extremal, file=None):
+def plot(extremal, file=None, axes=None):
     """Six panels: the body path (x, y), the legs (theta1, theta2), phi(t), the leg angles
     over time, the controls u(t) and the costates p(t). Returns the figure; with `file`,
-    saves it there too."""
+    saves it there too. `axes`: six matplotlib Axes to draw into (any shape that flattens to
+    six, e.g. from plt.subplots(2, 3) or a subfigure's), in the order above; the figure they
+    belong to gets the title and is the one returned (and saved)."""
     plt = _pyplot()
     t, q, p, u = extremal.t, extremal.q, extremal.p, extremal.u
-    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
-    (a, b, c), (d, e, f) = axes
+    if axes is None:
+        fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+    axes = list(_np.asarray(axes, dtype=object).ravel())
+    if len(axes) != 6 or not all(hasattr(ax, "plot") for ax in axes):
+        raise ValueError(f"axes must be six matplotlib Axes, got {len(axes)} objects")
+    fig = axes[0].figure
+    a, b, c, d, e, f = axes
     a.plot(q[:, 0], q[:, 1])
     a.set(xlabel="x", ylabel="y", title="body path", aspect="equal")
     b.plot(q[:, 3], q[:, 4])
@@ -62,7 +69,8 @@ def plot(extremal, file=None):
     f.set(xlabel="t", title="costates")
     f.legend(fontsize="small")
     fig.suptitle(f"{extremal.bc}: E = {extremal.energy:.10g} ({extremal.status})")
-    fig.tight_layout()
+    if not hasattr(fig, "get_layout_engine") or fig.get_layout_engine() is None:
+        fig.tight_layout()
     return _saved(plt, fig, file)
 
 
@@ -75,11 +83,16 @@ def _saved(plt, fig, file):
     return fig
 
 
-def plot_sweep(result, file=None):
+def plot_sweep(result, file=None, ax=None):
     """Energy against the swept value over the grid (converged points); folds (triangles)
-    and branch points (squares) marked where the sweep found them."""
+    and branch points (squares) marked where the sweep found them. `ax`: a matplotlib Axes to
+    draw into (its figure is returned, and saved with `file`)."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7, 4.5))
+    elif not hasattr(ax, "plot"):
+        raise ValueError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
+    fig = ax.figure
     ax.plot(result.values, result.energies, "o-", ms=3)
     for points, marker, label in ((result.folds, "^", "folds"),
                                   (result.branch_points, "s", "branch points")):

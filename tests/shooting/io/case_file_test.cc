@@ -2,14 +2,13 @@
 // holds (read here with the JSON library directly), and malformed files are refused with an
 // error naming the file.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <nlohmann/json.hpp>
 #include <string>
-
-#include <unistd.h>
 
 #include "nauplius/shooting/io/problem_spec.h"
 
@@ -55,9 +54,9 @@ TEST(CaseFileTest, MalformedFilesAreRefusedNamingTheFile) {
   };
   refused("[1, 2]", "not a JSON object");
   refused("42", "not a JSON object");
-  refused("{\"T\": \"pi\"}", "malformed");                        // no "bc"
-  refused("{\"bc\": 1}", "malformed");                            // bc not text
-  refused("{\"bc\": \"x(T)=1\", \"T\": 3}", "malformed");         // T must be an expression text
+  refused("{\"T\": \"pi\"}", "malformed");                         // no "bc"
+  refused("{\"bc\": 1}", "malformed");                             // bc not text
+  refused("{\"bc\": \"x(T)=1\", \"T\": 3}", "malformed");          // T must be an expression text
   refused("{\"bc\": \"x(T)=1\", \"box\": \"yes\"}", "malformed");  // box not a bool
   refused("{\"bc\": \"x(T)=1\"", "not valid JSON");
   // A byte-order mark is skipped, as for guess files.
@@ -65,8 +64,8 @@ TEST(CaseFileTest, MalformedFilesAreRefusedNamingTheFile) {
 }
 
 TEST(CaseFileTest, AMalformedCaseInTheExamplesFolderIsAnInputError) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("nauplius_case_test." + std::to_string(::getpid()));
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("nauplius_case_test." + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "broken.json") << "[\"bc\", \"x(T)=1\"]";
   ProblemRequest request;

@@ -34,7 +34,8 @@ Case FromReference(const testing::ReferenceExtremal& reference) {
 }
 
 bool Has(const Verification& v, UnmetKind kind) {
-  return std::any_of(v.unmet.begin(), v.unmet.end(), [&](const Unmet& u) { return u.kind == kind; });
+  return std::any_of(v.unmet.begin(), v.unmet.end(),
+                     [&](const Unmet& u) { return u.kind == kind; });
 }
 
 TEST(VerificationTest, AcceptsTheIndependentReferenceExtremalsAsTheyAre) {
