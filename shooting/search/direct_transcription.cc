@@ -505,16 +505,15 @@ class DirectSqp {
     // The model's decrease along the step (|c + J d| is 0 unless C is rank-deficient).
     const double slope =
         gradient_.dot(step) + penalty_ * ((c_ + jacobian_ * step).lpNorm<1>() - c_.lpNorm<1>());
+    Eigen::VectorXd trial_c;  // the constraints at the last trial point
     const auto accepted = [&](const Eigen::VectorXd& trial, double fraction) {
-      const Eigen::VectorXd trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
+      trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
       return Energy(trial) + penalty_ * trial_c.lpNorm<1>() <=
              merit + 1e-4 * fraction * std::min(slope, 0.0);
     };
     for (alpha = 1.0; alpha >= 1e-6; alpha *= 0.5) {
-      const Eigen::VectorXd trial = v_ + alpha * step;
-      if (accepted(trial, alpha)) return true;
+      if (accepted(v_ + alpha * step, alpha)) return true;
       if (alpha == 1.0 && !options_.box) {
-        const Eigen::VectorXd trial_c = Constraints(trial, FinalPoseOnly(layout_, h_, trial));
         const Eigen::VectorXd corrected = step + MinimumNormStep(trial_c);
         if (accepted(v_ + corrected, 1.0)) {
           step = corrected;
