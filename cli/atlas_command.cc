@@ -37,14 +37,17 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
     map += '\n';
   }
   LegPaths legs;
-  std::string titles;
+  std::string paths_plot = "plot " + LegBoxLines();
   for (int eighth : {5, 6, 7, 8}) {
     const int i = std::min(r.nx - 1, eighth * (r.nx - 1) / 8), j = (r.ny - 1) / 2;
     const shooting::AtlasPoint& a = r.points[std::size_t(j * r.nx + i)];
+    paths_plot +=
+        fmt::format(", @DATA1@ index {} with lines lw 2 lc rgb '{}' title '({:.3g}, {:.3g})'",
+                    eighth - 5, shooting::kSampleColors[eighth - 5], a.x, a.y);
     legs.Add(a.extremal);
-    titles += fmt::format("{}'({:.3g}, {:.3g})'", titles.empty() ? "" : " ", a.x, a.y);
   }
-  std::string s = "set terminal " + GnuplotTerminal(path, 1400, 620) + "\nset output @OUTPUT@\n";
+  std::string s = "set terminal " + GnuplotTerminal(path, 1400, 620) +
+                  "\nset output @OUTPUT@\nset encoding utf8\n";
   s += "set datafile missing '?'\nset multiplot layout 1,2\n";
   s += "set title " + GnuplotQuoted("energy over the grid: " + p.spec.bc_text) + " noenhanced\n";
   s += "set xlabel " + GnuplotQuoted(p.x.name) + " noenhanced\nset ylabel " +
@@ -53,11 +56,9 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
        "unset clabel\nset key off\nset palette rgb 33,13,10\n";
   s += "splot @DATA0@ using 1:2:3 with pm3d, @DATA0@ using 1:2:3 with lines nosurface lc rgb "
        "'black'\n";
-  s += "unset pm3d\nunset contour\nunset view\nset key top right\n";
-  s += legs.PanelCommands("leg paths at four grid points, box and singular lines");
-  s += "titles = \"" + titles + "\"\n";
-  s += "plot for [k=-3:3] x+s1+2*pi*k lc rgb 'red' dt 2 notitle, for [k=-3:3] x-s1+2*pi*k lc rgb "
-       "'red' dt 2 notitle, for [i=0:3] @DATA1@ index i with lines lw 2 title word(titles, i+1)\n";
+  s += "unset pm3d\nunset contour\nunset view\n" + PanelReset();
+  s += legs.PanelCommands("leg paths at four grid points");
+  s += paths_plot + "\n";
   s += "unset multiplot\n";
   RenderGnuplot(path, s, {map, legs.data()});
 }

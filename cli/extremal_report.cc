@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
 
 #include "nauplius/cli/gnuplot.h"
 #include "nauplius/shooting/io/csv_table.h"
@@ -20,48 +21,96 @@ std::string Vector5(const shooting::Nodes& nodes, Eigen::Index column, int offse
                      nodes(offset + 3, column), nodes(offset + 4, column));
 }
 
-// The trajectory rows with a last column: 1 on a boundary arc, 0 on an interior one.
-std::string FigureData(const shooting::Extremal& extremal) {
-  const shooting::TrajectoryTable table = shooting::Trajectory(extremal);
+// The trajectory rows with a last column: 0 on an interior arc, 1 + the resting leg (1 or 2)
+// on a boundary arc.
+std::string FigureData(const shooting::TrajectoryTable& table, const shooting::Extremal& extremal) {
   std::string data;
   for (const auto& row : table.rows) {
     for (std::size_t i = 0; i < row.size(); ++i)
       data += fmt::format("{}{:.12g}", i ? "," : "", row[i]);
     const int arc = static_cast<int>(row.back());
-    const bool boundary =
-        extremal.structure.arcs[std::size_t(arc)].kind == shooting::ArcKind::kBoundary;
-    data += boundary ? ",1\n" : ",0\n";
+    const shooting::Arc& on = extremal.structure.arcs[std::size_t(arc)];
+    data +=
+        on.kind == shooting::ArcKind::kBoundary ? fmt::format(",{}\n", on.face.leg + 1) : ",0\n";
   }
   return data;
 }
 
-std::string PanelScript(double t1_low, double t1_high, double t2_low, double t2_high) {
-  // Columns: 1 t, 2 x, 3 y, 4 phi, 5 theta1, 6 theta2, 12 u1, 13 u2, 15 on a boundary arc.
-  std::string s;
-  s += "set title 'xy path'\nset xlabel 'x'\nset ylabel 'y'\nset size ratio -1\n";
-  s += "plot @DATA0@ using 2:3 with lines lw 2\n";
-  s += "set size noratio\nset title 'phi(t)'\nset xlabel 't'\nset ylabel 'phi'\n";
-  s += "plot @DATA0@ using 1:4 with lines lw 2\n";
-  s += "set title 'theta plane: box, S1 (dashed), S2 (dotted), boundary arcs red'\n";
-  s += "set xlabel 'theta1'\nset ylabel 'theta2'\nset size ratio -1\n";
-  s += "set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb 'black' lw 2\n";
-  s += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", t1_low - 0.3, t1_high + 0.3,
-                   t2_low - 0.3, t2_high + 0.3);
-  s += fmt::format("s1 = {:.17g}\n", 2.0 * std::atan(2.0));
-  s += "plot for [k=-3:3] x+2*pi*k lc rgb 'gray' dt 3, for [k=-3:3] x+s1+2*pi*k lc rgb 'red' "
-       "dt 2, for [k=-3:3] x-s1+2*pi*k lc rgb 'red' dt 2, @DATA0@ using 5:6 with lines lw 2 lc "
-       "rgb 'blue', @DATA0@ using 5:($15 > 0 ? $6 : 1/0) with points pt 7 ps 0.6 lc rgb 'red'\n";
-  s += "unset object 1\nset autoscale\nset size noratio\n";
-  s += "set title 'theta1(t)'\nset xlabel 't'\nset ylabel 'theta1'\n";
-  s += "plot @DATA0@ using 1:5 with lines lw 2, @DATA0@ using 1:($15 > 0 ? $5 : 1/0) with "
-       "points pt 7 ps 0.6 lc rgb 'red', 0 dt 2 lc rgb 'black', pi dt 2 lc rgb 'black'\n";
-  s += "set title 'theta2(t)'\nset ylabel 'theta2'\n";
-  s += "plot @DATA0@ using 1:6 with lines lw 2, @DATA0@ using 1:($15 > 0 ? $6 : 1/0) with "
-       "points pt 7 ps 0.6 lc rgb 'red', pi dt 2 lc rgb 'black', 2*pi dt 2 lc rgb 'black'\n";
-  s += "set title 'controls u1 (blue), u2 (red)'\nset ylabel 'u'\n";
-  s += "plot @DATA0@ using 1:12 with lines lw 2 lc rgb 'blue', @DATA0@ using 1:13 with lines "
-       "lw 2 lc rgb 'red'\n";
-  return s;
+// Column numbers (from 1) of FigureData's rows: the trajectory table's, then the boundary flag.
+class FigureColumns {
+ public:
+  explicit FigureColumns(std::vector<std::string> header) : header_(std::move(header)) {}
+  int operator[](const std::string& name) const {
+    const auto at = std::find(header_.begin(), header_.end(), name);
+    if (at == header_.end()) throw std::logic_error("figure column '" + name + "' unknown");
+    return int(at - header_.begin()) + 1;
+  }
+  int boundary_flag() const { return int(header_.size()) + 1; }
+
+ private:
+  std::vector<std::string> header_;
+};
+
+// Each overlay of a panel that has one: the samples on boundary arcs (thick, under the
+// curves), the box and singular lines, the box's faces as levels.
+void AddOverlays(const shooting::FigurePanel& panel, const FigureColumns& columns, int x,
+                 std::vector<std::string>& elements) {
+  bool named = false;
+  const char* on_arc = panel.boundary_arcs == shooting::FigureArcs::kLeg1   ? "== 1"
+                       : panel.boundary_arcs == shooting::FigureArcs::kLeg2 ? "== 2"
+                                                                            : "> 0";
+  for (const shooting::FigureCurve& c : panel.curves) {
+    if (panel.boundary_arcs == shooting::FigureArcs::kNone || c.right_axis) continue;
+    elements.push_back(fmt::format(
+        "@DATA0@ using {}:(${} {} ? ${} : 1/0) with lines lw {:g} lc rgb '{}' title {}", x,
+        columns.boundary_flag(), on_arc, columns[c.column], shooting::kBoundaryArcWidth,
+        shooting::kBoundaryArcColor, named ? "''" : GnuplotQuoted(shooting::kBoundaryArcLabel)));
+    named = true;
+  }
+  if (panel.leg_box) elements.push_back(LegBoxLines());
+  for (std::size_t i = 0; i < panel.levels.size(); ++i) {
+    elements.push_back(fmt::format("{:.17g} lc rgb '{}' dt 2 title {}", panel.levels[i],
+                                   shooting::kBoxColor,
+                                   i ? "''" : GnuplotQuoted(shooting::kBoxLabel)));
+  }
+}
+
+// The set-up and `plot` command of one panel of figure_spec.h over FigureData (`rows`
+// samples): overlays, the curves, start and end on the first curve, conjugate times.
+std::string PanelPlot(const shooting::FigurePanel& panel, const FigureColumns& columns,
+                      std::size_t rows, const std::vector<double>& conjugate_times) {
+  const int x = columns[panel.x_column];
+  std::string s = PanelSetup(panel);
+  std::vector<std::string> elements;
+  AddOverlays(panel, columns, x, elements);
+  for (const shooting::FigureCurve& c : panel.curves) {
+    elements.push_back(
+        fmt::format("@DATA0@ using {}:{} with lines lw 2 lc rgb '{}' dt {} axes "
+                    "x1y{} title {}",
+                    x, columns[c.column], c.color, c.dashed ? 2 : 1, c.right_axis ? 2 : 1,
+                    GnuplotQuoted(c.label)));
+  }
+  if (panel.start_end_markers && !panel.curves.empty() && rows > 0) {
+    const int y = columns[panel.curves.front().column];
+    elements.push_back(fmt::format(
+        "@DATA0@ every ::0::0 using {0}:{1} with points pt 7 ps 1.5 lc rgb 'black' title {2}, "
+        "@DATA0@ every ::{3}::{3} using {0}:{1} with points pt 5 ps 1.5 lc rgb 'black' title {4}",
+        x, y, GnuplotQuoted(shooting::kStartLabel), rows - 1, GnuplotQuoted(shooting::kEndLabel)));
+  }
+  if (panel.conjugate_times && !conjugate_times.empty()) {
+    for (double t : conjugate_times) {
+      s += fmt::format(
+          "set arrow from first {0:.17g}, graph 0 to first {0:.17g}, graph 1 nohead lc rgb '{1}' "
+          "dt 4 lw 1.5\n",
+          t, shooting::kConjugateTimeColor);
+    }
+    elements.push_back(fmt::format("NaN with lines lc rgb '{}' dt 4 lw 1.5 title {}",
+                                   shooting::kConjugateTimeColor,
+                                   GnuplotQuoted(shooting::kConjugateTimeLabel)));
+  }
+  s += "plot";
+  for (std::size_t i = 0; i < elements.size(); ++i) s += (i ? ", " : " ") + elements[i];
+  return s + "\n" + PanelReset();
 }
 
 }  // namespace
@@ -114,8 +163,8 @@ void WriteTrajectoryCsv(const std::string& path, const shooting::Extremal& extre
 }
 
 void PlotExtremal(const std::string& path, const shooting::ProblemSpec& spec,
-                  const shooting::Extremal& extremal) {
-  const std::string terminal = GnuplotTerminal(path, 1500, 900);
+                  const shooting::Extremal& extremal, const std::vector<double>& conjugate_times) {
+  const std::string terminal = GnuplotTerminal(path, 1500, 1000);
   constexpr double kPi = std::numbers::pi;
   double t1_low = 0.0, t1_high = kPi, t2_low = kPi, t2_high = 2 * kPi;
   for (const auto& z : extremal.verification.states) {
@@ -124,16 +173,28 @@ void PlotExtremal(const std::string& path, const shooting::ProblemSpec& spec,
     t2_low = std::min(t2_low, z[4]);
     t2_high = std::max(t2_high, z[4]);
   }
-  std::string script = "set terminal " + terminal + "\nset output @OUTPUT@\n";
-  script += "set datafile separator ','\nset key off\nset grid\n";
+  std::vector<double> shown;  // conjugate times inside the horizon
+  for (double t : conjugate_times) {
+    if (t > 0.0 && t <= spec.problem.horizon) shown.push_back(t);
+  }
+  const shooting::TrajectoryTable table = shooting::Trajectory(extremal);
+  const FigureColumns columns(table.header);
+  std::string script = "set terminal " + terminal + "\nset output @OUTPUT@\nset encoding utf8\n";
+  script += "set datafile separator ','\nset grid\n";
   // The title is user text: quoted like a path.
   script += "set multiplot layout 2,3 title " +
             GnuplotQuoted(fmt::format("{}   E = {:.8g}   {}", spec.bc_text, extremal.energy(),
                                       extremal.converged() ? "converged" : "NOT converged")) +
-            "\n";
-  script += PanelScript(t1_low, t1_high, t2_low, t2_high);
+            " noenhanced\n";
+  for (const shooting::FigurePanel& panel : shooting::ExtremalFigurePanels()) {
+    if (panel.leg_box) {
+      script += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", t1_low - 0.3, t1_high + 0.3,
+                            t2_low - 0.3, t2_high + 0.3);
+    }
+    script += PanelPlot(panel, columns, table.rows.size(), shown);
+  }
   script += "unset multiplot\n";
-  RenderGnuplot(path, script, {FigureData(extremal)});
+  RenderGnuplot(path, script, {FigureData(table, extremal)});
 }
 
 }  // namespace nauplius::cli

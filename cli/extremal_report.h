@@ -20,9 +20,11 @@ void PrintExtremal(std::ostream& out, const shooting::ProblemSpec& spec,
 // The trajectory as CSV (t, q, p, u, arc). Throws core::IoError if unwritable.
 void WriteTrajectoryCsv(const std::string& path, const shooting::Extremal& extremal);
 
-// Runs gnuplot (pngcairo for .png, svg for .svg). Throws core::InputError for another
-// extension, core::IoError when gnuplot fails.
+// The six panels of shooting/io/figure_spec.h through gnuplot (pngcairo for .png, svg for
+// .svg, pdfcairo for .pdf), with the conjugate times in (0, T] marked on the time panels.
+// Throws core::InputError for another extension, core::IoError when gnuplot fails.
 void PlotExtremal(const std::string& path, const shooting::ProblemSpec& spec,
-                  const shooting::Extremal& extremal);
+                  const shooting::Extremal& extremal,
+                  const std::vector<double>& conjugate_times = {});
 
 }  // namespace nauplius::cli

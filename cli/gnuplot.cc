@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -164,23 +165,65 @@ void RenderGnuplot(const std::string& output_path, const std::string& script,
 }
 
 void LegPaths::Add(const shooting::Extremal& extremal) {
+  std::vector<double> theta1, theta2;
   for (const auto& z : extremal.verification.states) {
-    data_ += fmt::format("{:.10g} {:.10g}\n", z[3], z[4]);
-    range_[0] = std::min(range_[0], z[3]), range_[1] = std::max(range_[1], z[3]);
-    range_[2] = std::min(range_[2], z[4]), range_[3] = std::max(range_[3], z[4]);
+    theta1.push_back(z[3]);
+    theta2.push_back(z[4]);
   }
-  if (extremal.verification.states.empty()) data_ += "0 0\n";  // keeps the block indices
+  Add(theta1, theta2);
+}
+
+void LegPaths::Add(const std::vector<double>& theta1, const std::vector<double>& theta2) {
+  for (std::size_t i = 0; i < std::min(theta1.size(), theta2.size()); ++i) {
+    data_ += fmt::format("{:.10g} {:.10g}\n", theta1[i], theta2[i]);
+    range_[0] = std::min(range_[0], theta1[i]), range_[1] = std::max(range_[1], theta1[i]);
+    range_[2] = std::min(range_[2], theta2[i]), range_[3] = std::max(range_[3], theta2[i]);
+  }
+  if (theta1.empty() || theta2.empty()) data_ += "0 0\n";  // keeps the block indices
   data_ += "\n\n";
 }
 
 std::string LegPaths::PanelCommands(const std::string& title) const {
-  std::string s =
-      "set title " + GnuplotQuoted(title) + "\nset xlabel 'theta1'\nset ylabel 'theta2'\n";
-  s += "set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb 'black' lw 2\nset size ratio "
-       "-1\n";
-  s += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", range_[0] - 0.3, range_[1] + 0.3,
-                   range_[2] - 0.3, range_[3] + 0.3);
-  return s + "s1 = 2*atan(2.0)\n";
+  shooting::FigurePanel panel = shooting::SweepFigurePanels().at(1);
+  panel.title = title;
+  return PanelSetup(panel) + fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n",
+                                         range_[0] - 0.3, range_[1] + 0.3, range_[2] - 0.3,
+                                         range_[3] + 0.3);
+}
+
+std::string PanelSetup(const shooting::FigurePanel& panel, const std::string& x_label) {
+  // Labels are literal text (noenhanced): '_' or '^' in a boundary condition stay as typed.
+  std::string s = "set title " + GnuplotQuoted(panel.title) + " noenhanced\n";
+  s += "set xlabel " + GnuplotQuoted(x_label.empty() ? panel.x_label : x_label) + " noenhanced\n";
+  s += "set ylabel " + GnuplotQuoted(panel.y_label) + " noenhanced\n";
+  s += panel.equal_scales ? "set size ratio -1\n" : "set size noratio\n";
+  if (!panel.y2_label.empty()) {
+    s += "set y2label " + GnuplotQuoted(panel.y2_label) +
+         " noenhanced\nset y2tics\nset ytics nomirror\n";
+  }
+  // The key below the data, never over a curve.
+  s += "set key outside below center horizontal noenhanced\n";
+  if (panel.leg_box) {
+    s += fmt::format("set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb '{}' lw 2\n",
+                     shooting::kBoxColor);
+    s += fmt::format("s1 = {:.17g}\n", 2.0 * std::atan(2.0));
+  }
+  return s;
+}
+
+std::string PanelReset() {
+  return "unset object 1\nunset arrow\nunset y2label\nunset y2tics\nset ytics mirror\n"
+         "set autoscale\nset size noratio\n";
+}
+
+std::string LegBoxLines() {
+  return fmt::format(
+      "NaN with lines lc rgb '{4}' lw 2 title {5}, for [k=-3:3] x+s1+2*pi*k lc rgb '{0}' dt 2 "
+      "title (k == -3 ? {2} : ''), "
+      "for [k=-3:3] x-s1+2*pi*k lc rgb '{0}' dt 2 notitle, "
+      "for [k=-3:3] x+2*pi*k lc rgb '{1}' dt 3 title (k == -3 ? {3} : '')",
+      shooting::kS1Color, shooting::kS2Color, GnuplotQuoted(shooting::kS1Label),
+      GnuplotQuoted(shooting::kS2Label), shooting::kBoxColor, GnuplotQuoted(shooting::kBoxLabel));
 }
 
 }  // namespace nauplius::cli

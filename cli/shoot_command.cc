@@ -57,7 +57,10 @@ int Report(const ShootOptions& options, const shooting::ProblemSpec& spec,
            const shooting::ShootReport& report) {
   const bool interrupted = Interrupted();
   if (report.best && options.csv) WriteTrajectoryCsv(*options.csv, *report.best);
-  if (report.best && options.plot && !interrupted) PlotExtremal(*options.plot, spec, *report.best);
+  if (report.best && options.plot && !interrupted) {
+    const shooting::SecondOrder* so = report.SecondOrderOf(report.best);
+    PlotExtremal(*options.plot, spec, *report.best, so ? so->scan.times : std::vector<double>{});
+  }
   if (!options.output.text()) {
     EmitJson(options.output, shooting::ShootJson(spec, report));
   } else if (report.best) {

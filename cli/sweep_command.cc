@@ -39,33 +39,47 @@ void ValidateOutputs(const SweepOptions& options) {
   if (options.plot) shooting::ValidateOutputPath(*options.plot, "--plot", {".png", ".svg", ".pdf"});
 }
 
-// Energy along the branch with folds and branch points, and the θ-plane paths of up to five
-// points.
+// The two panels of shooting/io/figure_spec.h's sweep figure: the energy along the branch with
+// folds and branch points, and the leg paths of the sample points, each named by its value.
 void PlotSweep(const std::string& path, const std::string& vary,
                const shooting::ContinuationResult& r) {
-  const std::string terminal = GnuplotTerminal(path, 1400, 600);
+  const std::string terminal = GnuplotTerminal(path, 1400, 650);
   std::string curve, marks = "0 0 -1\n";  // a mark row keeps the file non-empty
   for (const auto& point : r.points)
     curve += fmt::format("{:.17g} {:.17g}\n", point.value, point.extremal.energy());
   for (const auto& f : r.folds) marks += fmt::format("{:.17g} {:.17g} 1\n", f.value, f.energy);
   for (const auto& b : r.branch_points)
     marks += fmt::format("{:.17g} {:.17g} 2\n", b.value, b.energy);
+  const std::vector<shooting::SampleLegPath> samples = shooting::SweepSampleLegPaths(r);
   LegPaths legs;
-  const std::size_t count = std::min<std::size_t>(5, r.points.size());
-  for (std::size_t j = 0; j < count; ++j) {
-    legs.Add(r.points[count > 1 ? j * (r.points.size() - 1) / (count - 1) : 0].extremal);
+  std::string paths_plot = "plot " + LegBoxLines();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    legs.Add(samples[i].theta1, samples[i].theta2);
+    paths_plot += fmt::format(", @DATA2@ index {} with lines lw 2 lc rgb '{}' title {}", i,
+                              shooting::kSampleColors[i % shooting::kSweepLegPaths],
+                              GnuplotQuoted(fmt::format("{} = {:.4g}", vary, samples[i].value)));
   }
+  const auto& panels = shooting::SweepFigurePanels();
   std::string s =
-      "set terminal " + terminal + "\nset output @OUTPUT@\nset grid\nset multiplot layout 1,2\n";
-  s += "set title 'energy along the branch (folds: triangles, branch points: circles)'\n";
-  s += "set xlabel " + GnuplotQuoted(vary) + "\nset ylabel 'energy'\nset key off\n";
-  s += "plot @DATA0@ with linespoints lw 2 pt 7 ps 0.5, @DATA1@ using 1:($3==1?$2:1/0) with "
-       "points pt 9 ps 2 lc rgb 'red', @DATA1@ using 1:($3==2?$2:1/0) with points pt 6 ps 2 lc "
-       "rgb 'blue'\n";
-  s += legs.PanelCommands("leg paths of sample points, box and singular lines");
-  s += "plot for [k=-3:3] x+2*pi*k lc rgb 'gray' dt 3, for [k=-3:3] x+s1+2*pi*k lc rgb 'red' dt "
-       "2, for [k=-3:3] x-s1+2*pi*k lc rgb 'red' dt 2, for [i=0:4] @DATA2@ index i with lines lw "
-       "2\n";
+      "set terminal " + terminal +
+      "\nset output @OUTPUT@\nset encoding utf8\nset grid\nset multiplot layout 1,2 title " +
+      GnuplotQuoted(
+          fmt::format("sweep of {} ({})", vary, shooting::ContinuationStatusName(r.status))) +
+      " noenhanced\n";
+  s += PanelSetup(panels[0], vary);
+  s += "plot @DATA0@ with linespoints lw 2 pt 7 ps 0.5 lc rgb '#1f77b4' title 'E'";
+  if (!r.folds.empty()) {
+    s += ", @DATA1@ using 1:($3==1?$2:1/0) with points pt 8 ps 2 lc rgb 'black' title " +
+         GnuplotQuoted(shooting::kFoldLabel);
+  }
+  if (!r.branch_points.empty()) {
+    s += ", @DATA1@ using 1:($3==2?$2:1/0) with points pt 4 ps 2 lc rgb 'black' title " +
+         GnuplotQuoted(shooting::kBranchPointLabel);
+  }
+  s += "\n";
+  s += PanelReset();
+  s += legs.PanelCommands(panels[1].title);
+  s += paths_plot + "\n";
   s += "unset multiplot\n";
   const std::string paths = legs.data();
   RenderGnuplot(path, s, {curve.empty() ? "0 0\n" : curve, marks, paths.empty() ? "0 0\n" : paths});

@@ -30,6 +30,7 @@
 #include "nauplius/hamiltonian/flow_run.h"
 #include "nauplius/shooting/io/analyze_run.h"
 #include "nauplius/shooting/io/atlas_run.h"
+#include "nauplius/shooting/io/figure_spec.h"
 #include "nauplius/shooting/io/files.h"
 #include "nauplius/shooting/io/guess_file.h"
 #include "nauplius/shooting/io/problem_spec.h"
@@ -526,6 +527,7 @@ PYBIND11_MODULE(_nauplius, m) {
         py::arg("rotation"), py::arg("second_order"), py::arg("starts"), py::arg("seed"),
         py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
         py::arg("examples"), py::arg("progress"));
+  m.def("figure_spec", [] { return shooting::FigureSpecJson().dump(); });
   m.def("flow", &Flow, py::arg("q0"), py::arg("p0"), py::arg("T"), py::arg("sensitivities"),
         py::arg("samples"), py::arg("rtol"), py::arg("atol"), py::arg("method"));
   m.def("brackets", &Brackets, py::arg("phi"), py::arg("theta1"), py::arg("theta2"));

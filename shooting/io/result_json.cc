@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "nauplius/hamiltonian/normal_hamiltonian.h"
+#include "nauplius/shooting/io/figure_spec.h"
 
 namespace nauplius::shooting {
 
@@ -271,6 +272,13 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
                                        {"kind", StructureEventName(e.kind)},
                                        {"before", e.before},
                                        {"after", e.after}});
+  }
+  doc["sample_legs"] = nlohmann::json::array();
+  for (const SampleLegPath& legs : SweepSampleLegPaths(result)) {
+    doc["sample_legs"].push_back({{"value", legs.value},
+                                  {"energy", legs.energy},
+                                  {"theta1", legs.theta1},
+                                  {"theta2", legs.theta2}});
   }
   doc["completed"] = result.completed();
   doc["status"] = ContinuationStatusName(result.status);

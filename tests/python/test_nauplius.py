@@ -1,8 +1,10 @@
 """The Python module against the command line (same inputs → the same JSON values, to the
 last digit) and against independent values (closed forms, the energy identity)."""
+import html
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import time
@@ -232,7 +234,9 @@ def test_abnormal_verify_matches_cli():
 
 def test_plot_draws_six_panels(row_a, tmp_path):
     figure = nauplius.plot(row_a, str(tmp_path / "a.png"))
-    assert len(figure.axes) == 6 and (tmp_path / "a.png").stat().st_size > 1000
+    # Six panels and the costates' second y axis on the last.
+    assert len(figure.axes) == 7 and (tmp_path / "a.png").stat().st_size > 1000
+    assert figure.axes[6].get_ylabel() == "p"
 
 
 def test_plots_draw_into_given_axes(row_a, tmp_path):
@@ -241,7 +245,7 @@ def test_plots_draw_into_given_axes(row_a, tmp_path):
     import matplotlib.pyplot as plt
     fig, axes = plt.subplots(2, 4, figsize=(16, 7))  # two spare panels the caller keeps
     drawn = nauplius.plot(row_a, axes=axes[:, :3])
-    assert drawn is fig and len(fig.axes) == 8
+    assert drawn is fig and len(fig.axes) == 9  # and the costates' second y axis
     # The path panel holds the trajectory's (x, y), the other panels theirs.
     x, y = axes[0, 0].lines[0].get_data()
     assert np.allclose(x, row_a.q[:, 0]) and np.allclose(y, row_a.q[:, 1])
@@ -272,27 +276,121 @@ def test_examples_run(script, args, after, tmp_path):
     assert os.path.getsize(figure) > 1000
 
 
-def test_rotation_with_the_box_is_a_verified_multi_arc_extremal():
+@pytest.fixture(scope="module")
+def rotation_box(tmp_path_factory):
+    """The rotation row with the box, solved once by the command line (JSON and its SVG
+    figure) and loaded back in Python (re-verified from the saved nodes)."""
+    folder = tmp_path_factory.mktemp("rotation")
+    run = subprocess.run([CLI, "shoot", "--case", "rotation", "--json", str(folder / "r.json"),
+                          "--plot", str(folder / "r.svg")], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    return nauplius.load(folder / "r.json"), (folder / "r.svg").read_text()
+
+
+def test_rotation_with_the_box_is_a_verified_multi_arc_extremal(rotation_box):
     # docs/box.md (B9): the rotation row of docs/model.md §8 with the box; a peer's value is
     # 73.46 (examples/rotation.json), the paper's 107.735.
-    e = nauplius.shoot(case="rotation")
+    e, _ = rotation_box
     assert e.converged and e.energy <= 73.47
     document = json.loads(e.to_json())
     assert document["box_violation"] <= 1e-9
     assert any(arc["kind"] == "boundary" for arc in document["arcs"])
     assert all(m["eta_min"] >= 0 for m in document["multipliers"]["boundary_arcs"])
     assert all(m["value"] >= 0 for m in document["multipliers"]["endpoints"])
-    # The figure marks boundary arcs (red in the theta plane and the leg angles): the samples
-    # it marks are those with a leg on a face of the box.
+    # The figure marks boundary arcs (thick orange in the leg plane and the leg angles): the
+    # samples it marks are those with a leg on a face of the box — on θ₁(t) those of θ₁.
     from nauplius._plot import boundary_samples
     resting = boundary_samples(e)
     assert 0 < resting.sum() < len(e.t)
     faces = np.array([0, np.pi, np.pi, 2 * np.pi])
     legs = e.q[resting][:, [3, 3, 4, 4]]
     assert np.abs(legs - faces).min(axis=1).max() <= 1e-8
+    for leg, column, bounds in (("theta1", 3, [0, np.pi]), ("theta2", 4, [np.pi, 2 * np.pi])):
+        own = boundary_samples(e, leg)
+        distance = np.abs(e.q[own][:, [column]] - np.array(bounds)).min(axis=1)
+        assert own.any() and distance.max() <= 1e-8, leg
     figure = nauplius.plot(e)
-    red = [line for line in figure.axes[1].lines if line.get_color() == "red"]
-    assert len(red) == 1
+    orange = nauplius.figure_spec()["style"]["boundary_arc_color"]
+    for panel in (2, 3, 4):  # the leg plane, θ₁(t), θ₂(t)
+        marked = [line for line in figure.axes[panel].lines if line.get_color() == orange]
+        assert len(marked) == 1, panel
+
+
+_NUMBER = re.compile(r"[-−+]?[0-9.]+(e[-+]?[0-9]+)?")
+
+
+def _svg_panels(svg, titles):
+    """The words of each panel of a gnuplot SVG figure (tick numbers left out): gnuplot
+    writes a panel's axis labels and key entries, then its title."""
+    texts = [html.unescape(t).strip() for t in re.findall(r"<text[^>]*>([^<]*)</text>", svg)]
+    texts = [t for t in texts if t and not _NUMBER.fullmatch(t)]
+    panels, words = [], set()
+    for text in texts[1:]:  # the first is the figure's title
+        words.add(text)
+        if text in titles:
+            panels.append((text, words))
+            words = set()
+    return panels
+
+
+def _matplotlib_panels(figure, count):
+    panels = []
+    for ax in figure.axes[:count]:
+        words = {ax.get_title(), ax.get_xlabel(), ax.get_ylabel()}
+        for twin in ax.get_shared_x_axes().get_siblings(ax):
+            words.add(twin.get_ylabel())
+        if ax.get_legend():
+            words |= {t.get_text() for t in ax.get_legend().get_texts()}
+        panels.append((ax.get_title(), words - {""}))
+    return panels
+
+
+def test_cli_and_python_figures_show_the_same_panels(rotation_box, tmp_path):
+    # docs/cli.md "Figures": both front ends draw the library's figure specification. The
+    # command line's SVG (gnuplot's own SVG keeps text as text) and the matplotlib figure
+    # have the same panels in the same order, each with the same title, axis labels and key.
+    spec = nauplius.figure_spec()
+    e, svg = rotation_box
+    titles = [p["title"] for p in spec["extremal"]]
+    cli = _svg_panels(svg, set(titles))
+    python = _matplotlib_panels(nauplius.plot(e), len(titles))
+    assert [t for t, _ in cli] == titles == [t for t, _ in python]
+    for (title, words), (_, theirs), panel in zip(cli, python, spec["extremal"]):
+        assert words == theirs, title
+        assert {panel["x_label"], panel["y_label"]} <= words
+        assert {c["label"] for c in panel["curves"]} <= words
+    assert "θ₁ (rad)" in cli[2][1] and "boundary arc" in cli[2][1] and "start" in cli[0][1]
+    # The sweep figure: the energy curve and the sample leg paths, labelled by their values.
+    bc, out = "phi(0)=0, phi(T)=0", tmp_path / "s.json"
+    run = subprocess.run([CLI, "sweep", "--bc", bc, "--vary", "phi(T)", "--from", "0", "--to",
+                          "1", "--steps", "4", "--json", str(out), "--plot",
+                          str(tmp_path / "s.svg")], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    sweep = nauplius.load(out)
+    titles = [p["title"] for p in spec["sweep"]]
+    cli = _svg_panels((tmp_path / "s.svg").read_text(), set(titles))
+    python = _matplotlib_panels(nauplius.plot_sweep(sweep), len(titles))
+    assert [t for t, _ in cli] == titles == [t for t, _ in python]
+    assert cli[0][1] == python[0][1] and "phi(T)" in cli[0][1]
+    assert cli[1][1] == python[1][1]
+    labels = {f"phi(T) = {legs['value']:.4g}" for legs in sweep.json["sample_legs"]}
+    assert len(labels) == spec["sweep_leg_paths"] and labels <= cli[1][1]
+
+
+def test_conjugate_times_are_marked_on_the_time_panels(row_a):
+    # Drawn from the extremal's second-order verdict: inside (0, T] only.
+    e = row_a
+    saved = e.second_order
+    try:
+        e.second_order = dict(saved or {}, conjugate_times=[1.0, 2.5, e.T + 1.0])
+        figure = nauplius.plot(e)
+    finally:
+        e.second_order = saved
+    spec = nauplius.figure_spec()
+    green = spec["style"]["conjugate_time_color"]
+    for ax, panel in zip(figure.axes, spec["extremal"]):
+        at = sorted(line.get_xdata()[0] for line in ax.lines if line.get_color() == green)
+        assert at == ([1.0, 2.5] if panel["conjugate_times"] else []), panel["name"]
 
 
 def test_numpy_numbers_are_numbers():

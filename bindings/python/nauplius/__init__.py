@@ -24,10 +24,10 @@ from . import _nauplius
 
 __version__ = _nauplius.__version__
 from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
-from ._plot import plot, plot_sweep  # noqa: F401
+from ._plot import figure_spec, plot, plot_sweep  # noqa: F401
 
 __all__ = ["shoot", "load", "analyze", "sweep", "atlas", "flow", "brackets", "abnormal", "plot",
-           "plot_sweep", "Extremal", "SweepResult", "AtlasResult", "bc_text"]
+           "plot_sweep", "figure_spec", "Extremal", "SweepResult", "AtlasResult", "bc_text"]
 
 import os as _os
 import sys as _sys
