@@ -666,14 +666,44 @@ class GlobalSearch {
     ShootingProblem easy_problem = problem_;
     for (const SweptEquation& s : swept)
       easy_problem.bc.SetValue(s.equation, s.coefficient * lambda0);
-    const GlobalSearchResult easy = FindExtremals(easy_problem, options_);
-    for (std::size_t e = 0; e < easy.extremals.size() && e < 2 && !Stopped(); ++e) {
+    GlobalSearchOptions nested = options_;
+    nested.progress = NestedProgress("scaled target");
+    const GlobalSearchResult easy = FindExtremals(easy_problem, nested);
+    const std::size_t followed = std::min<std::size_t>(easy.extremals.size(), 2);
+    homotopy_pieces_ = int(followed) * PiecesFrom(lambda0);
+    for (std::size_t e = 0; e < followed && !Stopped(); ++e) {
       std::optional<Extremal> arrived =
           FollowScaledTarget(easy_problem, swept, lambda0, easy.extremals[e]);
-      if (arrived)
+      if (arrived) {
+        Report("target homotopy", homotopy_pieces_, &*arrived, /*count=*/false);
         Record(std::move(*arrived),
                {SearchStage::kTargetHomotopy, int(e), -1, "continuation from a scaled target"});
+      }
     }
+  }
+
+  // The pieces of growth kTargetGrowth from λ0 to 1.
+  static int PiecesFrom(double lambda0) {
+    int pieces = 0;
+    for (double lambda = lambda0; lambda < 1.0; lambda *= kTargetGrowth) ++pieces;
+    return pieces;
+  }
+
+  // The search at the scaled target reports as "<prefix>: <its stage>" with its own counts
+  // but this search's converged count and best energy: its energies belong to another
+  // problem (a smaller target) and would show a best far below anything this one can reach.
+  std::function<void(const SearchProgress&)> NestedProgress(const std::string& prefix) {
+    if (!options_.progress) return nullptr;
+    return [this, prefix](const SearchProgress& inner) {
+      std::lock_guard<std::mutex> lock(progress_mutex_);
+      SearchProgress shown = progress_;
+      shown.stage = prefix + ": " + inner.stage;
+      shown.done = inner.done;
+      shown.total = inner.total;
+      shown.stage_eta = inner.stage_eta;
+      shown.elapsed = Elapsed();
+      options_.progress(shown);
+    };
   }
 
   // An extremal's trajectory at the node times of `problem` (integrated from the nearest of
@@ -730,6 +760,7 @@ class GlobalSearch {
       }
       Trace(fmt::format("target homotopy piece {:.3g} -> {:.3g} (K {}): {} after {} points", lambda,
                         next, here.segments, piece.message, piece.points.size()));
+      Report("target homotopy", homotopy_pieces_);
       if (!piece.completed() || piece.points.empty()) return std::nullopt;
       current = std::move(piece.points.back().extremal);
       lambda = next;
@@ -900,16 +931,19 @@ class GlobalSearch {
     return stage_done_[stage];
   }
 
-  void Report(const char* stage, int total, const Extremal* shot = nullptr) {
+  // One item of `stage` done (`count` false: none, only the best energy and converged count
+  // updated with `shot`).
+  void Report(const char* stage, int total, const Extremal* shot = nullptr, bool count = true) {
     if (!options_.progress) return;
     std::lock_guard<std::mutex> lock(progress_mutex_);
     // Counts per stage over the whole search (the stages alternate batch by batch).
     progress_.stage = stage;
     progress_.total = total;
-    progress_.done = ++stage_done_[stage];
+    progress_.done = count ? ++stage_done_[stage] : stage_done_[stage];
     progress_.elapsed = Elapsed();
-    progress_.stage_eta =
-        progress_.elapsed / progress_.done * std::max(0, progress_.total - progress_.done);
+    progress_.stage_eta = progress_.done > 0 ? progress_.elapsed / progress_.done *
+                                                   std::max(0, progress_.total - progress_.done)
+                                             : -1.0;
     if (shot && shot->converged()) {
       ++progress_.converged;
       if (progress_.best_energy == 0.0 || shot->energy() < progress_.best_energy) {
@@ -945,6 +979,7 @@ class GlobalSearch {
   GlobalSearchResult result_;
   std::mutex progress_mutex_;
   SearchProgress progress_;
+  int homotopy_pieces_ = 0;  // the far-target homotopy's continuation pieces, all branches
   std::map<std::string, int> stage_done_;  // items finished per stage
 };
 

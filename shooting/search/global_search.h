@@ -38,9 +38,13 @@ inline constexpr double kSameEnergy = 1e-7;
 // whole search (stages alternate batch by batch); `stage_eta` is the time left if the stage
 // went through its total at the search's rate so far (an upper bound, −1 before the first).
 struct SearchProgress {
-  std::string stage;  // "direct", "shooting"
+  // "direct", "shooting", "box", "far direct", "target homotopy" (its continuation pieces),
+  // "scaled target: <stage>" (the search at the scaled-down far target, whose counts these
+  // are; best_energy and converged stay this search's: the smaller target's energies are of
+  // another problem).
+  std::string stage;
   int done = 0, total = 0;
-  double best_energy = 0.0;  // 0 while none converged
+  double best_energy = 0.0;  // 0 while none converged (of this problem only)
   int converged = 0;
   double elapsed = 0.0;     // seconds since the search began
   double stage_eta = -1.0;  // seconds, see above

@@ -8,8 +8,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <mutex>
 #include <numbers>
 #include <random>
+#include <set>
 
 #include "nauplius/shooting/search/direct_transcription.h"
 
@@ -191,13 +193,30 @@ TEST(GlobalSearchFarTargetTest, FourTimesTheElasticaDistanceConvergesWithDefault
   const std::string bc = fmt::format("x(T)={:.17g}, y(T)={:.17g}, phi(T)=phi(0), stroke",
                                      r * std::cos(a), r * std::sin(a));
   ShootingProblem problem{BoundaryConditions::Parse(bc)};
-  const GlobalSearchResult found = FindExtremals(problem, GlobalSearchOptions{});
+  // The progress the search reports on the way (docs/cli.md "shoot"): every best energy is of
+  // this problem, never one of the scaled-down target's search (whose energies are ~16× lower).
+  std::mutex mutex;
+  std::vector<SearchProgress> reports;
+  GlobalSearchOptions options;
+  options.progress = [&](const SearchProgress& p) {
+    std::lock_guard<std::mutex> lock(mutex);
+    reports.push_back(p);
+  };
+  const GlobalSearchResult found = FindExtremals(problem, options);
   ASSERT_FALSE(found.extremals.empty()) << found.stop_message;
   const Extremal& best = found.extremals.front();
   ASSERT_TRUE(best.converged());
   EXPECT_NEAR(best.energy(),
               ExtrapolatedDirectEnergy(problem, best, 200, DirectMethod::kInteriorPoint),
               2e-4 * best.energy());
+  std::set<std::string> stages;
+  for (const SearchProgress& p : reports) {
+    stages.insert(p.stage);
+    if (p.best_energy != 0.0) EXPECT_GE(p.best_energy, best.energy() * (1 - 1e-9)) << p.stage;
+    EXPECT_LE(p.done, p.total) << p.stage;
+  }
+  EXPECT_TRUE(stages.count("scaled target: direct")) << "the homotopy's search reported nothing";
+  EXPECT_TRUE(stages.count("target homotopy"));
 }
 
 }  // namespace
