@@ -19,6 +19,8 @@ foreach(name
     SecondOrderTest.ReferenceExtremalsAreMinimaAndTheDirectMethodAgrees
     SecondOrderTest.SaddleExtremalsOfTwoFamiliesAreNotMinima
     SecondOrderTest.SymmetryDirectionsAreQuotientedOnStrokeTargets
+    SecondOrderTest.ReducedHessianOfTheDirectTranscriptionAgreesWithTheVerdicts
+    SecondOrderTest.ReducedHessianChangesSignAtTheConjugateTime
     AtlasTest.RotationReducedMapEqualsTheUnreducedGridAndColdStarts
     AtlasTest.FixedHeadingMapIsMirrorSymmetricAndNotAboveColdStarts
     AtlasTest.ResumedRunEqualsAnUninterruptedOne)

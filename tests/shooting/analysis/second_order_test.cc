@@ -1,15 +1,19 @@
 // Second-order verdicts (docs/methods.md §M8) against independent computations: conjugate
-// times against finite-difference Jacobians of the plain flow, the reduced second variation
-// against second differences of re-solved energies, and every verdict against descent of the
-// direct transcription started from the extremal perturbed by 1e-2.
+// times against finite-difference Jacobians of the plain flow and against the sign change of
+// the direct transcription's reduced Hessian, the reduced second variation against second
+// differences of re-solved energies, and every verdict against descent of the direct
+// transcription started from the extremal perturbed by 1e-2 and against the inertia of its
+// reduced Hessian at N = 200 and 400 (docs/methods.md §M8, "The direct cross-check").
 #include "nauplius/shooting/analysis/second_order.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iostream>
 #include <numbers>
 #include <random>
 #include <string>
@@ -134,6 +138,191 @@ void ExpectDescentAgrees(const ShootingProblem& problem, const Extremal& extrema
     EXPECT_LT(relative, -1e-2) << what << ": the direct method did not descend";
   } else {
     EXPECT_GT(relative, -2e-3) << what << ": the direct method descended below a local minimum";
+  }
+}
+
+// The direct transcription of direct_transcription.h as a nonlinear program of its own —
+// unknowns v = (θ at N + 1 equal nodes, x0, y0, φ0), cost Σ|θ_{k+1} − θ_k|²/h, RK4 pose, the
+// BC's boundary equations as constraints — at its KKT point next to an extremal (Newton on the
+// KKT system from the extremal sampled at the nodes), and the inertia of its reduced Hessian
+// there: the Lagrangian's second derivative on the tangent space of the constraints, exact
+// symmetries of the transcription quotiented. A discretize-then-optimize second-order test,
+// independent of the Jacobi fields; eigenvalues in the L2 metric of δθ (h per node), so that
+// they converge as N grows.
+struct DirectSecondOrder {
+  double smallest = 0.0;  // the smallest eigenvalue
+  double nearest_zero = 0.0;
+  int negative = 0;
+  int quotiented = 0;
+  double kkt_residual = 0.0;
+};
+
+// An orthonormal basis of the null space of `a` (rows: constraints).
+Eigen::MatrixXd NullSpace(const Eigen::MatrixXd& a) {
+  if (a.rows() == 0) return Eigen::MatrixXd::Identity(a.cols(), a.cols());
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(a, Eigen::ComputeFullV);
+  const double largest = svd.singularValues().size() ? svd.singularValues()[0] : 0.0;
+  const int rank = int((svd.singularValues().array() > 1e-10 * largest).count());
+  return svd.matrixV().rightCols(a.cols() - rank);
+}
+
+DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Extremal& extremal,
+                                       int intervals) {
+  const int n = 2 * (intervals + 1) + 3, pose = n - 3;
+  const double h = problem.horizon / intervals;
+  Eigen::VectorXd v(n);
+  const auto& times = extremal.verification.times;
+  const auto& states = extremal.verification.states;
+  std::size_t j = 0;
+  for (int k = 0; k <= intervals; ++k) {
+    const double t = h * k;
+    while (j + 2 < times.size() && times[j + 1] < t) ++j;
+    const double w = std::clamp((t - times[j]) / (times[j + 1] - times[j]), 0.0, 1.0);
+    for (int leg = 0; leg < 2; ++leg)
+      v[2 * k + leg] = (1 - w) * states[j][3 + leg] + w * states[j + 1][3 + leg];
+  }
+  v.tail<3>() = extremal.nodes.col(0).head<3>();
+  // The boundary equations a·q(0) + b·q(T) = rhs (the BC rows without transversality).
+  const BoundarySystem system = problem.bc.System();
+  std::vector<int> rows;
+  for (int r = 0; r < 10; ++r) {
+    if (!system.transversality[r]) rows.push_back(r);
+  }
+  const int m = int(rows.size());
+  Eigen::MatrixXd energy = Eigen::MatrixXd::Zero(n, n), metric = Eigen::MatrixXd::Identity(n, n);
+  for (int k = 0; k < intervals; ++k) {
+    for (int leg = 0; leg < 2; ++leg) {
+      const int a = 2 * k + leg, b = a + 2;
+      energy(a, a) += 2 / h, energy(b, b) += 2 / h, energy(a, b) -= 2 / h, energy(b, a) -= 2 / h;
+    }
+  }
+  for (int i = 0; i < pose; ++i) metric(i, i) = h;
+  // ∂q(0)/∂v and ∂q(T)/∂v: q(0) = (x0, y0, φ0, θ_0), q(T) = (pose_N(v), θ_N).
+  auto linearize = [&](const Eigen::VectorXd& lambda, Eigen::VectorXd& c, Eigen::MatrixXd& jac,
+                       Eigen::MatrixXd& hessian) {
+    Eigen::Vector3d nu = Eigen::Vector3d::Zero();
+    for (int i = 0; i < m; ++i) nu += lambda[i] * system.end.row(rows[i]).head<3>().transpose();
+    const FinalPoseDerivatives end = FinalPoseWithDerivatives(v, problem.horizon, nu);
+    Eigen::MatrixXd start_q = Eigen::MatrixXd::Zero(5, n), end_q = Eigen::MatrixXd::Zero(5, n);
+    for (int i = 0; i < 3; ++i) start_q(i, pose + i) = 1.0;
+    for (int leg = 0; leg < 2; ++leg) {
+      start_q(3 + leg, leg) = 1.0;
+      end_q(3 + leg, 2 * intervals + leg) = 1.0;
+    }
+    end_q.topRows<3>() = end.jacobian;
+    Eigen::Matrix<double, 5, 1> q0, qT;
+    q0 << v.tail<3>(), v[0], v[1];
+    qT << end.pose, v[2 * intervals], v[2 * intervals + 1];
+    c.resize(m);
+    jac.resize(m, n);
+    for (int i = 0; i < m; ++i) {
+      const auto a = system.start.row(rows[i]).head<5>(), b = system.end.row(rows[i]).head<5>();
+      c[i] = a.dot(q0) + b.dot(qT) - system.rhs[rows[i]];
+      jac.row(i) = a * start_q + b * end_q;
+    }
+    hessian = energy + end.hessian;
+  };
+  // Newton on ∇E + Jᵀλ = 0, c = 0 (minimum-norm steps: a symmetry leaves the KKT matrix
+  // singular).
+  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(m), c;
+  Eigen::MatrixXd jac, hessian;
+  DirectSecondOrder out;
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    linearize(lambda, c, jac, hessian);
+    if (iteration == 0)
+      lambda = jac.transpose().completeOrthogonalDecomposition().solve(-energy * v);
+    Eigen::VectorXd residual(n + m);
+    residual << energy * v + jac.transpose() * lambda, c;
+    out.kkt_residual = residual.lpNorm<Eigen::Infinity>();
+    if (out.kkt_residual < 1e-10 && iteration > 0) break;
+    Eigen::MatrixXd kkt = Eigen::MatrixXd::Zero(n + m, n + m);
+    kkt.topLeftCorner(n, n) = hessian;
+    kkt.topRightCorner(n, m) = jac.transpose();
+    kkt.bottomLeftCorner(m, n) = jac;
+    // Directions below 1e-9 of the largest pivot count as singular: a symmetry the grid only
+    // approximates (the time shift of a stroke) would otherwise take a huge step.
+    Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> decomposition;
+    decomposition.setThreshold(1e-9);
+    const Eigen::VectorXd step = decomposition.compute(kkt).solve(-residual);
+    v += step.head(n);
+    lambda += step.tail(m);
+  }
+  linearize(lambda, c, jac, hessian);
+  // The symmetries {B^c R^τ} of docs/model.md §2 — the body-label shift (φ + c, θ − c) and
+  // the rotation about the origin (φ + τ, (x0, y0) rotated) — are exact in the transcription
+  // (its pose depends on θ + φ only, and rotates with the plane). A combination the boundary
+  // equations keep (J g = 0) whose direction the reduced Hessian also maps to zero is a zero
+  // mode of the problem, not of the extremal: quotiented. Nothing else is.
+  Eigen::MatrixXd generators = Eigen::MatrixXd::Zero(n, 2);
+  generators.col(0).head(pose).setConstant(-1.0);
+  generators(n - 1, 0) = 1.0;
+  generators(pose, 1) = -v[pose + 1];
+  generators(pose + 1, 1) = v[pose];
+  generators(n - 1, 1) = 1.0;
+  const Eigen::MatrixXd tangent = NullSpace(jac);
+  const Eigen::MatrixXd kept = generators * NullSpace(jac * generators);
+  Eigen::MatrixXd constraints = jac;
+  for (Eigen::Index g = 0; g < kept.cols(); ++g) {
+    const Eigen::VectorXd direction = kept.col(g);
+    const double moved = (tangent.transpose() * hessian * direction).norm();
+    if (moved > 1e-8 * hessian.norm() * direction.norm()) continue;
+    constraints.conservativeResize(constraints.rows() + 1, n);
+    constraints.row(constraints.rows() - 1) = (metric * direction).transpose();
+    ++out.quotiented;
+  }
+  const Eigen::MatrixXd z = NullSpace(constraints);
+  Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> eigen(z.transpose() * hessian * z,
+                                                                  z.transpose() * metric * z);
+  // A stroke's time shift is a symmetry of the problem that the grid keeps only to its
+  // truncation error: an eigenvalue ~1e-12 whose eigenvector is the nodes' time derivative.
+  // Only such an eigenvalue is left out (and counted as quotiented).
+  Eigen::VectorXd rate = Eigen::VectorXd::Zero(pose);
+  for (int k = 0; k <= intervals; ++k) {
+    const int before = k > 0 ? k - 1 : intervals - 1, after = k < intervals ? k + 1 : 1;
+    rate.segment<2>(2 * k) = (v.segment<2>(2 * after) - v.segment<2>(2 * before)) / (2 * h);
+  }
+  std::vector<double> values;
+  for (Eigen::Index i = 0; i < eigen.eigenvalues().size(); ++i) {
+    const Eigen::VectorXd mode = (z * eigen.eigenvectors().col(i)).head(pose);
+    const double alignment = std::abs(mode.dot(rate)) / (mode.norm() * rate.norm() + 1e-300);
+    if (std::abs(eigen.eigenvalues()[i]) < 1e-8 && alignment > 0.99) {
+      ++out.quotiented;
+      continue;
+    }
+    values.push_back(eigen.eigenvalues()[i]);
+  }
+  out.smallest = *std::min_element(values.begin(), values.end());
+  out.nearest_zero = std::abs(values.front());
+  for (double value : values) {
+    out.nearest_zero = std::min(out.nearest_zero, std::abs(value));
+    out.negative += value < 0.0;
+  }
+  return out;
+}
+
+// The verdict against the transcription's reduced Hessian at N = 200 and 400: a local minimum
+// has none negative, a saddle at least one; the smallest eigenvalue converges (it changes by
+// less than a tenth of itself from 200 to 400) and no zero mode is left unexplained.
+void ExpectReducedHessianAgrees(const ShootingProblem& problem, const Extremal& extremal,
+                                SecondOrderVerdict verdict, const std::string& what) {
+  const DirectSecondOrder coarse = DirectReducedHessian(problem, extremal, 200);
+  const DirectSecondOrder fine = DirectReducedHessian(problem, extremal, 400);
+  std::cout << fmt::format(
+                   "{}: reduced Hessian smallest {:.6g} (N 200) {:.6g} (N 400), {} negative, "
+                   "nearest zero {:.3g}, KKT residual {:.2e}, quotiented {}\n",
+                   what, coarse.smallest, fine.smallest, fine.negative, fine.nearest_zero,
+                   fine.kkt_residual, fine.quotiented)
+            << fmt::format("   [coarse: residual {:.2e}, quotiented {}, negative {}]\n",
+                           coarse.kkt_residual, coarse.quotiented, coarse.negative);
+  EXPECT_LT(fine.kkt_residual, 1e-8) << what;
+  EXPECT_NEAR(coarse.smallest, fine.smallest, 0.1 * std::abs(fine.smallest)) << what;
+  EXPECT_GT(fine.nearest_zero, 1e-3 * std::abs(fine.smallest)) << what << ": a zero mode";
+  if (verdict == SecondOrderVerdict::kNotMin) {
+    EXPECT_GE(fine.negative, 1) << what;
+    EXPECT_LT(fine.smallest, 0.0) << what;
+  } else {
+    EXPECT_EQ(fine.negative, 0) << what;
+    EXPECT_GT(fine.smallest, 0.0) << what;
   }
 }
 
@@ -284,6 +473,99 @@ TEST(SecondOrderTest, SaddleExtremalsOfTwoFamiliesAreNotMinima) {
     saddles += so.verdict == SecondOrderVerdict::kNotMin;
   }
   EXPECT_GE(saddles, 2);
+}
+
+TEST(SecondOrderTest, ReducedHessianOfTheDirectTranscriptionAgreesWithTheVerdicts) {
+  // The independent cross-check on three families without a continuous symmetry the
+  // transcription breaks (strokes keep a time shift the grid only approximates, and are left
+  // out): the saddles of tests/data/second_order/saddles.json, the lowest extremal of each of
+  // their families and of a third, and the fixed-endpoint problem before and after its
+  // conjugate time.
+  std::ifstream in(std::string(NAUPLIUS_TEST_DATA_DIR) + "/second_order/saddles.json");
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  int saddles = 0, minima = 0;
+  for (const auto& entry : doc["saddles"]) {
+    ShootingProblem problem{BoundaryConditions::Parse(entry["bc"].get<std::string>())};
+    Vector10 z0;
+    z0 << testing::ToVector(entry["q0"]), testing::ToVector(entry["p0"]);
+    const Extremal extremal = SolveExtremal(problem, NodesFromInitialState(problem, z0));
+    ASSERT_TRUE(extremal.converged()) << entry["bc"];
+    const SecondOrder so = AnalyzeSecondOrder(problem, extremal);
+    ExpectReducedHessianAgrees(problem, extremal, so.verdict, entry["bc"].get<std::string>());
+    saddles += so.verdict == SecondOrderVerdict::kNotMin;
+  }
+  for (const char* bc : {"phi(0)=0, phi(T)=pi", "x(T)=0.5, y(T)=0, phi(T)=phi(0)",
+                         "x(T)=0.3, y(T)=0.2, phi(T)=0.5"}) {
+    ShootingProblem problem{BoundaryConditions::Parse(bc)};
+    GlobalSearchOptions search;
+    search.threads = 1;
+    const GlobalSearchResult found = FindExtremals(problem, search);
+    ASSERT_FALSE(found.extremals.empty()) << bc;
+    const SecondOrder so = AnalyzeSecondOrder(problem, found.extremals.front());
+    ExpectReducedHessianAgrees(problem, found.extremals.front(), so.verdict, bc);
+    minima += so.verdict == SecondOrderVerdict::kLocalMin;
+  }
+  for (const auto& reference : testing::LoadReferenceExtremals()) {
+    ShootingProblem problem{BoundaryConditions::Parse(reference.bc)};
+    const Extremal extremal = SolveReference(reference.name);
+    const SecondOrder so = AnalyzeSecondOrder(problem, extremal);
+    ExpectReducedHessianAgrees(problem, extremal, so.verdict, reference.name);
+  }
+  const Extremal a = SolveReference("a");
+  ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  SecondOrderOptions scan_options;
+  scan_options.scan_horizon = 3 * row_a.horizon;
+  const double t_c = *AnalyzeSecondOrder(row_a, a, scan_options).first_conjugate_time;
+  const Vector10 z0 = a.nodes.col(0);
+  for (const double factor : {0.9, 1.1}) {
+    const double horizon = factor * t_c;
+    ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(z0, Flow(z0, horizon))),
+                          horizon, 40};
+    const Extremal extremal = SolveExtremal(fixed, NodesFromInitialState(fixed, z0));
+    ASSERT_TRUE(extremal.converged()) << factor;
+    const SecondOrder so = AnalyzeSecondOrder(fixed, extremal);
+    ExpectReducedHessianAgrees(fixed, extremal, so.verdict,
+                               fmt::format("fixed ends, T = {} t_c", factor));
+  }
+  EXPECT_GE(saddles, 2);
+  EXPECT_GE(minima, 3);
+}
+
+TEST(SecondOrderTest, ReducedHessianChangesSignAtTheConjugateTime) {
+  // Row (a)'s extremal as a fixed-endpoint problem on [0, T]: the transcription's smallest
+  // reduced-Hessian eigenvalue crosses zero where T passes the first conjugate time. Located
+  // by bisection at N = 200 and 400 and extrapolated (the grid's error is O(h²)), against t_c
+  // of the Jacobi fields.
+  const Extremal a = SolveReference("a");
+  ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  SecondOrderOptions scan_options;
+  scan_options.scan_horizon = 3 * row_a.horizon;
+  const double t_c = *AnalyzeSecondOrder(row_a, a, scan_options).first_conjugate_time;
+  const Vector10 z0 = a.nodes.col(0);
+  auto smallest = [&](double horizon, int intervals) {
+    ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(z0, Flow(z0, horizon))),
+                          horizon, 40};
+    const Extremal extremal = SolveExtremal(fixed, NodesFromInitialState(fixed, z0));
+    EXPECT_TRUE(extremal.converged()) << horizon;
+    return DirectReducedHessian(fixed, extremal, intervals).smallest;
+  };
+  double located[2];
+  for (int i = 0; i < 2; ++i) {
+    double lo = 0.95 * t_c, hi = 1.05 * t_c;
+    ASSERT_GT(smallest(lo, 200 << i), 0.0);
+    ASSERT_LT(smallest(hi, 200 << i), 0.0);
+    for (int step = 0; step < 14; ++step) {
+      const double mid = 0.5 * (lo + hi);
+      (smallest(mid, 200 << i) > 0.0 ? lo : hi) = mid;
+    }
+    located[i] = 0.5 * (lo + hi);
+  }
+  const double extrapolated = (4 * located[1] - located[0]) / 3;
+  std::cout << fmt::format(
+      "t_c {:.10g}; reduced Hessian: {:.10g} (N 200), {:.10g} (N 400), "
+      "extrapolated {:.10g}\n",
+      t_c, located[0], located[1], extrapolated);
+  EXPECT_NEAR(extrapolated, t_c, 1e-4 * t_c);
 }
 
 // A plane curve by RK4 in arc length: (x, y)' = (cos α, sin α), α' = κ(s, x, y).
