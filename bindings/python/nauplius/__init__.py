@@ -122,8 +122,9 @@ class Extremal:
 class SweepResult:
     """A sweep as `nauplius sweep` reports it: `grid` (one dict per requested value),
     `points` (in the order followed), `values` and `energies` (NumPy arrays over the grid,
-    NaN where no converged point), `folds`, `branch_points`, `jumps`, `structure_events` (with the box), `verdict_events`
-    (second-order verdict changes), `status`, `json`; each grid point has "second_order"."""
+    NaN where no converged point), `folds`, `branch_points`, `jumps`, `structure_events`
+    (with the box), `verdict_events` (second-order verdict changes), `sample_legs` (the leg
+    paths of the figure), `status`, `json`; each grid point has "second_order"."""
 
     def __init__(self, document):
         self.json = document
@@ -140,6 +141,8 @@ class SweepResult:
         self.structure_events = document.get("structure_events", [])
         # Where the second-order verdict changes between grid points (docs/methods.md §M8).
         self.verdict_events = document.get("verdict_events", [])
+        # The leg paths plot_sweep draws: [{"value", "energy", "theta1", "theta2"}, ...].
+        self.sample_legs = document.get("sample_legs", [])
         self.values = _np.array([g["value"] for g in self.grid], dtype=float)
         self.energies = _np.array([g["energy"] if g.get("converged") else _math.nan
                                    for g in self.grid], dtype=float)

@@ -172,7 +172,7 @@ def _draw_energy(ax, panel, result, style):
 
 
 def _draw_sample_legs(plt, ax, panel, result, style):
-    samples = result.json.get("sample_legs") or []
+    samples = getattr(result, "sample_legs", None) or []
     _leg_box(plt, ax, style, (0, 2 * _np.pi))
     low, high = [0.0, _np.pi], [_np.pi, 2 * _np.pi]
     colors = figure_spec()["sample_colors"]
