@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The sanitizer job (run by scripts/test.sh): the whole C++ test suite built with clang,
 # AddressSanitizer and UndefinedBehaviorSanitizer (NAUPLIUS_SANITIZE) in build-sanitize/ (the
-# build scripts/fuzz.sh reuses, scripts/configure-sanitize.sh), then the thread pool's tests
-# with ThreadSanitizer in build-tsan/.
+# build scripts/fuzz.sh reuses, scripts/configure-sanitize.sh), then the threaded tests with
+# ThreadSanitizer in build-tsan/.
 # Leaks, invalid accesses and undefined behaviour fail the test that hit them.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,10 +19,16 @@ export LSAN_OPTIONS=suppressions=$(pwd)/scripts/lsan-suppressions.txt
 ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 -LE "long|slow_under_sanitizers"
 
 # ThreadSanitizer over the thread pool's tests (core_tests: every parallel loop of the program
-# goes through core::ParallelFor, whose tasks write caller-owned slots). The searches' own
-# threaded tests need the whole shooting stack rebuilt with TSan, which does not fit the CI
-# budget next to the build above.
+# goes through core::ParallelFor, whose tasks write caller-owned slots) and over the threaded
+# code built on it in shooting/: the shooting system's segment loop (MultipleShootingTest, two
+# threads by default), the global search's parallel starts and stages (GlobalSearch*, box
+# search), the continuation's probes and the sweep (ContinuationTest, SweepTest). Not the
+# atlas: its tests are long (minutes in Release). Measured 2026-12-21 on this 2-core machine:
+# the TSan build of shooting_tests 365 s, these 18 tests 72 s.
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=None -DNAUPLIUS_SANITIZE_THREAD=ON \
       -DNAUPLIUS_BUILD_BENCHMARKS=OFF -DNAUPLIUS_BUILD_PYTHON=OFF > /dev/null
-cmake --build build-tsan -j2 --target core_tests
-TSAN_OPTIONS=halt_on_error=1 ./build-tsan/tests/core_tests
+cmake --build build-tsan -j2 --target core_tests shooting_tests
+export TSAN_OPTIONS=halt_on_error=1
+./build-tsan/tests/core_tests
+ctest --test-dir build-tsan -j2 --output-on-failure --timeout 600 -LE "long|slow_under_sanitizers" \
+      -R "^(ContinuationTest|SweepTest|GlobalSearchTest|MultipleShootingTest|BoxSearchTest|Families/GlobalSearchFamilyTest)\."
