@@ -23,7 +23,8 @@ foreach(name
     SecondOrderTest.ReducedHessianChangesSignAtTheConjugateTime
     AtlasTest.RotationReducedMapEqualsTheUnreducedGridAndColdStarts
     AtlasTest.FixedHeadingMapIsMirrorSymmetricAndNotAboveColdStarts
-    AtlasTest.ResumedRunEqualsAnUninterruptedOne)
+    AtlasTest.ResumedRunEqualsAnUninterruptedOne
+    AtlasTest.TwoThreadsGiveTheMapOfOne)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()
 

@@ -50,6 +50,28 @@ TEST(AtlasAxisTest, SymmetricAxesHaveExactMirrorValues) {
   EXPECT_EQ(a.value(20), 0.0);
 }
 
+// Tiles on two threads (the atlas's parallel loop, which ThreadSanitizer runs in CI) give the
+// map of one thread: the same energies, each point verified.
+TEST(AtlasTest, TwoThreadsGiveTheMapOfOne) {
+  const Grid g = TargetGrid("phi(0)=0, phi(T)=0.5", 0.1, 0.3, 2, 0.0, 0.1, 2);
+  AtlasOptions one = Options(), two = Options();
+  one.use_rotation = two.use_rotation = false;
+  one.tile = two.tile = 1;
+  one.threads = one.search.threads = 1;
+  two.threads = two.search.threads = 2;
+  const AtlasResult a = RunAtlas(g.problem, g.x, g.y, one);
+  const AtlasResult b = RunAtlas(g.problem, g.x, g.y, two);
+  ASSERT_EQ(a.status, AtlasStatus::kCompleted) << a.message;
+  ASSERT_EQ(b.status, AtlasStatus::kCompleted) << b.message;
+  ASSERT_EQ(a.points.size(), 4u);
+  for (std::size_t k = 0; k < a.points.size(); ++k) {
+    EXPECT_TRUE(b.points[k].extremal.converged()) << k;
+    EXPECT_NEAR(a.points[k].extremal.energy(), b.points[k].extremal.energy(),
+                1e-9 * a.points[k].extremal.energy())
+        << k;
+  }
+}
+
 // stroke, φ(T) = φ(0): one site per distance; every point agrees with the unreduced grid of
 // one-point tiles (each point its own problem and its own cold search, then the rounds), and
 // is verified on its own problem.
