@@ -326,6 +326,52 @@ void ExpectReducedHessianAgrees(const ShootingProblem& problem, const Extremal& 
   }
 }
 
+// Row (a)'s extremal and its first conjugate time (the Jacobi fields' scan up to 3T).
+struct RowAConjugate {
+  Extremal extremal;
+  double t_c = 0.0;
+};
+RowAConjugate RowAWithConjugateTime() {
+  RowAConjugate a{SolveReference("a")};
+  ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  SecondOrderOptions scan_options;
+  scan_options.scan_horizon = 3 * row_a.horizon;
+  a.t_c = *AnalyzeSecondOrder(row_a, a.extremal, scan_options).first_conjugate_time;
+  return a;
+}
+
+// A problem and its extremal.
+struct SolvedProblem {
+  ShootingProblem problem;
+  Extremal extremal;
+};
+
+// The flow from z0 as the fixed-endpoint problem on [0, horizon] (40 segments), solved.
+SolvedProblem SolveFixedEnds(const Vector10& z0, double horizon) {
+  SolvedProblem f{
+      ShootingProblem{BoundaryConditions::Parse(FixedEndpointText(z0, Flow(z0, horizon))), horizon,
+                      40},
+      {}};
+  f.extremal = SolveExtremal(f.problem, NodesFromInitialState(f.problem, z0));
+  return f;
+}
+
+// The extremals of tests/data/second_order/saddles.json (their q0, p0 are only guesses: each
+// is solved again here), with their problems.
+std::vector<SolvedProblem> SolveSaddles() {
+  std::ifstream in(std::string(NAUPLIUS_TEST_DATA_DIR) + "/second_order/saddles.json");
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  std::vector<SolvedProblem> saddles;
+  for (const auto& entry : doc["saddles"]) {
+    ShootingProblem problem{BoundaryConditions::Parse(entry["bc"].get<std::string>())};
+    Vector10 z0;
+    z0 << testing::ToVector(entry["q0"]), testing::ToVector(entry["p0"]);
+    Extremal extremal = SolveExtremal(problem, NodesFromInitialState(problem, z0));
+    saddles.push_back({std::move(problem), std::move(extremal)});
+  }
+  return saddles;
+}
+
 TEST(SecondOrderTest, ConjugateTimeAgreesWithFiniteDifferenceJacobian) {
   // Row (a)'s extremal followed past T: its first conjugate time against the sign change of
   // det ∂q(t)/∂p(0) computed from the plain flow by finite differences.
@@ -345,17 +391,10 @@ TEST(SecondOrderTest, ConjugateTimeAgreesWithFiniteDifferenceJacobian) {
 TEST(SecondOrderTest, FixedEndpointVerdictChangesAtTheConjugateTime) {
   // The same extremal as a fixed-endpoint problem on [0, 0.9 t_c] (a local minimum) and on
   // [0, 1.1 t_c] (not one); the direct method classifies both independently.
-  const Extremal a = SolveReference("a");
-  ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
-  SecondOrderOptions scan_options;
-  scan_options.scan_horizon = 3 * row_a.horizon;
-  const double t_c = *AnalyzeSecondOrder(row_a, a, scan_options).first_conjugate_time;
-  const Vector10 z0 = a.nodes.col(0);
+  const RowAConjugate a = RowAWithConjugateTime();
+  const Vector10 z0 = a.extremal.nodes.col(0);
   for (const double factor : {0.9, 1.1}) {
-    const double horizon = factor * t_c;
-    ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(z0, Flow(z0, horizon))),
-                          horizon, 40};
-    const Extremal extremal = SolveExtremal(fixed, NodesFromInitialState(fixed, z0));
+    const auto [fixed, extremal] = SolveFixedEnds(z0, factor * a.t_c);
     ASSERT_TRUE(extremal.converged()) << factor;
     EXPECT_NEAR(extremal.nodes.col(0)[5], z0[5], 1e-6 * std::max(1.0, std::abs(z0[5])));
     const SecondOrder so = AnalyzeSecondOrder(fixed, extremal);
@@ -458,40 +497,29 @@ TEST(SecondOrderTest, SaddleExtremalsOfTwoFamiliesAreNotMinima) {
   // Higher extremals the global search lists with a wide energy window (starting points in
   // tests/data/second_order/saddles.json are only guesses: each is solved again here), whose
   // verdict "not_min" the direct method confirms by descending below them.
-  std::ifstream in(std::string(NAUPLIUS_TEST_DATA_DIR) + "/second_order/saddles.json");
-  const nlohmann::json doc = nlohmann::json::parse(in);
   int saddles = 0;
-  for (const auto& entry : doc["saddles"]) {
-    ShootingProblem problem{BoundaryConditions::Parse(entry["bc"].get<std::string>())};
-    Vector10 z0;
-    z0 << testing::ToVector(entry["q0"]), testing::ToVector(entry["p0"]);
-    const Extremal extremal = SolveExtremal(problem, NodesFromInitialState(problem, z0));
-    ASSERT_TRUE(extremal.converged()) << entry["bc"];
+  for (const auto& [problem, extremal] : SolveSaddles()) {
+    const std::string bc = problem.bc.ToText();
+    ASSERT_TRUE(extremal.converged()) << bc;
     const SecondOrder so = AnalyzeSecondOrder(problem, extremal);
-    EXPECT_EQ(so.verdict, SecondOrderVerdict::kNotMin) << entry["bc"] << ": " << so.reason;
-    ExpectDescentAgrees(problem, extremal, SecondOrderVerdict::kNotMin, entry["bc"]);
+    EXPECT_EQ(so.verdict, SecondOrderVerdict::kNotMin) << bc << ": " << so.reason;
+    ExpectDescentAgrees(problem, extremal, SecondOrderVerdict::kNotMin, bc);
     saddles += so.verdict == SecondOrderVerdict::kNotMin;
   }
   EXPECT_GE(saddles, 2);
 }
 
 TEST(SecondOrderTest, ReducedHessianOfTheDirectTranscriptionAgreesWithTheVerdicts) {
-  // The independent cross-check on three families without a continuous symmetry the
-  // transcription breaks (strokes keep a time shift the grid only approximates, and are left
-  // out): the saddles of tests/data/second_order/saddles.json, the lowest extremal of each of
-  // their families and of a third, and the fixed-endpoint problem before and after its
-  // conjugate time.
-  std::ifstream in(std::string(NAUPLIUS_TEST_DATA_DIR) + "/second_order/saddles.json");
-  const nlohmann::json doc = nlohmann::json::parse(in);
+  // Discretize-then-optimize against every verdict (docs/methods.md (M8.6)): the saddles of
+  // tests/data/second_order/saddles.json, the lowest extremal of each of their families and
+  // of a third, every reference extremal of docs/model.md §8 (strokes included), and the
+  // fixed-endpoint problem before and after its conjugate time.
   int saddles = 0, minima = 0;
-  for (const auto& entry : doc["saddles"]) {
-    ShootingProblem problem{BoundaryConditions::Parse(entry["bc"].get<std::string>())};
-    Vector10 z0;
-    z0 << testing::ToVector(entry["q0"]), testing::ToVector(entry["p0"]);
-    const Extremal extremal = SolveExtremal(problem, NodesFromInitialState(problem, z0));
-    ASSERT_TRUE(extremal.converged()) << entry["bc"];
+  for (const auto& [problem, extremal] : SolveSaddles()) {
+    const std::string bc = problem.bc.ToText();
+    ASSERT_TRUE(extremal.converged()) << bc;
     const SecondOrder so = AnalyzeSecondOrder(problem, extremal);
-    ExpectReducedHessianAgrees(problem, extremal, so.verdict, entry["bc"].get<std::string>());
+    ExpectReducedHessianAgrees(problem, extremal, so.verdict, bc);
     saddles += so.verdict == SecondOrderVerdict::kNotMin;
   }
   for (const char* bc : {"phi(0)=0, phi(T)=pi", "x(T)=0.5, y(T)=0, phi(T)=phi(0)",
@@ -511,17 +539,9 @@ TEST(SecondOrderTest, ReducedHessianOfTheDirectTranscriptionAgreesWithTheVerdict
     const SecondOrder so = AnalyzeSecondOrder(problem, extremal);
     ExpectReducedHessianAgrees(problem, extremal, so.verdict, reference.name);
   }
-  const Extremal a = SolveReference("a");
-  ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
-  SecondOrderOptions scan_options;
-  scan_options.scan_horizon = 3 * row_a.horizon;
-  const double t_c = *AnalyzeSecondOrder(row_a, a, scan_options).first_conjugate_time;
-  const Vector10 z0 = a.nodes.col(0);
+  const RowAConjugate a = RowAWithConjugateTime();
   for (const double factor : {0.9, 1.1}) {
-    const double horizon = factor * t_c;
-    ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(z0, Flow(z0, horizon))),
-                          horizon, 40};
-    const Extremal extremal = SolveExtremal(fixed, NodesFromInitialState(fixed, z0));
+    const auto [fixed, extremal] = SolveFixedEnds(a.extremal.nodes.col(0), factor * a.t_c);
     ASSERT_TRUE(extremal.converged()) << factor;
     const SecondOrder so = AnalyzeSecondOrder(fixed, extremal);
     ExpectReducedHessianAgrees(fixed, extremal, so.verdict,
@@ -536,18 +556,12 @@ TEST(SecondOrderTest, ReducedHessianChangesSignAtTheConjugateTime) {
   // reduced-Hessian eigenvalue crosses zero where T passes the first conjugate time. Located
   // by bisection at N = 200 and 400 and extrapolated (the grid's error is O(h²)), against t_c
   // of the Jacobi fields.
-  const Extremal a = SolveReference("a");
-  ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
-  SecondOrderOptions scan_options;
-  scan_options.scan_horizon = 3 * row_a.horizon;
-  const double t_c = *AnalyzeSecondOrder(row_a, a, scan_options).first_conjugate_time;
-  const Vector10 z0 = a.nodes.col(0);
+  const RowAConjugate a = RowAWithConjugateTime();
+  const double t_c = a.t_c;
   auto smallest = [&](double horizon, int intervals) {
-    ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(z0, Flow(z0, horizon))),
-                          horizon, 40};
-    const Extremal extremal = SolveExtremal(fixed, NodesFromInitialState(fixed, z0));
-    EXPECT_TRUE(extremal.converged()) << horizon;
-    return DirectReducedHessian(fixed, extremal, intervals).smallest;
+    const SolvedProblem fixed = SolveFixedEnds(a.extremal.nodes.col(0), horizon);
+    EXPECT_TRUE(fixed.extremal.converged()) << horizon;
+    return DirectReducedHessian(fixed.problem, fixed.extremal, intervals).smallest;
   };
   double located[2];
   for (int i = 0; i < 2; ++i) {
