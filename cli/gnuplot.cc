@@ -16,6 +16,7 @@
 #include <memory>
 
 #include "nauplius/core/errors.h"
+#include "nauplius/core/growth_vector.h"
 #include "nauplius/shooting/io/files.h"
 
 extern char** environ;
@@ -206,7 +207,7 @@ std::string PanelSetup(const shooting::FigurePanel& panel, const std::string& x_
   if (panel.leg_box) {
     s += fmt::format("set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb '{}' lw 2\n",
                      shooting::kBoxColor);
-    s += fmt::format("s1 = {:.17g}\n", 2.0 * std::atan(2.0));
+    s += fmt::format("s1 = {:.17g}\n", core::kS1Angle);
   }
   return s;
 }

@@ -105,8 +105,8 @@ SingularSet ClassifyByAngle(double psi, double tolerance) {
     return std::abs(r);
   };
   if (distance_to(0.0) <= tolerance) return SingularSet::kS2;
-  const double s1 = 2.0 * std::atan(2.0);
-  if (distance_to(s1) <= tolerance || distance_to(-s1) <= tolerance) return SingularSet::kS1;
+  if (distance_to(kS1Angle) <= tolerance || distance_to(-kS1Angle) <= tolerance)
+    return SingularSet::kS1;
   return SingularSet::kRegular;
 }
 

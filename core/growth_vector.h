@@ -46,8 +46,9 @@ std::string SingularSetName(SingularSet set);  // "regular", "S1", "S2", "other"
 // the tests check against ClassifyByAngle); anything else is kOther.
 SingularSet ClassifyByGrowth(const GrowthVector& growth);
 
-// The paper's description: S2 = {ψ = 2πk}, S1 = {ψ = 2πk ± 2 arctan 2}, ψ = θ1 − θ2, with an
-// absolute angle tolerance.
+// The paper's description: S2 = {ψ = 2πk}, S1 = {ψ = 2πk ± kS1Angle}, ψ = θ1 − θ2, with an
+// absolute angle tolerance (docs/model.md (4.4)).
+inline constexpr double kS1Angle = 2.2142974355881810;  // 2 arctan 2 (a test checks the digits)
 SingularSet ClassifyByAngle(double psi, double tolerance);
 
 // det[F1 F2 F3 F4 F5] at q (two legs, size 5).

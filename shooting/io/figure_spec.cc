@@ -5,6 +5,8 @@
 #include <iterator>
 #include <numbers>
 
+#include "nauplius/core/growth_vector.h"
+
 namespace nauplius::shooting {
 
 namespace {
@@ -203,7 +205,7 @@ nlohmann::json FigureSpecJson() {
             {"fold_label", kFoldLabel},
             {"branch_point_label", kBranchPointLabel},
             {"s2_label", kS2Label},
-            {"s1_offset", 2.0 * std::atan(2.0)}}}};
+            {"s1_offset", core::kS1Angle}}}};
 }
 
 }  // namespace nauplius::shooting

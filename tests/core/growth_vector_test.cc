@@ -27,6 +27,11 @@ double SmallestSingularValue(const Eigen::MatrixXd& columns) {
   return Eigen::JacobiSVD<Eigen::MatrixXd>(columns).singularValues().minCoeff();
 }
 
+TEST(GrowthVectorTest, S1AngleIsTwiceArctanTwo) {
+  // docs/model.md (4.4); the constant is written out because std::atan is not constexpr.
+  EXPECT_NEAR(kS1Angle, 2.0 * std::atan(2.0), 4e-16);
+}
+
 TEST(GrowthVectorTest, DeterminantOverPaperFactorDependsOnPsiAloneAndIsNonzero) {
   const SwimmerModel model;
   std::mt19937 rng(23);

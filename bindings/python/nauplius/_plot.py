@@ -197,13 +197,10 @@ def plot_sweep(result, file=None, ax=None):
     spec = figure_spec()
     energy_panel, legs_panel = spec["sweep"]
     if ax is None:
-        fig, axes = plt.subplots(1, 2, figsize=(14, 6.5), layout="constrained")
-    else:
-        axes = list(_np.asarray(ax, dtype=object).ravel())
-        if len(axes) not in (1, 2) or not all(hasattr(a, "plot") for a in axes):
-            raise ValueError(f"ax must be a matplotlib Axes or two of them, got {type(ax).__name__}")
-        fig = axes[0].figure
-    axes = list(_np.asarray(axes, dtype=object).ravel())
+        _, ax = plt.subplots(1, 2, figsize=(14, 6.5), layout="constrained")
+    axes = list(_np.asarray(ax, dtype=object).ravel())
+    if len(axes) not in (1, 2) or not all(hasattr(a, "plot") for a in axes):
+        raise ValueError(f"ax must be a matplotlib Axes or two of them, got {type(ax).__name__}")
     fig = axes[0].figure
     _draw_energy(axes[0], energy_panel, result, spec["style"])
     if len(axes) == 2:
