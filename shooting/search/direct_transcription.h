@@ -18,6 +18,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
 #include <vector>
 
 #include "nauplius/core/stop_token.h"
@@ -53,6 +54,12 @@ struct DirectOptions {
   // (0: never); the global search tries many and most such starts end at the iteration limit.
   int abandon_after = 0;
   double abandon_violation = 1e-2;
+  // Interior point only: give up on a start that is feasible (violation ≤ 1e-6) with the
+  // barrier parameter spent (μ ≤ 1e-8) but whose energy still lies above this after 30
+  // iterations; the box stage passes its best energy so far times its window. Measured on the
+  // rotation with the box: the −2-lap loop is feasible at 118 from iteration 60, then crawls
+  // 270 iterations to 118.8 against a best of 75.2 (docs/box.md, eq. B9).
+  double abandon_above_energy = std::numeric_limits<double>::infinity();
   // The largest change of any unknown (radians) in one SQP step: far from a solution the
   // linearized boundary equations are poor, and a full step typically shrinks a loop to zero
   // motion, where the displacement (second order in the loop size) has a degenerate Jacobian.
@@ -71,7 +78,8 @@ enum class DirectTermination {
   kMaxIterations,      // the iteration limit
   kLineSearchFailure,  // no step decreased the merit function
   kStalled,            // steps below the rounding level
-  kAbandoned,          // still infeasible after abandon_after iterations
+  kAbandoned,          // still infeasible after abandon_after iterations, or (interior
+                       // point) feasible above abandon_above_energy
   kStopped,            // deadline or cancellation
   kSolverFailure,      // the interior-point solver failed (restoration, numerical trouble)
 };

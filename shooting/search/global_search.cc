@@ -68,6 +68,7 @@ constexpr int kBoxFinestAbandonAfter = 100;
 // (relative) above their Richardson extrapolation from N and 2N intervals.
 constexpr double kBoxLimitSlack = 1e-4;
 constexpr double kBoxLoopLaps[] = {2, -2, 1, -1, 3, -3};
+constexpr double kBoxAbandonAboveLowest = 1.25;
 // The far-target direct stage (docs/methods.md §M6, "Far targets"): the search's 40-interval
 // transcription resolves strokes of a few hundred units of energy too coarsely for a costate
 // fit (measured at |(x, y)(T)| = 2.04: every fit unusable), so far targets also get
@@ -359,12 +360,13 @@ class GlobalSearch {
   }
 
   std::vector<std::pair<std::string, DirectSolution>> BoxDirectSolutions() {
-    const DirectOptions direct = BoxDirectOptions();
+    DirectOptions direct = BoxDirectOptions();
     std::vector<std::pair<std::string, DirectSolution>> solved;
     const std::vector<BoxStart> starts = BoxStarts();
     for (const BoxStart& start : starts) {
       if (Stopped() || (start.fallback && !solved.empty())) break;
       const auto started = Clock::now();
+      direct.abandon_above_energy = AbandonBoxDirectAbove(solved);
       DirectSolution path = SolveDirect(problem_, start.theta, Eigen::Vector3d::Zero(), direct);
       result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
       ++result_.candidates;
@@ -376,6 +378,16 @@ class GlobalSearch {
       solved.emplace_back(start.label, std::move(path));
     }
     return solved;
+  }
+
+  // A start heading for an energy this far above the lowest box solution so far is given up
+  // (DirectOptions::abandon_above_energy): it would not be shot (BoxStage shoots only within
+  // the energy window), and a quarter above leaves room for the energy still falling.
+  double AbandonBoxDirectAbove(
+      const std::vector<std::pair<std::string, DirectSolution>>& solved) const {
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const auto& entry : solved) lowest = std::min(lowest, entry.second.energy);
+    return lowest * std::max(1.0 + options_.energy_window, kBoxAbandonAboveLowest);
   }
 
   void BoxStage() {

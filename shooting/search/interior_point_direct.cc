@@ -34,6 +34,13 @@ using Ipopt::Number;
 // ≈ μ/z ≈ 1e-8 away at the final barrier parameter, inactive ones orders of magnitude farther.
 constexpr double kOnFace = 1e-5;
 
+// DirectOptions::abandon_above_energy applies once an iterate is this feasible with the
+// barrier this small (its energy then changes little: 117.8 → 118.8 over 270 iterations on the
+// start that motivated it), and not in the first iterations, whose energies swing widely.
+constexpr int kAbandonFromIteration = 30;
+constexpr double kAbandonViolation = 1e-6;
+constexpr double kAbandonBarrier = 1e-8;
+
 // The lifted unknowns: the reduced layout first (so the shared boundary and gauge rows apply
 // unchanged), then s_1 … s_N; s_0 is the reduced layout's start pose.
 struct LiftedLayout {
@@ -223,11 +230,13 @@ class Transcription : public Ipopt::TNLP {
                        [](double value) { return std::isfinite(value); });
   }
 
-  bool intermediate_callback(Ipopt::AlgorithmMode, Index iteration, Number, Number, Number, Number,
-                             Number, Number, Number, Number, Index, const Ipopt::IpoptData*,
-                             Ipopt::IpoptCalculatedQuantities*) override {
+  bool intermediate_callback(Ipopt::AlgorithmMode, Index iteration, Number energy, Number violation,
+                             Number, Number mu, Number, Number, Number, Number, Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iteration;
-    return !options_.stop.stop_requested();
+    abandoned_ = iteration >= kAbandonFromIteration && violation <= kAbandonViolation &&
+                 mu <= kAbandonBarrier && energy > options_.abandon_above_energy;
+    return !abandoned_ && !options_.stop.stop_requested();
   }
 
   void finalize_solution(Ipopt::SolverReturn status, Index n, const Number* x, const Number* z_l,
@@ -344,6 +353,7 @@ class Transcription : public Ipopt::TNLP {
 
   DirectTermination Termination(Ipopt::SolverReturn status, bool converged) const {
     if (converged) return DirectTermination::kConverged;
+    if (abandoned_) return DirectTermination::kAbandoned;
     if (options_.stop.stop_requested()) return DirectTermination::kStopped;
     if (status == Ipopt::MAXITER_EXCEEDED) return DirectTermination::kMaxIterations;
     return DirectTermination::kSolverFailure;
@@ -365,6 +375,7 @@ class Transcription : public Ipopt::TNLP {
   Eigen::VectorXd steps_x_;
   DirectSolution solution_;
   int iterations_ = 0;
+  bool abandoned_ = false;
 };
 
 // Debian's Ipopt factorizes with sequential MUMPS, whose Fortran state is shared by all
@@ -387,6 +398,10 @@ DirectSolution SolveInteriorPoint(const ShootingProblem& problem,
   app->Options()->SetNumericValue("tol", options.optimality_tolerance);
   app->Options()->SetNumericValue("constr_viol_tol", options.constraint_tolerance);
   app->Options()->SetStringValue("mu_strategy", "adaptive");
+  // MUMPS's own default workspace margin (Ipopt raises it to 1000 %, and doubles it again
+  // whenever MUMPS reports a shortage): measured 10–15 % less time per solve on the
+  // rotation with the box (box_benchmark, N = 100 and 200), from fewer page faults.
+  app->Options()->SetIntegerValue("mumps_mem_percent", 20);
   DirectSolution failed;
   failed.termination = DirectTermination::kSolverFailure;
   std::lock_guard<std::mutex> lock(IpoptMutex());

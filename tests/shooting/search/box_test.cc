@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "nauplius/core/swimmer_model.h"
@@ -75,6 +76,36 @@ TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
   for (const Arc& arc : structure.arcs) boundary += arc.kind == ArcKind::kBoundary;
   EXPECT_GE(boundary, 2) << structure.Describe();
   EXPECT_NO_THROW(structure.Validate(problem.horizon));
+}
+
+TEST(BoxStructureTest, InteriorPointGivesUpAFeasibleStartOnlyAboveItsEnergyBound) {
+  // DirectOptions::abandon_above_energy: the −2-lap loop of the rotation runs, feasible, to a
+  // local solution far above the box optimum (≈ 73.5). Abandoned under a bound below that
+  // solution, it stops early, feasible and above the bound; under a bound just above the
+  // solution's energy the run is the unbounded one.
+  const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
+  DirectOptions options;
+  options.method = DirectMethod::kInteriorPoint;
+  options.box = true;
+  options.intervals = 100;
+  options.max_iterations = 1000;
+  auto solve = [&](double bound) {
+    options.abandon_above_energy = bound;
+    return SolveDirect(problem, Loop(100, -2), Eigen::Vector3d::Zero(), options);
+  };
+  const DirectSolution full = solve(std::numeric_limits<double>::infinity());
+  ASSERT_TRUE(full.converged) << DirectTerminationName(full.termination);
+  ASSERT_GT(full.energy, 100.0);
+  const DirectSolution abandoned = solve(100.0);
+  EXPECT_EQ(abandoned.termination, DirectTermination::kAbandoned);
+  EXPECT_FALSE(abandoned.converged);
+  EXPECT_GT(abandoned.energy, 100.0);
+  EXPECT_LE(abandoned.constraint_violation, 1e-6);
+  EXPECT_LT(abandoned.iterations, full.iterations / 2);
+  const DirectSolution kept = solve(full.energy * 1.001);
+  EXPECT_TRUE(kept.converged) << DirectTerminationName(kept.termination);
+  EXPECT_EQ(kept.iterations, full.iterations);
+  EXPECT_NEAR(kept.energy, full.energy, 1e-9 * full.energy);
 }
 
 TEST(BoxStructureTest, MultiArcSolveFromTheInteriorPointSolution) {
