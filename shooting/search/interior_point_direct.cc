@@ -398,10 +398,6 @@ DirectSolution SolveInteriorPoint(const ShootingProblem& problem,
   app->Options()->SetNumericValue("tol", options.optimality_tolerance);
   app->Options()->SetNumericValue("constr_viol_tol", options.constraint_tolerance);
   app->Options()->SetStringValue("mu_strategy", "adaptive");
-  // MUMPS's own default workspace margin (Ipopt raises it to 1000 %, and doubles it again
-  // whenever MUMPS reports a shortage): measured 10–15 % less time per solve on the
-  // rotation with the box (box_benchmark, N = 100 and 200), from fewer page faults.
-  app->Options()->SetIntegerValue("mumps_mem_percent", 20);
   DirectSolution failed;
   failed.termination = DirectTermination::kSolverFailure;
   std::lock_guard<std::mutex> lock(IpoptMutex());

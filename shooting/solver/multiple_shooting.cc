@@ -28,6 +28,11 @@ constexpr double kInitialTrustRegionRadius = 1e8;
 // Gauss–Newton steps allowed for polishing (it needs 1–2 from the 1e-9 level on well-
 // conditioned extremals; near-symmetric ones need more, and stop when they stall).
 constexpr int kPolishIterations = 20;
+// The polish starts within kPolishFrom of the target, where Gauss–Newton converges: a trust
+// region as wide as the main phase's first (1e8) throttles the steps again. Measured on the
+// elastica from a 1e-3-perturbed solution (K = 21): 5 polish iterations with 1e8, 2 with
+// 1e10, 1 with 1e12 … 1e16 (solve 0.082 → 0.052 s, energy equal to 1e-12).
+constexpr double kPolishTrustRegionRadius = 1e12;
 // The main phase's result is polished when it is within this factor of the target.
 constexpr double kPolishFrom = 100.0;
 // Levenberg–Marquardt ending below this residual, unconverged, hands over to dense
@@ -383,6 +388,7 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
     ProgressCallback polish_callback(options.polish_residual, options);
     solver.callbacks = {&polish_callback};
     solver.max_num_iterations = kPolishIterations;
+    solver.initial_trust_region_radius = kPolishTrustRegionRadius;
     ceres::Solver::Summary polish;
     ceres::Solve(solver, setup.problem.get(), &polish);
     summary.iterations += static_cast<int>(polish.iterations.size()) - 1;

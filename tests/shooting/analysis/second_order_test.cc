@@ -522,8 +522,9 @@ TEST(SecondOrderTest, ReducedHessianOfTheDirectTranscriptionAgreesWithTheVerdict
     ExpectReducedHessianAgrees(problem, extremal, so.verdict, bc);
     saddles += so.verdict == SecondOrderVerdict::kNotMin;
   }
+  // The last: a stroke with φ free at both ends other than row (a)'s.
   for (const char* bc : {"phi(0)=0, phi(T)=pi", "x(T)=0.5, y(T)=0, phi(T)=phi(0)",
-                         "x(T)=0.3, y(T)=0.2, phi(T)=0.5"}) {
+                         "x(T)=0.3, y(T)=0.2, phi(T)=0.5", "x(T)=-0.2, y(T)=0.3, stroke"}) {
     ShootingProblem problem{BoundaryConditions::Parse(bc)};
     GlobalSearchOptions search;
     search.threads = 1;
@@ -548,7 +549,7 @@ TEST(SecondOrderTest, ReducedHessianOfTheDirectTranscriptionAgreesWithTheVerdict
                                fmt::format("fixed ends, T = {} t_c", factor));
   }
   EXPECT_GE(saddles, 2);
-  EXPECT_GE(minima, 3);
+  EXPECT_GE(minima, 4);
 }
 
 TEST(SecondOrderTest, ReducedHessianChangesSignAtTheConjugateTime) {
