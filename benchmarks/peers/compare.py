@@ -174,13 +174,64 @@ def warm_rows(args, workdir):
     return [r]
 
 
+SWEEP = ("row (a), x(T) from 0.1 to 0.3", "x(T)=0.1, y(T)=0.1, stroke", "x(T)", 0.1, 0.3)
+
+
+def sweep_rows(args, workdir):
+    """A 100-point sweep (nauplius sweep, wall time with its start-up) against 100 Ipopt
+    solves at N = 200 in one process, each warm-started from the previous point's solution
+    (the peer's own clock: its solves only). Energies compared point by point. Like for like,
+    nauplius only follows the branch (--probe-every 0: the peer does not search either); one
+    run with its default global search at every grid value is timed after the table row."""
+    name, bc, vary, lo, hi = SWEEP
+    steps = args.sweep_points - 1
+    out = os.path.join(workdir, "sweep.json")
+
+    def ours(probe_every=0):
+        seconds, done = timed([NAUPLIUS, "sweep", "--bc", bc, "--vary", vary, "--from", str(lo),
+                               "--to", str(hi), "--steps", str(steps), "--json", out,
+                               "--probe-every", str(probe_every)])
+        if done.returncode != 0:
+            raise RuntimeError(f"nauplius sweep: {done.stderr.strip()}")
+        with open(out) as f:
+            doc = json.load(f)
+        grid = doc["grid"]
+        return seconds, {"energies": [g["energy"] for g in grid],
+                         "converged": sum(bool(g["converged"]) for g in grid),
+                         "error": max(g["residual"] for g in grid)}
+
+    def peer():
+        _, done = timed([IPOPT_PEER, "--bc", bc, "--N", "200", "--vary", vary, "--from", str(lo),
+                         "--to", str(hi), "--steps", str(steps)])
+        if done.returncode not in (0, 1):
+            raise RuntimeError(f"ipopt_peer: {done.stderr.strip()}")
+        doc = json.loads(done.stdout)
+        return doc["seconds"], {"energies": doc["energies"], "converged": doc["converged"],
+                                "error": doc["endpoint_error"]}
+
+    ta, tb, ra, rb = alternate(ours, peer, args.runs)
+    worst = max(abs(b - a) / abs(a) for a, b in zip(ra["energies"], rb["energies"]))
+    ratios = [b / a for a, b in zip(ta, tb)]
+    print(f"| {name}, {steps + 1} points | Ipopt N=200, warm, {steps + 1} solves | "
+          f"{statistics.median(ta):.3f} | {statistics.median(tb):.3f} | "
+          f"{statistics.median(ratios):.1f}x | converged {ra['converged']} | converged "
+          f"{rb['converged']} | {ra['error']:.1e} / {rb['error']:.1e} | "
+          f"max |dE|/E peer {worst:.1e} |")
+    seconds, probed = ours(probe_every=1)
+    print(f"(nauplius sweep with its default --probe-every 1, one run: {seconds:.2f} s, "
+          f"converged {probed['converged']})")
+    sys.stdout.flush()
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5, help="runs of each program (>= 5)")
     parser.add_argument("--intervals", type=int, nargs="+", default=[200, 1000])
     parser.add_argument("--max-intervals", type=int, default=6400)
-    parser.add_argument("--only", choices=["cold", "accuracy", "warm"], nargs="+",
-                        default=["cold", "accuracy", "warm"])
+    parser.add_argument("--only", choices=["cold", "accuracy", "warm", "sweep"], nargs="+",
+                        default=["cold", "accuracy", "warm", "sweep"])
+    parser.add_argument("--sweep-points", type=int, default=100,
+                        help="grid points of the sweep comparison")
     args = parser.parse_args()
     for program in (NAUPLIUS, IPOPT_PEER):
         if not os.access(program, os.X_OK):
@@ -195,6 +246,8 @@ def main():
             equal_accuracy_rows(args, workdir)
         if "warm" in args.only:
             warm_rows(args, workdir)
+        if "sweep" in args.only:
+            sweep_rows(args, workdir)
 
 
 if __name__ == "__main__":

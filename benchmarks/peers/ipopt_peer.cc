@@ -18,9 +18,15 @@
 // BC's equations at its end.
 //
 //   ipopt_peer --bc "x(T)=0.1, y(T)=0.1, stroke" [--T 2*pi] [--N 200] [--box] [--laps 1]
+//
+// A sweep, as a user of Ipopt would run one: `--vary "x(T)" --from A --to B --steps S` solves
+// the S + 1 problems with that BC value on an even grid in one process, each started from the
+// previous point's solution (primal warm start; the first from the circle), and prints the
+// total seconds, how many converged, and the energies and endpoint errors point by point.
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -55,6 +61,9 @@ struct PeerOptions {
   bool box = false;
   double laps = 1.0;
   double radius = 0.5;
+  std::string vary;  // a sweep over this BC value (an equation's left-hand side, e.g. "x(T)")
+  double from = 0.0, to = 0.0;
+  int steps = 0;
 };
 
 // f(q, u) = Σ u_i F_i(q) from z = (φ, θ1, θ2, u1, u2), in any scalar type.
@@ -83,6 +92,10 @@ class StrokeNlp : public Ipopt::TNLP {
 
   std::vector<double> solution;
   double objective = 0.0;
+  std::vector<double> warm;  // a starting point (empty: the circle)
+
+  const std::vector<BoundaryEquation>& equations() const { return equations_; }
+  void SetValue(std::size_t equation, double value) { equations_[equation].value = value; }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_hess,
                     IndexStyleEnum& style) override {
@@ -122,6 +135,10 @@ class StrokeNlp : public Ipopt::TNLP {
   // The circle in the θ-plane (clipped into the box when it has to be), body pose zero.
   bool get_starting_point(Ipopt::Index, bool, Ipopt::Number* x, bool, Ipopt::Number*,
                           Ipopt::Number*, Ipopt::Index, bool, Ipopt::Number*) override {
+    if (!warm.empty()) {
+      std::copy(warm.begin(), warm.end(), x);
+      return true;
+    }
     const int N = options_.intervals;
     const double omega = 2 * kPi * options_.laps / options_.horizon;
     for (int k = 0; k <= N; ++k) {
@@ -306,6 +323,14 @@ PeerOptions ParseArguments(int argc, char** argv) {
       options.laps = std::stod(value);
     else if (flag == "--radius")
       options.radius = std::stod(value);
+    else if (flag == "--vary")
+      options.vary = value;
+    else if (flag == "--from")
+      options.from = nauplius::shooting::EvaluateExpression(value);
+    else if (flag == "--to")
+      options.to = nauplius::shooting::EvaluateExpression(value);
+    else if (flag == "--steps")
+      options.steps = std::stoi(value);
     else
       throw std::invalid_argument("unknown argument " + flag);
   }
@@ -313,6 +338,8 @@ PeerOptions ParseArguments(int argc, char** argv) {
   if (options.intervals < 2 || options.intervals > 100000)
     throw std::invalid_argument("--N must be in 2..100000");
   if (!(options.horizon > 0)) throw std::invalid_argument("--T must be positive");
+  if (!options.vary.empty() && (options.steps < 1 || options.steps > 10000))
+    throw std::invalid_argument("--steps must be in 1..10000 with --vary");
   return options;
 }
 
@@ -323,7 +350,7 @@ struct Accuracy {
   double endpoint_error = 0.0;
 };
 
-Accuracy Reintegrate(const PeerOptions& options, const BoundaryConditions& bc,
+Accuracy Reintegrate(const PeerOptions& options, const std::vector<BoundaryEquation>& equations,
                      const std::vector<double>& x) {
   const int N = options.intervals;
   nauplius::hamiltonian::LegPath path;
@@ -341,7 +368,7 @@ Accuracy Reintegrate(const PeerOptions& options, const BoundaryConditions& bc,
       nauplius::core::SwimmerModel{}, path, Eigen::Vector3d(x[0], x[1], x[2]), tight);
   Accuracy a;
   a.energy = r.energy;
-  for (const BoundaryEquation& e : bc.equations()) {
+  for (const BoundaryEquation& e : equations) {
     const double residual =
         e.at_start * x[e.component] + e.at_end * r.q_final(e.component) - e.value;
     a.endpoint_error = std::max(a.endpoint_error, std::abs(residual));
@@ -351,28 +378,81 @@ Accuracy Reintegrate(const PeerOptions& options, const BoundaryConditions& bc,
 
 }  // namespace
 
+Ipopt::SmartPtr<Ipopt::IpoptApplication> MakeIpopt() {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", 0);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetIntegerValue("max_iter", 3000);
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt init");
+  return app;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point started) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+}
+
+int SolveOne(const PeerOptions& options, const BoundaryConditions& bc) {
+  const auto started = std::chrono::steady_clock::now();
+  Ipopt::SmartPtr<StrokeNlp> nlp = new StrokeNlp(options, bc);
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = MakeIpopt();
+  const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+  const double seconds = SecondsSince(started);
+  const int iterations = IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : -1;
+  const Accuracy a = Reintegrate(options, nlp->equations(), nlp->solution);
+  std::printf(
+      "{\"status\": %d, \"converged\": %s, \"iterations\": %d, \"seconds\": %.6f, \"N\": %d, "
+      "\"energy\": %.12g, \"path_energy\": %.12g, \"endpoint_error\": %.3e}\n",
+      int(status), status == Ipopt::Solve_Succeeded ? "true" : "false", iterations, seconds,
+      options.intervals, nlp->objective, a.energy, a.endpoint_error);
+  return status == Ipopt::Solve_Succeeded ? 0 : 1;
+}
+
+std::size_t VariedEquation(const PeerOptions& options, const std::vector<BoundaryEquation>& eqs) {
+  for (std::size_t j = 0; j < eqs.size(); ++j) {
+    if (!eqs[j].implied && eqs[j].lhs() == options.vary) return j;
+  }
+  throw std::invalid_argument("--vary " + options.vary + ": no such equation in --bc");
+}
+
+// The sweep: every point from the previous one's solution; the timed part is the solves only.
+int SolveSweep(const PeerOptions& options, const BoundaryConditions& bc) {
+  Ipopt::SmartPtr<StrokeNlp> nlp = new StrokeNlp(options, bc);
+  const std::size_t varied = VariedEquation(options, nlp->equations());
+  std::vector<std::vector<double>> solutions;
+  std::vector<std::vector<BoundaryEquation>> problems;
+  std::vector<double> energies;
+  int converged = 0;
+  const auto started = std::chrono::steady_clock::now();
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = MakeIpopt();
+  for (int i = 0; i <= options.steps; ++i) {
+    const double value = options.from + (options.to - options.from) * i / options.steps;
+    nlp->SetValue(varied, value);  // the equation's right-hand side
+    nlp->warm = i > 0 ? nlp->solution : std::vector<double>{};
+    converged += app->OptimizeTNLP(nlp) == Ipopt::Solve_Succeeded;
+    solutions.push_back(nlp->solution);
+    problems.push_back(nlp->equations());
+    energies.push_back(nlp->objective);
+  }
+  const double seconds = SecondsSince(started);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < solutions.size(); ++i) {
+    worst = std::max(worst, Reintegrate(options, problems[i], solutions[i]).endpoint_error);
+  }
+  std::printf(
+      "{\"points\": %d, \"converged\": %d, \"seconds\": %.6f, \"N\": %d, "
+      "\"endpoint_error\": %.3e, \"energies\": [",
+      options.steps + 1, converged, seconds, options.intervals, worst);
+  for (std::size_t i = 0; i < energies.size(); ++i)
+    std::printf("%s%.12g", i ? ", " : "", energies[i]);
+  std::printf("]}\n");
+  return converged == options.steps + 1 ? 0 : 1;
+}
+
 int main(int argc, char** argv) {
   try {
     const PeerOptions options = ParseArguments(argc, argv);
     const BoundaryConditions bc = BoundaryConditions::Parse(options.bc);
-    const auto started = std::chrono::steady_clock::now();
-    Ipopt::SmartPtr<StrokeNlp> nlp = new StrokeNlp(options, bc);
-    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-    app->Options()->SetIntegerValue("print_level", 0);
-    app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetIntegerValue("max_iter", 3000);
-    if (app->Initialize("") != Ipopt::Solve_Succeeded) throw std::runtime_error("Ipopt init");
-    const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    const int iterations = IsValid(app->Statistics()) ? app->Statistics()->IterationCount() : -1;
-    const Accuracy a = Reintegrate(options, bc, nlp->solution);
-    std::printf(
-        "{\"status\": %d, \"converged\": %s, \"iterations\": %d, \"seconds\": %.6f, \"N\": %d, "
-        "\"energy\": %.12g, \"path_energy\": %.12g, \"endpoint_error\": %.3e}\n",
-        int(status), status == Ipopt::Solve_Succeeded ? "true" : "false", iterations, seconds,
-        options.intervals, nlp->objective, a.energy, a.endpoint_error);
-    return status == Ipopt::Solve_Succeeded ? 0 : 1;
+    return options.vary.empty() ? SolveOne(options, bc) : SolveSweep(options, bc);
   } catch (const std::exception& e) {
     std::cerr << "ipopt_peer: error: " << e.what() << "\n";
     return 2;

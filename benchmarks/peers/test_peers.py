@@ -48,6 +48,24 @@ def test_ipopt_peer_keeps_the_box():
     assert status in (0, 1) and 3 * closed_form < boxed["energy"] < 5 * closed_form
 
 
+def test_ipopt_peer_sweep_matches_independent_cold_solves():
+    # The warm-started sweep over x(T) ∈ [0.05, 0.1] (3 points) ends at row (a)'s target: each
+    # energy equals a cold solve of that point by itself (the same transcription, the same local
+    # minimum), and the last is row (a)'s value of extremals.json to the grid's O(h²) error.
+    status, out, _ = ipopt("--bc", "x(T)=0.1, y(T)=0.1, stroke", "--N", "100", "--vary", "x(T)",
+                           "--from", "0.05", "--to", "0.1", "--steps", "2")
+    assert status == 0
+    sweep = json.loads(out)
+    assert sweep["points"] == 3 and sweep["converged"] == 3 and sweep["endpoint_error"] < 1e-3
+    for value, energy in zip([0.05, 0.075, 0.1], sweep["energies"]):
+        status, out, _ = ipopt("--bc", f"x(T)={value}, y(T)=0.1, stroke", "--N", "100")
+        assert status == 0
+        assert abs(json.loads(out)["energy"] - energy) < 1e-7 * energy
+    assert abs(sweep["energies"][-1] - ROW_A) < 1e-3 * ROW_A
+    status, _, err = ipopt("--bc", "x(T)=0.1, y(T)=0.1, stroke", "--vary", "y(0)", "--steps", "2")
+    assert status == 2 and "no such equation" in err
+
+
 def test_ipopt_peer_refuses_bad_input_in_one_line():
     for args in (["--N", "10"], ["--bc", "w(T)=1"], ["--bc", "x(T)=1", "--N", "1"],
                  ["--bc", "x(T)=1", "--what", "1"]):

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "nauplius/core/errors.h"
+#include "nauplius/core/thread_pool.h"
 
 namespace nauplius::shooting {
 
@@ -149,11 +150,15 @@ void AddSecondOrder(const ShootingProblem& problem, const SweepRequest& request,
                     SweepOutcome& outcome) {
   SecondOrderOptions options;
   options.stop = request.continuation.flow.integrator.stop;
-  for (const ContinuationPoint& point : outcome.result.grid) {
+  // Independent per point: on the search's threads, each verdict in its own slot (measured: a
+  // 100-point sweep's verdicts 2.5 s on one thread).
+  const std::vector<ContinuationPoint>& grid = outcome.result.grid;
+  outcome.grid_second_order.assign(grid.size(), SecondOrder{});
+  core::ParallelFor(static_cast<int>(grid.size()), request.search.threads, [&](int i) {
     ShootingProblem at = problem;
-    at.bc.SetValue(request.equation, point.value);
-    outcome.grid_second_order.push_back(AnalyzeSecondOrder(at, point.extremal, options));
-  }
+    at.bc.SetValue(request.equation, grid[i].value);
+    outcome.grid_second_order[i] = AnalyzeSecondOrder(at, grid[i].extremal, options);
+  });
   const auto& verdicts = outcome.grid_second_order;
   for (std::size_t i = 1; i < verdicts.size(); ++i) {
     if (verdicts[i].verdict == verdicts[i - 1].verdict) continue;
