@@ -42,7 +42,7 @@ nauplius_add_test(shooting_tests
           shooting/solver/multiple_shooting_test.cc shooting/solver/constructed_multi_arc_test.cc
           shooting/solver/verification_test.cc
           shooting/search/direct_transcription_test.cc shooting/search/box_test.cc shooting/search/global_search_test.cc shooting/search/sweep_test.cc
-          shooting/search/atlas_test.cc shooting/io/case_file_test.cc
+          shooting/search/atlas_test.cc shooting/io/case_file_test.cc shooting/io/result_json_test.cc
           shooting/continuation/continuation_test.cc
           shooting/analysis/second_order_test.cc
   LIBS nauplius::shooting_io)

@@ -226,6 +226,7 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
       for (const auto& e : found.outside_box)
         stats["outside_box"].push_back(ExtremalSummaryJson(spec, e));
     }
+    if (!found.box_candidates.empty()) stats["box_candidates"] = BoxCandidatesJson(found);
     doc["search"] = stats;
   }
   return doc;
@@ -337,6 +338,49 @@ const char* ShootStatusName(ShootStatus status) {
   return "unknown";
 }
 
+namespace {
+
+// The box stage's lowest direct solution that verified nothing, in words (docs/box.md B9):
+// its energy on the finest grid reached, the order-2 Richardson limit of its last two grids,
+// and the outcome of its last structure; empty when every box candidate converged.
+std::string UnverifiedBoxCandidate(const GlobalSearchResult& found) {
+  const BoxCandidate* lowest = nullptr;
+  for (const BoxCandidate& c : found.box_candidates) {
+    if (c.converged || c.direct_energies.empty()) continue;
+    if (!lowest || c.direct_energies.back() < lowest->direct_energies.back()) lowest = &c;
+  }
+  if (!lowest) return "";
+  const std::vector<double>& e = lowest->direct_energies;
+  const std::string limit = e.size() < 2 ? ""
+                                         : fmt::format(", Richardson limit {:.6g}",
+                                                       e.back() - (e[e.size() - 2] - e.back()) / 3);
+  return fmt::format(
+      "; inside the box the direct transcription reaches E = {:.6g} at N = {}{} ({}), but no "
+      "multi-arc extremal verified (last: {})",
+      e.back(), lowest->intervals.back(), limit, lowest->label,
+      lowest->attempts.empty() ? "none tried" : lowest->attempts.back().outcome);
+}
+
+}  // namespace
+
+nlohmann::json BoxCandidatesJson(const GlobalSearchResult& found) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const BoxCandidate& c : found.box_candidates) {
+    nlohmann::json attempts = nlohmann::json::array();
+    for (const BoxSolveAttempt& a : c.attempts) {
+      attempts.push_back({{"structure", a.structure}, {"outcome", a.outcome}});
+    }
+    nlohmann::json entry = {{"label", c.label},
+                            {"intervals", c.intervals},
+                            {"direct_energies", c.direct_energies},
+                            {"converged", c.converged},
+                            {"attempts", attempts}};
+    entry["energy"] = c.converged ? nlohmann::json(c.energy) : nlohmann::json(nullptr);
+    list.push_back(entry);
+  }
+  return list;
+}
+
 ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
   ShootReport report;
   report.search = &found;
@@ -353,13 +397,14 @@ ShootReport SearchReport(const GlobalSearchResult& found, unsigned seed) {
   } else if (!found.outside_box.empty()) {
     report.best = &found.outside_box.front();
     report.status = ShootStatus::kOutsideBox;
-    report.reason = fmt::format("the extremals found leave the leg box (by {:.3g}){}",
-                                report.best->verification.box_violation, limited);
+    report.reason = fmt::format("the extremals found leave the leg box (by {:.3g}){}{}",
+                                report.best->verification.box_violation,
+                                UnverifiedBoxCandidate(found), limited);
   } else if (found.any_attempt) {
     report.best = &found.best_failed;
     report.status = found.time_limited ? ShootStatus::kStopped : ShootStatus::kNotConverged;
-    report.reason =
-        fmt::format("no shooting run converged ({} runs){}", found.shooting_runs, limited);
+    report.reason = fmt::format("no shooting run converged ({} runs){}{}", found.shooting_runs,
+                                UnverifiedBoxCandidate(found), limited);
   } else {
     report.status = found.time_limited ? ShootStatus::kStopped : ShootStatus::kNoStart;
     report.reason = fmt::format("the global search found no usable start ({} candidates){}",

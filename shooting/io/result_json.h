@@ -63,6 +63,8 @@ struct ShootReport {
   const SecondOrder* SecondOrderOf(const Extremal* extremal) const;
 };
 nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report);
+// The box stage's candidates (`search.box_candidates`, docs/json.md).
+nlohmann::json BoxCandidatesJson(const GlobalSearchResult& found);
 
 // The report of a global search (status from what it found: converged, outside_box,
 // not_converged, no_start, stopped) and of a local solve from a guess. The results must

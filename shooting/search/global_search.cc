@@ -406,7 +406,7 @@ class GlobalSearch {
         continue;
       }
       seen.push_back(e);
-      Record(ShootFromDirect(path), {SearchStage::kBox, int(i), -1, label});
+      Record(ShootFromDirect(path, label), {SearchStage::kBox, int(i), -1, label});
     }
   }
 
@@ -419,23 +419,32 @@ class GlobalSearch {
   // phi(T)=phi(0)+2.4` converges unrepaired from N = 200, an open-leg target from N = 400
   // (repairs on N = 100 failed for both, at 4–25 s each); `phi(0)=0, phi(T)=3, theta1(0)=0.5,
   // theta2(0)=4` converged from N = 100 to 270.164 while the direct solutions tend to 269.88.
-  Extremal ShootFromDirect(const DirectSolution& first) {
+  Extremal ShootFromDirect(const DirectSolution& first, const std::string& label) {
     const int segments = options_.auto_segments
                              ? SegmentsForEnergy(first.energy, problem_.horizon, problem_.segments)
                              : problem_.segments;
+    BoxCandidate candidate{label};
     auto shoot = [&](const DirectSolution& path, int repairs, int abandon_after) {
       ExtremalOptions options = extremal_options_;
       options.shooting.abandon_after = abandon_after;
       BoxExtremal found = SolveBoxExtremal(problem_, path, segments, options, repairs);
       TraceAttempts(found);
+      candidate.attempts.insert(candidate.attempts.end(), found.attempts.begin(),
+                                found.attempts.end());
       return found;
     };
+    auto chain = [&](const DirectSolution& path) {
+      candidate.intervals.push_back(int(path.q.cols()) - 1);
+      candidate.direct_energies.push_back(path.energy);
+    };
+    chain(first);
     const int abandon_after = extremal_options_.shooting.abandon_after;
     BoxExtremal best = shoot(first, 0, abandon_after);
     DirectSolution path = first;
     while (!Stopped() && 2 * (path.q.cols() - 1) <= kBoxRefinedIntervals) {
       DirectSolution finer = RefinedBoxDirect(path);
       if (!finer.converged || Stopped()) break;
+      chain(finer);
       const double limit = finer.energy - (path.energy - finer.energy) / 3;
       if (best.converged() && best.extremal.energy() <= limit * (1 + kBoxLimitSlack)) break;
       const bool finest = 2 * (finer.q.cols() - 1) > kBoxRefinedIntervals;
@@ -448,6 +457,9 @@ class GlobalSearch {
       path = std::move(finer);
     }
     if (!best.converged() && !Stopped()) best = shoot(first, kMaxBoxRepairs, abandon_after);
+    candidate.converged = best.converged();
+    candidate.energy = best.extremal.energy();
+    result_.box_candidates.push_back(std::move(candidate));
     return std::move(best.extremal);
   }
 

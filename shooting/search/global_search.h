@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "nauplius/core/stop_token.h"
+#include "nauplius/shooting/search/box_structure.h"
 #include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::shooting {
@@ -105,10 +106,23 @@ struct SearchOrigin {
   std::string label;
 };
 
+// What the box stage (docs/box.md eq. B9) made of one of the direct solutions it shot: the
+// interior-point energies along its refinement chain and every multi-arc structure tried, so
+// that a box stage which verified nothing still says how close it came.
+struct BoxCandidate {
+  std::string label;                      // its start ("box loop, 2 laps")
+  std::vector<int> intervals;             // N of each direct solution of the chain, in order
+  std::vector<double> direct_energies;    // their energies
+  std::vector<BoxSolveAttempt> attempts;  // every structure shot, in order
+  bool converged = false;                 // a multi-arc extremal was verified from it
+  double energy = 0.0;                    // that extremal's energy
+};
+
 struct GlobalSearchResult {
-  std::vector<Extremal> extremals;    // distinct and converged, lowest energy first
-  std::vector<Extremal> outside_box;  // converged except for the leg box (with --box)
-  Extremal best_failed;               // the lowest-residual attempt when none converged
+  std::vector<Extremal> extremals;           // distinct and converged, lowest energy first
+  std::vector<Extremal> outside_box;         // converged except for the leg box (with --box)
+  Extremal best_failed;                      // the lowest-residual attempt when none converged
+  std::vector<BoxCandidate> box_candidates;  // the box stage's, in the order shot
   bool any_attempt = false;
   SearchOrigin best_origin;
   int candidates = 0, direct_converged = 0, shooting_runs = 0, converged_runs = 0;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 
@@ -229,6 +230,28 @@ TEST(BoxSearchTest, RotationWithTheBoxFromAColdStart) {
   // Piecewise-linear legs between dense samples: errors O(Δt²) ≈ 1e-5.
   EXPECT_NEAR(stroke.net_rotation, kPi, 1e-4);
   EXPECT_NEAR(stroke.energy, best.energy(), 1e-3 * best.energy());
+
+  // What the box stage reports of each direct solution it shot: its chain starts with the
+  // interior-point solution of its own loop start (solved again here at N = 100), refines
+  // down in energy by doubling N, and the best extremal is the lowest converged candidate.
+  ASSERT_FALSE(r.box_candidates.empty());
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const BoxCandidate& c : r.box_candidates) {
+    ASSERT_FALSE(c.direct_energies.empty()) << c.label;
+    ASSERT_EQ(c.intervals.size(), c.direct_energies.size()) << c.label;
+    EXPECT_EQ(c.intervals.front(), 100) << c.label;
+    double laps = 0.0;
+    ASSERT_EQ(std::sscanf(c.label.c_str(), "box loop, %lf laps", &laps), 1) << c.label;
+    const DirectSolution own = InteriorPoint(problem, 100, laps);
+    EXPECT_NEAR(c.direct_energies.front(), own.energy, 1e-8 * own.energy) << c.label;
+    for (std::size_t i = 1; i < c.direct_energies.size(); ++i) {
+      EXPECT_EQ(c.intervals[i], 2 * c.intervals[i - 1]) << c.label;
+      EXPECT_LT(c.direct_energies[i], c.direct_energies[i - 1]) << c.label;
+    }
+    EXPECT_FALSE(c.attempts.empty()) << c.label;
+    if (c.converged) lowest = std::min(lowest, c.energy);
+  }
+  EXPECT_NEAR(lowest, best.energy(), 1e-9 * best.energy());
 }
 
 TEST(BoxSearchTest, OptimaInsideTheBoxSkipTheBoxStage) {
