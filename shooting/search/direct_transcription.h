@@ -56,9 +56,10 @@ struct DirectOptions {
   double abandon_violation = 1e-2;
   // Interior point only: give up on a start that is feasible (violation ≤ 1e-6) with the
   // barrier parameter spent (μ ≤ 1e-8) but whose energy still lies above this after 30
-  // iterations; the box stage passes its best energy so far times its window. Measured on the
-  // rotation with the box: the −2-lap loop is feasible at 118 from iteration 60, then crawls
-  // 270 iterations to 118.8 against a best of 75.2 (docs/box.md, eq. B9).
+  // iterations; the box stage passes its lowest energy so far times max(1.25, 1 + window)
+  // (global_search.cc). Measured on the rotation with the box: the −2-lap loop is feasible at
+  // 118 from iteration 60, then crawls 270 iterations to 118.8 against a best of 75.2
+  // (docs/box.md, eq. B9).
   double abandon_above_energy = std::numeric_limits<double>::infinity();
   // The largest change of any unknown (radians) in one SQP step: far from a solution the
   // linearized boundary equations are poor, and a full step typically shrinks a loop to zero
