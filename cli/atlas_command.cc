@@ -23,6 +23,24 @@ namespace nauplius::cli {
 
 namespace {
 
+// A round tic step (1, 2 or 5 times a power of ten) giving at most `intervals` over `span`:
+// gnuplot's own choice crowded the labels of the map panel, whose axes share one scale.
+double TicStep(double span, int intervals) {
+  const double raw = span / intervals;
+  const double decade = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0}) {
+    if (m * decade >= raw) return m * decade;
+  }
+  return 10 * decade;
+}
+
+// At most five intervals on the longer axis, proportionally fewer (at least two) on the other.
+std::string AxisTics(const char* axis, double span, double longer_span) {
+  if (!(span > 0.0)) return "";
+  const int intervals = std::max(2, int(std::lround(5 * span / longer_span)));
+  return fmt::format("set {}tics {:.10g}\n", axis, TicStep(span, intervals));
+}
+
 // The heat map of E with contour lines, and the θ-plane paths of four points from the centre
 // of the grid towards its right edge.
 void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
@@ -38,12 +56,16 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
   }
   LegPaths legs;
   std::string paths_plot = "plot " + LegBoxLines();
+  int shown = 0, previous = -1;
   for (int eighth : {5, 6, 7, 8}) {
     const int i = std::min(r.nx - 1, eighth * (r.nx - 1) / 8), j = (r.ny - 1) / 2;
+    if (i == previous) continue;  // a narrow grid: the same point twice
+    previous = i;
     const shooting::AtlasPoint& a = r.points[std::size_t(j * r.nx + i)];
     paths_plot +=
         fmt::format(", @DATA1@ index {} with lines lw 2 lc rgb '{}' title '({:.3g}, {:.3g})'",
-                    eighth - 5, shooting::kSampleColors[eighth - 5], a.x, a.y);
+                    shown, shooting::kSampleColors[shown], a.x, a.y);
+    ++shown;
     legs.Add(a.extremal);
   }
   std::string s = "set terminal " + GnuplotTerminal(path, 1400, 620) +
@@ -52,6 +74,10 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
   s += "set title " + GnuplotQuoted("energy over the grid: " + p.spec.bc_text) + " noenhanced\n";
   s += "set xlabel " + GnuplotQuoted(p.x.name) + " noenhanced\nset ylabel " +
        GnuplotQuoted(p.y.name) + " noenhanced\n";
+  const double x_span = std::abs(r.points.back().x - r.points.front().x);
+  const double y_span = std::abs(r.points.back().y - r.points.front().y);
+  s += AxisTics("x", x_span, std::max(x_span, y_span)) +
+       AxisTics("y", y_span, std::max(x_span, y_span));
   s += "set view map\nset size ratio -1\nset pm3d map\nset contour base\nset cntrparam levels 12\n"
        "unset clabel\nset key off\nset palette rgb 33,13,10\n";
   s += "splot @DATA0@ using 1:2:3 with pm3d, @DATA0@ using 1:2:3 with lines nosurface lc rgb "

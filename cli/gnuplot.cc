@@ -214,7 +214,7 @@ std::string PanelSetup(const shooting::FigurePanel& panel, const std::string& x_
 
 std::string PanelReset() {
   return "unset object 1\nunset arrow\nunset y2label\nunset y2tics\nset ytics mirror\n"
-         "set autoscale\nset size noratio\n";
+         "set xtics autofreq\nset ytics autofreq\nset autoscale\nset size noratio\n";
 }
 
 std::string LegBoxLines() {
