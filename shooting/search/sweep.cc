@@ -150,11 +150,12 @@ void AddSecondOrder(const ShootingProblem& problem, const SweepRequest& request,
                     SweepOutcome& outcome) {
   SecondOrderOptions options;
   options.stop = request.continuation.flow.integrator.stop;
-  // Independent per point: on the search's threads, each verdict in its own slot (measured: a
-  // 100-point sweep's verdicts 2.5 s on one thread).
+  // Independent per point: on the sweep's threads (validated with the continuation options,
+  // also when no search runs), each verdict in its own slot (measured: a 100-point sweep's
+  // verdicts 2.5 s on one thread).
   const std::vector<ContinuationPoint>& grid = outcome.result.grid;
   outcome.grid_second_order.assign(grid.size(), SecondOrder{});
-  core::ParallelFor(static_cast<int>(grid.size()), request.search.threads, [&](int i) {
+  core::ParallelFor(static_cast<int>(grid.size()), request.continuation.threads, [&](int i) {
     ShootingProblem at = problem;
     at.bc.SetValue(request.equation, grid[i].value);
     outcome.grid_second_order[i] = AnalyzeSecondOrder(at, grid[i].extremal, options);
