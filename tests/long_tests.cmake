@@ -21,6 +21,7 @@ foreach(name
     SecondOrderTest.SymmetryDirectionsAreQuotientedOnStrokeTargets
     SecondOrderTest.ReducedHessianOfTheDirectTranscriptionAgreesWithTheVerdicts
     SecondOrderTest.ReducedHessianChangesSignAtTheConjugateTime
+    BoxSecondOrderTest.VerdictsAgreeWithTheTranscriptionOnItsActiveSet
     AtlasTest.RotationReducedMapEqualsTheUnreducedGridAndColdStarts
     AtlasTest.FixedHeadingMapIsMirrorSymmetricAndNotAboveColdStarts
     AtlasTest.ResumedRunEqualsAnUninterruptedOne
@@ -38,6 +39,8 @@ foreach(name
     GlobalSearchTest.RowsDIJWithinThePaperValuesInsideTheBox    # BoxSearchTest.OptimaInsideTheBoxSkipTheBoxStage
     ContinuationTest.RowAPositionSweepIsSmoothAndConverged      # ContinuationTest.*, SweepCliTest.*
     GlobalSearchTest.RotationOnlyMatchesClosedForm              # GlobalSearchTest.RowAMatchesPeers
+    BoxSecondOrderTest.SecondVariationMatchesEnergiesOfReSolvedMultiArcProblems  # ConstructedMultiArcTest.ShortExtremalIntoAFace*
+    BoxSecondOrderTest.HeldEndsGiveTheVerdictOfTheSameEndsFixedByTheBoundaryConditions  # the same
     GlobalSearchTest.SameSeedSameResultAndDistinctList          # GlobalSearchTest.MirrorImagesAreTheSameExtremal
     Families/GlobalSearchFamilyTest.AgreesWithExtrapolatedDirectMethod/Family3           # Family0-5
     BoundaryConditionFamilies/FamilyTest.ConvergesAtTwoResolutionsToTheSameExtremal/Family3)  # Family0-5

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "nauplius/hamiltonian/normal_flow.h"
 
@@ -71,16 +72,19 @@ hamiltonian::FlowOptions FlowOptionsOf(const SecondOrderOptions& options) {
   return flow_options;
 }
 
+// The linearized flows along the extremal: one integrator per leg set (interior arcs: every
+// leg; boundary arcs: H without the resting leg, docs/box.md eq. B2).
 class SubspaceFlow {
  public:
-  explicit SubspaceFlow(const SecondOrderOptions& options)
-      : flow_(core::SwimmerModel{2}, FlowOptionsOf(options)) {}
+  explicit SubspaceFlow(const SecondOrderOptions& options) : options_(FlowOptionsOf(options)) {}
 
-  // Φ(t0 → t1) and z(t1) from z(t0); false on an integration failure (message kept).
-  bool Step(double t0, double t1, Vector10& z, Matrix10& stm) {
+  // Φ(t0 → t1) and z(t1) from z(t0) under the Hamiltonian of `legs`; false on an integration
+  // failure (message kept).
+  bool Step(double t0, double t1, Vector10& z, Matrix10& stm,
+            unsigned legs = hamiltonian::kAllLegs) {
     Eigen::VectorXd zz = z;
     Eigen::MatrixXd phi;
-    const auto status = flow_.Propagate(t0, t1, zz, &phi);
+    const auto status = FlowOf(legs).Propagate(t0, t1, zz, &phi);
     if (!status.ok()) {
       message_ = fmt::format("the Jacobi fields could not be integrated at t = {:.6g}: {}",
                              status.t_reached, status.message);
@@ -91,17 +95,28 @@ class SubspaceFlow {
     return true;
   }
   // f at t from a state at s.t ≤ t (NaN on failure).
-  double FunctionAt(const SubspaceState& s, double t) {
+  double FunctionAt(const SubspaceState& s, double t, unsigned legs) {
     if (t == s.t) return ConjugateFunction(s.y, s.sign, s.trivial);
     Vector10 z = s.z;
     Matrix10 stm;
-    if (!Step(s.t, t, z, stm)) return std::numeric_limits<double>::quiet_NaN();
+    if (!Step(s.t, t, z, stm, legs)) return std::numeric_limits<double>::quiet_NaN();
     return ConjugateFunction(stm * s.y, s.sign, s.trivial);
   }
   const std::string& message() const { return message_; }
 
  private:
-  hamiltonian::NormalFlow flow_;
+  hamiltonian::NormalFlow& FlowOf(unsigned legs) {
+    auto found = flows_.find(legs);
+    if (found == flows_.end()) {
+      hamiltonian::FlowOptions options = options_;
+      options.active_legs = legs;
+      found = flows_.emplace(legs, hamiltonian::NormalFlow(core::SwimmerModel{2}, options)).first;
+    }
+    return found->second;
+  }
+
+  hamiltonian::FlowOptions options_;
+  std::map<unsigned, hamiltonian::NormalFlow> flows_;
   std::string message_;
 };
 
@@ -130,12 +145,12 @@ InitialBasis TrivialCandidates(const Nodes& nodes, double horizon, SubspaceFlow&
 }
 
 // The root of f in (s.t, t1] by bisection, f(s.t) and f(t1) of opposite signs.
-double LocateRoot(SubspaceFlow& flow, const SubspaceState& s, double t1) {
+double LocateRoot(SubspaceFlow& flow, const SubspaceState& s, double t1, unsigned legs) {
   double lo = s.t, hi = t1;
   const double f_lo = ConjugateFunction(s.y, s.sign, s.trivial);
   for (int i = 0; i < 60 && hi - lo > 1e-12 * std::max(1.0, hi); ++i) {
     const double mid = 0.5 * (lo + hi);
-    const double f_mid = flow.FunctionAt(s, mid);
+    const double f_mid = flow.FunctionAt(s, mid, legs);
     if (!std::isfinite(f_mid)) break;
     if ((f_mid < 0.0) == (f_lo < 0.0)) {
       lo = mid;
@@ -222,12 +237,15 @@ struct Generators {
   }
 };
 
-Generators SymmetryGenerators(const Nodes& nodes) {
-  const hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
+Generators SymmetryGenerators(const ArcStructure& structure, const Nodes& nodes) {
+  // The time shift moves each end along the flow of its own arc's Hamiltonian.
+  const hamiltonian::NormalHamiltonian h0(core::SwimmerModel{2}, structure.active_legs(0));
+  const hamiltonian::NormalHamiltonian hT(core::SwimmerModel{2},
+                                          structure.active_legs(structure.arc_count() - 1));
   const Vector10 z0 = nodes.col(0), zT = nodes.col(nodes.cols() - 1);
   Vector10 f0, fT;
-  h.VectorField(z0.data(), f0.data());
-  h.VectorField(zT.data(), fT.data());
+  h0.VectorField(z0.data(), f0.data());
+  hT.VectorField(zT.data(), fT.data());
   Generators g;
   Vector10 v;
   v << 0, 0, 1, -1, -1, 0, 0, 1, -1, -1;
@@ -244,7 +262,10 @@ Generators SymmetryGenerators(const Nodes& nodes) {
 }
 
 // The symmetry directions of V (in the coordinates `tangent` of V), orthonormal: the
-// combinations of generators that satisfy every boundary row and lie in the kernel of Q on V.
+// combinations of generators that satisfy every boundary row and that Q on V maps to zero.
+// The kernel is taken on the span of the admissible combinations, not per combination: with
+// the box some generators (the body-label shift moves the resting leg) are admissible ends but
+// not zero modes, and a combination mixing them with a zero mode (the time shift) is neither.
 Eigen::MatrixXd ZeroModes(const Eigen::MatrixXd& q_v, const Eigen::MatrixXd& rows,
                           const Eigen::MatrixXd& tangent, double scale, const Generators& g,
                           std::vector<std::string>& used) {
@@ -253,40 +274,109 @@ Eigen::MatrixXd ZeroModes(const Eigen::MatrixXd& q_v, const Eigen::MatrixXd& row
   const Eigen::MatrixXd combos = NullSpace(Eigen::MatrixXd(rows * g.columns),
                                            static_cast<int>(g.columns.cols()), kGeneratorInV);
   const Eigen::MatrixXd candidates = Orthonormal(g.columns * combos);
-  Eigen::MatrixXd modes(tangent.cols(), 0);
+  Eigen::MatrixXd in_v(tangent.cols(), 0);
   for (int c = 0; c < candidates.cols(); ++c) {
-    Eigen::VectorXd in_v = tangent.transpose() * candidates.col(c);
-    if ((tangent * in_v - candidates.col(c)).norm() > kGeneratorInV) continue;  // not in V
-    in_v.normalize();
-    if ((q_v * in_v).norm() > kZeroModeTolerance * scale) continue;  // not a zero mode: kept
-    modes.conservativeResize(Eigen::NoChange, modes.cols() + 1);
-    modes.col(modes.cols() - 1) = in_v;
+    const Eigen::VectorXd coordinates = tangent.transpose() * candidates.col(c);
+    if ((tangent * coordinates - candidates.col(c)).norm() > kGeneratorInV) continue;  // not in V
+    in_v.conservativeResize(Eigen::NoChange, in_v.cols() + 1);
+    in_v.col(in_v.cols() - 1) = coordinates.normalized();
   }
-  for (int j = 0; j < combos.rows(); ++j) {
-    if (modes.cols() > 0 && combos.row(j).norm() > 1e-8) used.push_back(g.names[j]);
+  if (in_v.cols() == 0) return in_v;
+  const Eigen::MatrixXd span = Orthonormal(in_v);
+  const Eigen::MatrixXd kernel = NullSpace(Eigen::MatrixXd(q_v * span / scale),
+                                           static_cast<int>(span.cols()), kZeroModeTolerance);
+  const Eigen::MatrixXd modes = span * kernel;
+  if (modes.cols() == 0) return modes;
+  // The generators taking part in the modes.
+  const Eigen::MatrixXd weights =
+      g.columns.completeOrthogonalDecomposition().solve(Eigen::MatrixXd(tangent * modes));
+  for (int j = 0; j < weights.rows(); ++j) {
+    if (weights.row(j).norm() > 1e-8) used.push_back(g.names[j]);
   }
-  return Orthonormal(modes);
+  return modes;
 }
 
 Eigen::VectorXd SymmetricEigenvalues(const Eigen::MatrixXd& m) {
   return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(0.5 * (m + m.transpose())).eigenvalues();
 }
 
-// (M8.4), (M8.5): Q on the admissible variations V (within the ends Jacobi fields can join,
-// all of R¹⁰ unless trivial fields exist), symmetry directions removed.
-void MarginOnTangentSpace(const Nodes& nodes, const Eigen::MatrixXd& rows, SecondOrder& result) {
+// Rows e_θ on (a, b) = (δq(0), δq(T)): δθ_leg = 0 at the start (at_end false) or at T.
+Eigen::RowVectorXd HeldEndRow(int leg, bool at_end) {
+  Eigen::RowVectorXd row = Eigen::RowVectorXd::Zero(10);
+  row[(at_end ? 5 : 0) + 3 + leg] = 1.0;
+  return row;
+}
+
+void AppendRow(Eigen::MatrixXd& rows, const Eigen::RowVectorXd& row) {
+  rows.conservativeResize(rows.rows() + 1, 10);
+  rows.row(rows.rows() - 1) = row;
+}
+
+// (M8.7): what the box adds to V. A boundary arc at an end holds δθ_i = 0 there (the Jacobi
+// fields cannot join other ends: `joinable`); an end face with a positive multiplier holds it
+// too (`cone`). A multiplier at zero leaves the half-space s·δθ_i ≥ 0, on which a quadratic
+// form has the sign it has on the whole space (Q(−v) = Q(v)): no row.
+struct HeldEndRows {
+  Eigen::MatrixXd joinable = Eigen::MatrixXd(0, 10), cone = Eigen::MatrixXd(0, 10);
+  int count = 0;
+};
+
+HeldEndRows HeldEnds(const ArcStructure& structure, const Verification& verification,
+                     double scale) {
+  HeldEndRows held;
+  if (structure.arcs.front().kind == ArcKind::kBoundary) {
+    AppendRow(held.joinable, HeldEndRow(structure.arcs.front().face.leg, false));
+  }
+  if (structure.arcs.back().kind == ArcKind::kBoundary) {
+    AppendRow(held.joinable, HeldEndRow(structure.arcs.back().face.leg, true));
+  }
+  const auto on_arc = [&](const EndpointMultiplier& m) {
+    const Arc& arc = m.at_end ? structure.arcs.back() : structure.arcs.front();
+    return arc.kind == ArcKind::kBoundary && arc.face.leg == m.face.leg;
+  };
+  for (const EndpointMultiplier& m : verification.endpoint_multipliers) {
+    if (!on_arc(m) && m.value > kMultiplierSignTolerance * scale) {  // (arcs: held above)
+      AppendRow(held.cone, HeldEndRow(m.face.leg, m.at_end));
+    }
+  }
+  held.count = static_cast<int>(held.joinable.rows() + held.cone.rows());
+  return held;
+}
+
+Eigen::MatrixXd Stacked(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  Eigen::MatrixXd out(a.rows() + b.rows(), 10);
+  if (a.rows() > 0) out.topRows(a.rows()) = a;  // (blocks of empty matrices: UB)
+  if (b.rows() > 0) out.bottomRows(b.rows()) = b;
+  return out;
+}
+
+// What Q of (M8.3) is evaluated with: the segment matrices, the trivial fields' gauge and
+// the box's junction rows.
+struct JacobiSystem {
+  const std::vector<Matrix10>& segment_stms;
+  const Eigen::MatrixXd& trivial_start;
+  HeldLegs held;
+  Eigen::MatrixXd Response(const Eigen::MatrixXd& ends) const {
+    return SecondVariationResponse(segment_stms, trivial_start, ends, held);
+  }
+};
+
+// (M8.4), (M8.5), (M8.7): Q on the admissible variations V (within the ends Jacobi fields can
+// join, all of R¹⁰ unless trivial fields exist or a boundary arc holds an end), symmetry
+// directions removed.
+void MarginOnTangentSpace(const ArcStructure& structure, const Nodes& nodes,
+                          const Eigen::MatrixXd& rows, const HeldEndRows& held_ends,
+                          SecondOrder& result) {
   const ConjugateScan& scan = result.scan;
   Eigen::MatrixXd joinable_rows(scan.trivial, 10);  // ⟨λ(T), b⟩ − ⟨λ(0), a⟩ = 0
-  Eigen::MatrixXd all_rows = rows;
-  if (scan.trivial > 0) {  // (blocks of empty matrices are undefined behaviour)
+  if (scan.trivial > 0) {
     joinable_rows << -scan.trivial_start.transpose(), scan.trivial_end.transpose();
-    all_rows.conservativeResize(rows.rows() + scan.trivial, Eigen::NoChange);
-    all_rows.bottomRows(scan.trivial) = joinable_rows;
   }
+  joinable_rows = Stacked(joinable_rows, held_ends.joinable);
+  const Eigen::MatrixXd all_rows = Stacked(Stacked(rows, joinable_rows), held_ends.cone);
+  const JacobiSystem system{scan.segment_stms, scan.trivial_start, HeldLegs::Of(structure)};
   const Eigen::MatrixXd joinable = NullSpace(joinable_rows, 10);
-  const Eigen::MatrixXd q_joinable =
-      joinable.transpose() *
-      SecondVariationResponse(scan.segment_stms, scan.trivial_start, joinable);
+  const Eigen::MatrixXd q_joinable = joinable.transpose() * system.Response(joinable);
   if (!q_joinable.allFinite()) return;
   result.form_computed = true;
   result.asymmetry =
@@ -296,10 +386,9 @@ void MarginOnTangentSpace(const Nodes& nodes, const Eigen::MatrixXd& rows, Secon
   result.variations = static_cast<int>(tangent.cols());
   result.basis = tangent;
   if (tangent.cols() == 0) return;
-  result.form =
-      tangent.transpose() * SecondVariationResponse(scan.segment_stms, scan.trivial_start, tangent);
+  result.form = tangent.transpose() * system.Response(tangent);
   const Eigen::MatrixXd modes = ZeroModes(result.form, all_rows, tangent, scale,
-                                          SymmetryGenerators(nodes), result.symmetries);
+                                          SymmetryGenerators(structure, nodes), result.symmetries);
   result.quotiented = static_cast<int>(modes.cols());
   const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(tangent.cols(), tangent.cols());
   const Eigen::MatrixXd kept =
@@ -364,51 +453,133 @@ void DecideVerdict(double horizon, SecondOrder& result) {
   }
 }
 
-// One sub-step of the scan: Φ over it, a located sign change of f, the segment products.
+// One sub-step of the scan: its span, the Hamiltonian's legs, the shooting segment it belongs
+// to (−1 beyond T), and the arc a > 0 that begins with it (−1: none).
 struct ScanStep {
-  int index = 0;
-  double t1 = 0.0;
-  bool inside_horizon = true;  // the sub-step belongs to a shooting segment of [0, T]
-  bool ends_segment = false;
+  double t0 = 0.0, t1 = 0.0;
+  unsigned legs = hamiltonian::kAllLegs;
+  int segment = -1;
+  bool starts_segment = false, ends_segment = false;
+  int enters_arc = -1;
 };
 
-void RecordSample(const SubspaceState& state, double horizon, ConjugateScan& scan) {
+// Every shooting segment of [0, T] in `per_segment` equal sub-steps, then (one interior arc
+// only: beyond T the box would change the structure) sub-steps of the last length to scan_end.
+std::vector<ScanStep> PlanScan(const ArcStructure& structure, double horizon, double scan_end,
+                               int per_segment) {
+  std::vector<ScanStep> plan;
+  const std::vector<double> nodes = structure.NodeTimes(horizon);
+  for (int k = 0; k + 1 < static_cast<int>(nodes.size()); ++k) {
+    const int arc = structure.arc_of_segment(k);
+    const double step = (nodes[k + 1] - nodes[k]) / per_segment;
+    for (int j = 0; j < per_segment; ++j) {
+      ScanStep s;
+      s.t0 = nodes[k] + j * step;
+      s.t1 = j + 1 == per_segment ? nodes[k + 1] : nodes[k] + (j + 1) * step;
+      s.legs = structure.active_legs(arc);
+      s.segment = k;
+      s.starts_segment = j == 0;
+      s.ends_segment = j + 1 == per_segment;
+      s.enters_arc = (j == 0 && arc > 0 && structure.first_segment(arc) == k) ? arc : -1;
+      plan.push_back(s);
+    }
+  }
+  if (!structure.unconstrained() || plan.empty()) return plan;
+  const double step = plan.back().t1 - plan.back().t0;
+  for (double t = horizon; t < scan_end - 1e-9 * step;) {
+    ScanStep s;
+    s.t0 = t;
+    s.t1 = std::min(scan_end, t + step);
+    plan.push_back(s);
+    t = s.t1;
+  }
+  return plan;
+}
+
+// A junction at the start of arc a (M8.7): the leg of a boundary arc that ends is released
+// (the column (0, e_pθ) is an ordinary field from now on); the leg of a boundary arc that
+// begins is held: the fields keep δθ_i = 0 and gain the free jump (0, e_pθi), a trivial field
+// on the arc (p_θi does not enter the flow of B2). Lagrangian before, Lagrangian after.
+void EnterArc(const ArcStructure& structure, int a, SubspaceState& state) {
+  if (structure.arcs[a - 1].kind == ArcKind::kBoundary) state.trivial = 0;
+  if (structure.arcs[a].kind != ArcKind::kBoundary) return;
+  const int row = 3 + structure.arcs[a].face.leg;
+  const Eigen::Matrix<double, 1, 5> theta_row = state.y.row(row);
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 1, 5>> svd(theta_row, Eigen::ComputeFullV);
+  Subspace y;
+  y.col(0) = Vector10::Unit(5 + row);
+  y.rightCols<4>() = state.y * svd.matrixV().rightCols<4>();
+  Orthonormalize(y, state);
+  state.trivial = 1;
+}
+
+// After a junction the basis changed: its orientation is chosen so that f keeps the sign it
+// had before (no conjugate time sits on the junction), as soon as σ_min is resolved again.
+// Returns the sign still to be matched (0: none).
+int MatchOrientation(SubspaceState& state, int pending) {
+  if (pending == 0 || SigmaMin(state.y, state.trivial) < kResolvedSigma) return pending;
+  const double f = ConjugateFunction(state.y, state.sign, state.trivial);
+  if ((f < 0.0) != (pending < 0)) state.sign = -state.sign;
+  return 0;
+}
+
+void RecordSample(const SubspaceState& state, double horizon, bool global_trivial,
+                  ConjugateScan& scan) {
   scan.sample_times.push_back(state.t);
   scan.f.push_back(ConjugateFunction(state.y, state.sign, state.trivial));
   scan.sigma_min.push_back(SigmaMin(state.y, state.trivial));
-  if (state.trivial > 0) {
+  if (global_trivial) {
     scan.trivial_drift =
         std::max(scan.trivial_drift, state.y.topLeftCorner(5, state.trivial).norm());
   }
   if (std::abs(state.t - horizon) <= 1e-12 * horizon) scan.sigma_min_at_end = scan.sigma_min.back();
 }
 
-ConjugateScan ScanFrom(const ShootingProblem& problem, const Nodes& nodes,
-                       const SecondOrderOptions& options, const InitialBasis& basis,
-                       SubspaceFlow& flow) {
-  ConjugateScan scan;
-  scan.trivial = basis.trivial;
-  const int segments = static_cast<int>(nodes.cols()) - 1;
-  const int per_segment = std::max(1, options.substeps_per_segment);
-  const double step = problem.horizon / (segments * per_segment);
-  const double scan_end = std::max(problem.horizon, options.scan_horizon);
+// The initial fields δq(0) = 0, δp(0) = the basis directions; when the extremal starts on a
+// boundary arc of leg i, (0, e_pθi) comes first and is trivial on that arc.
+SubspaceState InitialState(const ArcStructure& structure, const Nodes& nodes,
+                           const InitialBasis& basis) {
   SubspaceState state;
   state.trivial = basis.trivial;
   state.z = nodes.col(0);
   state.y << Eigen::Matrix<double, 5, 5>::Zero(), basis.directions;
+  if (structure.arcs.front().kind == ArcKind::kBoundary) {
+    const int leg = 3 + structure.arcs.front().face.leg;
+    state.y.setZero();
+    state.y(5 + leg, 0) = 1.0;
+    for (int i = 0, c = 1; i < 5; ++i) {
+      if (i != leg) state.y(5 + i, c++) = 1.0;
+    }
+    state.trivial = 1;
+  }
+  return state;
+}
+
+ConjugateScan ScanFrom(const ShootingProblem& problem, const ArcStructure& structure,
+                       const Nodes& nodes, const SecondOrderOptions& options,
+                       const InitialBasis& basis, SubspaceFlow& flow) {
+  ConjugateScan scan;
+  scan.trivial = basis.trivial;
+  const int per_segment = std::max(1, options.substeps_per_segment);
+  const double scan_end = std::max(problem.horizon, options.scan_horizon);
+  SubspaceState state = InitialState(structure, nodes, basis);
   Eigen::Matrix<double, 10, Eigen::Dynamic> trivial_fields = state.y.leftCols(basis.trivial);
   scan.trivial_start = basis.directions.leftCols(basis.trivial);
   Matrix10 segment_stm = Matrix10::Identity();
-  const int steps = static_cast<int>(std::ceil(scan_end / step - 1e-9));
-  for (int i = 0; i < steps; ++i) {
-    const ScanStep at{i, std::min(scan_end, (i + 1) * step), i / per_segment < segments,
-                      (i + 1) % per_segment == 0};
+  int pending = 0;
+  for (const ScanStep& at : PlanScan(structure, problem.horizon, scan_end, per_segment)) {
+    if (at.enters_arc > 0) {
+      const bool resolved = !scan.sigma_min.empty() && scan.sigma_min.back() >= kResolvedSigma;
+      pending = resolved ? (scan.f.back() < 0.0 ? -1 : 1) : 0;
+      EnterArc(structure, at.enters_arc, state);
+      pending = MatchOrientation(state, pending);
+    }
     // On [0, T] every shooting segment starts again from its own node (the verified values);
     // beyond T the flow continues from z(T).
-    if (i % per_segment == 0 && at.inside_horizon) state.z = nodes.col(i / per_segment);
+    if (at.starts_segment) state.z = nodes.col(at.segment);
     Vector10 z = state.z;
     Matrix10 stm;
-    if (!flow.Step(state.t, at.t1, z, stm)) {
+    if (!flow.Step(state.t, at.t1, z, stm, at.legs)) {
       scan.message = flow.message();
       return scan;
     }
@@ -417,9 +588,12 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const Nodes& nodes,
     const double f1 = ConjugateFunction(y1, state.sign, state.trivial);
     // Near t = 0 the q-block vanishes to high order (σ_min ~ t⁵ for growth (2,3,5)): its sign is
     // rounding until σ_min is resolved; no conjugate time lies there (short arcs minimize).
-    const bool resolved = !scan.sigma_min.empty() && scan.sigma_min.back() >= kResolvedSigma;
-    if (resolved && (f0 < 0.0) != (f1 < 0.0)) scan.times.push_back(LocateRoot(flow, state, at.t1));
-    if (at.inside_horizon) {
+    const bool resolved =
+        pending == 0 && !scan.sigma_min.empty() && scan.sigma_min.back() >= kResolvedSigma;
+    if (resolved && (f0 < 0.0) != (f1 < 0.0)) {
+      scan.times.push_back(LocateRoot(flow, state, at.t1, at.legs));
+    }
+    if (at.segment >= 0) {
       segment_stm = stm * segment_stm;
       if (basis.trivial > 0) trivial_fields = stm * trivial_fields;
       if (at.ends_segment) {
@@ -430,7 +604,8 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const Nodes& nodes,
     Orthonormalize(y1, state);
     state.t = at.t1;
     state.z = z;
-    RecordSample(state, problem.horizon, scan);
+    pending = MatchOrientation(state, pending);
+    RecordSample(state, problem.horizon, basis.trivial > 0, scan);
   }
   // Blocks of an empty matrix offset a null pointer (undefined behaviour, clang's UBSan).
   if (basis.trivial > 0) scan.trivial_end = trivial_fields.bottomRows<5>();
@@ -469,41 +644,95 @@ const char* SecondOrderVerdictName(SecondOrderVerdict verdict) {
 
 ConjugateScan ScanConjugateTimes(const ShootingProblem& problem, const Nodes& nodes,
                                  const SecondOrderOptions& options) {
+  return ScanConjugateTimes(
+      problem, ArcStructure::SingleInterior(static_cast<int>(nodes.cols()) - 1), nodes, options);
+}
+
+ConjugateScan ScanConjugateTimes(const ShootingProblem& problem, const ArcStructure& structure,
+                                 const Nodes& nodes, const SecondOrderOptions& options) {
   SubspaceFlow flow(options);
-  const InitialBasis basis = TrivialCandidates(nodes, problem.horizon, flow);
-  ConjugateScan scan = ScanFrom(problem, nodes, options, basis, flow);
+  // Trivial fields along the whole extremal are looked for on one interior arc only (on a
+  // multi-arc extremal a field with δq ≡ 0 would have to annihilate both legs' fields on the
+  // interior arcs; the block system of (M8.3) is singular if one exists, and says so).
+  const InitialBasis basis =
+      structure.unconstrained() ? TrivialCandidates(nodes, problem.horizon, flow) : InitialBasis{};
+  ConjugateScan scan = ScanFrom(problem, structure, nodes, options, basis, flow);
   if (scan.integrated && scan.trivial > 0 && scan.trivial_drift > kTrivialFieldDrift) {
     // The candidates did not stay trivial: an ordinary extremal with a small singular value.
     InitialBasis plain = basis;
     plain.trivial = 0;
-    scan = ScanFrom(problem, nodes, options, plain, flow);
+    scan = ScanFrom(problem, structure, nodes, options, plain, flow);
   }
   return scan;
 }
 
-Eigen::MatrixXd SecondVariationResponse(const std::vector<Matrix10>& segment_stms,
-                                        const Eigen::MatrixXd& trivial_start,
-                                        const Eigen::MatrixXd& ends) {
+HeldLegs HeldLegs::Of(const ArcStructure& structure) {
+  HeldLegs held;
+  for (int a = 1; a < structure.arc_count(); ++a) {
+    if (structure.arcs[a].kind == ArcKind::kBoundary) {
+      held.entries.emplace_back(structure.first_segment(a), structure.arcs[a].face.leg);
+    }
+  }
+  if (structure.arcs.back().kind == ArcKind::kBoundary) {
+    held.final_leg = structure.arcs.back().face.leg;
+  }
+  return held;
+}
+
+namespace {
+
+// The rows of the Jacobi boundary-value problem's block system (M8.3, M8.7), in order:
+// continuity per segment, δθ_i = 0 at each held entry, the ends, the trivial fields' gauge.
+std::vector<Eigen::Triplet<double>> JacobiBlockEntries(const std::vector<Matrix10>& segment_stms,
+                                                       const Eigen::MatrixXd& trivial_start,
+                                                       const HeldLegs& held) {
   const int segments = static_cast<int>(segment_stms.size());
-  const int unknowns = 10 * (segments + 1);
+  const int fields = 10 * (segments + 1), held_count = static_cast<int>(held.entries.size());
   const int trivial = static_cast<int>(trivial_start.cols());
   std::vector<Eigen::Triplet<double>> entries;
-  entries.reserve(static_cast<std::size_t>(segments) * 110 + 10 + 5 * trivial);
-  for (int k = 0; k < segments; ++k) {  // J(t_{k+1}) − Φ_k J(t_k) = 0
+  entries.reserve(static_cast<std::size_t>(segments) * 110 + 20 * held_count + 10 + 5 * trivial);
+  for (int k = 0; k < segments; ++k) {  // J(t_{k+1}) − Φ_k (J(t_k) + ν e_pθ) = 0
     for (int i = 0; i < 10; ++i) {
       entries.emplace_back(10 * k + i, 10 * (k + 1) + i, 1.0);
       for (int j = 0; j < 10; ++j)
         entries.emplace_back(10 * k + i, 10 * k + j, -segment_stms[k](i, j));
     }
   }
-  const int ends_row = 10 * segments;
+  for (int e = 0; e < held_count; ++e) {  // the free jump ν_e of δp_θ, and δθ = 0 at entry
+    const auto [node, leg] = held.entries[e];
+    for (int i = 0; i < 10; ++i)
+      entries.emplace_back(10 * node + i, fields + e, -segment_stms[node](i, 8 + leg));
+    entries.emplace_back(10 * segments + e, 10 * node + 3 + leg, 1.0);
+  }
+  const int ends_row = 10 * segments + held_count;
   for (int i = 0; i < 5; ++i) {
-    entries.emplace_back(ends_row + i, i, 1.0);                      // δq(0) = a
-    entries.emplace_back(ends_row + 5 + i, 10 * segments + i, 1.0);  // δq(T) = b
+    entries.emplace_back(ends_row + i, i, 1.0);  // δq(0) = a
+    // δq(T) = b; a boundary arc at T already holds δθ = 0 there, and the jump entering it
+    // moves nothing but δp_θ on it: that row becomes the gauge ν = 0 (δp_θ(0) = 0 when the
+    // arc is the whole horizon).
+    if (held.final_leg >= 0 && i == 3 + held.final_leg) {
+      const int gauge = held_count > 0 ? fields + held_count - 1 : 8 + held.final_leg;
+      entries.emplace_back(ends_row + 5 + i, gauge, 1.0);
+    } else {
+      entries.emplace_back(ends_row + 5 + i, 10 * segments + i, 1.0);
+    }
   }
   for (int j = 0; j < trivial; ++j) {  // gauge: no trivial field in δp(0)
-    for (int i = 0; i < 5; ++i) entries.emplace_back(unknowns + j, 5 + i, trivial_start(i, j));
+    for (int i = 0; i < 5; ++i) entries.emplace_back(ends_row + 10 + j, 5 + i, trivial_start(i, j));
   }
+  return entries;
+}
+
+}  // namespace
+
+Eigen::MatrixXd SecondVariationResponse(const std::vector<Matrix10>& segment_stms,
+                                        const Eigen::MatrixXd& trivial_start,
+                                        const Eigen::MatrixXd& ends, const HeldLegs& held) {
+  const int segments = static_cast<int>(segment_stms.size());
+  const int held_count = static_cast<int>(held.entries.size());
+  const int unknowns = 10 * (segments + 1) + held_count;
+  const int trivial = static_cast<int>(trivial_start.cols());
+  const auto entries = JacobiBlockEntries(segment_stms, trivial_start, held);
   Eigen::SparseMatrix<double> block_system(unknowns + trivial, unknowns);
   block_system.setFromTriplets(entries.begin(), entries.end());
   block_system.makeCompressed();
@@ -511,11 +740,13 @@ Eigen::MatrixXd SecondVariationResponse(const std::vector<Matrix10>& segment_stm
   Eigen::MatrixXd response =
       Eigen::MatrixXd::Constant(10, ends.cols(), std::numeric_limits<double>::quiet_NaN());
   if (qr.info() != Eigen::Success || qr.rank() < unknowns) return response;
+  const int ends_row = 10 * segments + held_count;
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns + trivial, ends.cols());
   rhs.middleRows(ends_row, 10) = ends;
+  if (held.final_leg >= 0) rhs.row(ends_row + 8 + held.final_leg).setZero();  // the gauge row
   const Eigen::MatrixXd fields = qr.solve(rhs);
   // Column j: the Jacobi field with (a, b) = ends_j; Q (a, b) = 2 (−δp(0), δp(T)) by (M8.1),
-  // (M8.3).
+  // (M8.3); the jumps add ν·δθ = 0 at the held entries (M8.7).
   response.topRows<5>() = -2.0 * fields.middleRows(5, 5);
   response.bottomRows<5>() = 2.0 * fields.middleRows(10 * segments + 5, 5);
   return response;
@@ -525,22 +756,53 @@ Eigen::MatrixXd SecondVariationResponse(const std::vector<Matrix10>& segment_stm
 
 namespace nauplius::shooting {
 
+namespace {
+
+// (M8.7) holds for a strictly active constraint: η > 0 on every boundary arc. Where η
+// vanishes the cone is one-sided there, and a positive Q on δθ_i ≡ 0 certifies nothing; a
+// negative one still shows a descent direction.
+void RequireStrictComplementarity(const Verification& verification, double scale,
+                                  SecondOrder& result) {
+  for (const ArcMultiplier& m : verification.arc_multipliers) {
+    if (m.eta_min > kMultiplierSignTolerance * scale) continue;
+    if (result.verdict == SecondOrderVerdict::kLocalMin) {
+      result.verdict = SecondOrderVerdict::kDegenerate;
+      result.reason += fmt::format(
+          "; η reaches {:.3g} on the boundary arc {} (t in [{:.6g}, {:.6g}]): the constraint is "
+          "only weakly active there, where δθ ≡ 0 does not decide",
+          m.eta_min, m.face.name(), m.t0, m.t1);
+    }
+    return;
+  }
+}
+
+std::string HeldDescription(const SecondOrder& result) {
+  if (result.held_arcs == 0 && result.held_ends == 0) return "";
+  return fmt::format("critical cone: δθ ≡ 0 on {} boundary arc(s), δθ = 0 at {} held end(s); ",
+                     result.held_arcs, result.held_ends);
+}
+
+}  // namespace
+
 SecondOrder AnalyzeSecondOrder(const ShootingProblem& problem, const Extremal& extremal,
                                const SecondOrderOptions& options) {
   SecondOrder result;
   const Eigen::MatrixXd rows = BoundaryTangentRows(problem.bc);
   result.test = TestFor(rows);
-  if (!extremal.structure.unconstrained()) {
-    result.reason = "boundary arcs or pinned ends (the box): not analyzed";
-    return result;
-  }
   if (!extremal.converged()) {
     result.reason = "the extremal is not verified";
     return result;
   }
+  const ArcStructure& structure = extremal.structure;
+  const double scale = std::max(1.0, extremal.nodes.bottomRows<5>().cwiseAbs().maxCoeff());
+  const HeldEndRows held_ends = HeldEnds(structure, extremal.verification, scale);
+  for (const Arc& arc : structure.arcs) result.held_arcs += arc.kind == ArcKind::kBoundary;
+  result.held_ends = held_ends.count;
   ShootingProblem own = problem;
   own.segments = static_cast<int>(extremal.nodes.cols()) - 1;
-  result.scan = ScanConjugateTimes(own, extremal.nodes, options);
+  SecondOrderOptions scan_options = options;
+  if (!structure.unconstrained()) scan_options.scan_horizon = 0.0;
+  result.scan = ScanConjugateTimes(own, structure, extremal.nodes, scan_options);
   if (!result.scan.integrated) {
     result.reason = result.scan.message;
     return result;
@@ -548,8 +810,12 @@ SecondOrder AnalyzeSecondOrder(const ShootingProblem& problem, const Extremal& e
   if (!result.scan.times.empty()) result.first_conjugate_time = result.scan.times.front();
   const bool conjugate_on_horizon =
       result.first_conjugate_time && *result.first_conjugate_time <= problem.horizon * (1 + 1e-8);
-  if (!conjugate_on_horizon) MarginOnTangentSpace(extremal.nodes, rows, result);
+  if (!conjugate_on_horizon) {
+    MarginOnTangentSpace(structure, extremal.nodes, rows, held_ends, result);
+  }
   DecideVerdict(problem.horizon, result);
+  result.reason = HeldDescription(result) + result.reason;
+  RequireStrictComplementarity(extremal.verification, scale, result);
   return result;
 }
 

@@ -3,15 +3,19 @@
 // as a re-orthonormalized Lagrangian subspace (M8.2), then — when no conjugate time lies in
 // (0, T] — the reduced second variation Q(δq(0), δq(T)) of (M8.3) on the tangent space of the
 // boundary conditions (M8.4), with the exact symmetry directions quotiented out, and its
-// smallest eigenvalue (M8.5). Extremals with boundary arcs or pinned ends are not analyzed.
+// smallest eigenvalue (M8.5). Extremals with boundary arcs or legs pinned at an end (the box,
+// docs/box.md) are analyzed on the critical cone of (M8.7): δθ_i ≡ 0 on every boundary arc of
+// leg i, δθ_i = 0 at an end whose multiplier is positive.
 #pragma once
 
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nauplius/core/stop_token.h"
+#include "nauplius/shooting/problem/arc_structure.h"
 #include "nauplius/shooting/problem/shooting_problem.h"
 #include "nauplius/shooting/solver/extremal.h"
 
@@ -70,6 +74,10 @@ struct ConjugateScan {
 
 struct SecondOrder {
   SecondOrderTest test = SecondOrderTest::kConjugate;
+  // (M8.7) for extremals with the box: boundary arcs on which δθ_i ≡ 0, and ends where
+  // δθ_i = 0 because the endpoint multiplier is positive.
+  int held_arcs = 0;
+  int held_ends = 0;
   SecondOrderVerdict verdict = SecondOrderVerdict::kNotAnalyzed;
   std::string reason;
   std::optional<double> first_conjugate_time;
@@ -88,14 +96,27 @@ struct SecondOrder {
 SecondOrder AnalyzeSecondOrder(const ShootingProblem& problem, const Extremal& extremal,
                                const SecondOrderOptions& options = {});
 
-// The pieces, for tests and `nauplius analyze`. nodes: a verified single-arc extremal.
+// Where the box holds the Jacobi fields of a multi-arc extremal (M8.7): the node that starts
+// each boundary arc inside (0, T) with its leg (δθ_leg = 0 there, δp_θleg jumps freely), and
+// the leg of a boundary arc that ends the horizon (−1: none). Empty for one interior arc.
+struct HeldLegs {
+  std::vector<std::pair<int, int>> entries;  // (node, leg)
+  int final_leg = -1;
+  static HeldLegs Of(const ArcStructure& structure);
+};
+
+// The pieces, for tests and `nauplius analyze`. nodes: a verified extremal of `structure`
+// (node k at structure.NodeTimes()[k]); on boundary arcs the flow of that arc's Hamiltonian.
 ConjugateScan ScanConjugateTimes(const ShootingProblem& problem, const Nodes& nodes,
                                  const SecondOrderOptions& options);
+ConjugateScan ScanConjugateTimes(const ShootingProblem& problem, const ArcStructure& structure,
+                                 const Nodes& nodes, const SecondOrderOptions& options);
 // Q·(a, b) of (M8.3) for each column (a, b) of `ends` (10 × m; ends that Jacobi fields can
 // join), from the segment matrices Φ_k of consecutive segments; trivial_start: the p-parts of
-// the trivial fields at 0 (5 × k), gauged out. NaN when the block system is singular.
+// the trivial fields at 0 (5 × k), gauged out; held: the junction rows of (M8.7). NaN when
+// the block system is singular.
 Eigen::MatrixXd SecondVariationResponse(
     const std::vector<Eigen::Matrix<double, 10, 10>>& segment_stms,
-    const Eigen::MatrixXd& trivial_start, const Eigen::MatrixXd& ends);
+    const Eigen::MatrixXd& trivial_start, const Eigen::MatrixXd& ends, const HeldLegs& held = {});
 
 }  // namespace nauplius::shooting

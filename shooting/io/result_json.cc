@@ -126,6 +126,8 @@ nlohmann::json SecondOrderJson(const SecondOrder& so) {
                         {"quotiented", so.quotiented},
                         {"symmetries", so.symmetries},
                         {"corank", so.scan.trivial},
+                        {"held_arcs", so.held_arcs},
+                        {"held_ends", so.held_ends},
                         {"sigma_min_at_T", so.scan.sigma_min_at_end},
                         {"asymmetry", so.asymmetry}};
   doc["first_conjugate_time"] =

@@ -297,6 +297,12 @@ def test_rotation_with_the_box_is_a_verified_multi_arc_extremal(rotation_box):
     assert any(arc["kind"] == "boundary" for arc in document["arcs"])
     assert all(m["eta_min"] >= 0 for m in document["multipliers"]["boundary_arcs"])
     assert all(m["value"] >= 0 for m in document["multipliers"]["endpoints"])
+    # Its second-order verdict on the box's critical cone (docs/methods.md (M8.7)): δθ ≡ 0 on
+    # every boundary arc, δθ = 0 at each end face (both legs start and end on faces here).
+    so = e.second_order
+    assert so["verdict"] == "local_min", so["reason"]
+    assert so["held_arcs"] == sum(arc["kind"] == "boundary" for arc in document["arcs"])
+    assert so["held_ends"] == len(document["end_faces"]) == 4
     # The figure marks boundary arcs (thick orange in the leg plane and the leg angles): the
     # samples it marks are those with a leg on a face of the box — on θ₁(t) those of θ₁.
     from nauplius._plot import boundary_samples

@@ -155,6 +155,8 @@ struct DirectSecondOrder {
   int negative = 0;
   int quotiented = 0;
   double kkt_residual = 0.0;
+  double held_multiplier = 0.0;  // the smallest multiplier of a held node (≥ 0 at a KKT point)
+  int held = 0;
 };
 
 // An orthonormal basis of the null space of `a` (rows: constraints).
@@ -164,6 +166,51 @@ Eigen::MatrixXd NullSpace(const Eigen::MatrixXd& a) {
   const double largest = svd.singularValues().size() ? svd.singularValues()[0] : 0.0;
   const int rank = int((svd.singularValues().array() > 1e-10 * largest).count());
   return svd.matrixV().rightCols(a.cols() - rank);
+}
+
+// With the box (docs/methods.md (M8.7)): the transcription's own active set — the nodes where
+// the interior-point solution of the box transcription (started from the extremal sampled at
+// the grid, moved 1e-6 inside the box) rests on a face with a multiplier above 1e-6 — held
+// there by equality constraints θ_leg = bound, and the start of the Newton iteration: that
+// solution. Nodes with a vanishing multiplier are left free (a half-space, on which the
+// quadratic form has the sign it has on the whole space). Reading the active set off the
+// extremal instead is wrong by up to a node at each junction: measured on the rotation, the
+// smallest eigenvalue then converges only like h and has the wrong sign at N = 200 and 400.
+struct HeldNode {
+  int node = 0;
+  int leg = 0;
+  double bound = 0.0;
+  double inward = 1.0;  // +1 at a lower bound
+};
+
+std::vector<HeldNode> DiscreteActiveSet(const ShootingProblem& problem, int intervals,
+                                        Eigen::VectorXd& v) {
+  std::vector<HeldNode> held;
+  Eigen::MatrixXd theta(2, intervals + 1);
+  for (int k = 0; k <= intervals; ++k) {
+    theta(0, k) = std::clamp(v[2 * k], 1e-6, std::numbers::pi - 1e-6);
+    theta(1, k) = std::clamp(v[2 * k + 1], std::numbers::pi + 1e-6, 2 * std::numbers::pi - 1e-6);
+  }
+  DirectOptions options;
+  options.intervals = intervals;
+  options.box = true;
+  options.method = DirectMethod::kInteriorPoint;
+  options.max_iterations = 500;
+  const DirectSolution direct = SolveDirect(problem, theta, v.tail<3>(), options);
+  EXPECT_TRUE(direct.converged) << "the box transcription at N = " << intervals;
+  for (int k = 0; k <= intervals; ++k) {
+    for (int leg = 0; leg < 2; ++leg) {
+      v[2 * k + leg] = direct.q(3 + leg, k);
+      if (direct.on_face(leg, k) && std::abs(direct.bound_multipliers(leg, k)) > 1e-6) {
+        const double lower = leg == 0 ? 0.0 : std::numbers::pi;
+        const bool at_lower = std::abs(direct.q(3 + leg, k) - lower) < 1e-3;
+        held.push_back(
+            {k, leg, at_lower ? lower : lower + std::numbers::pi, at_lower ? 1.0 : -1.0});
+      }
+    }
+  }
+  v.tail<3>() = direct.q.col(0).head<3>();
+  return held;
 }
 
 DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Extremal& extremal,
@@ -188,7 +235,10 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
   for (int r = 0; r < 10; ++r) {
     if (!system.transversality[r]) rows.push_back(r);
   }
-  const int m = int(rows.size());
+  const std::vector<HeldNode> held = extremal.structure.unconstrained()
+                                         ? std::vector<HeldNode>{}
+                                         : DiscreteActiveSet(problem, intervals, v);
+  const int m = int(rows.size() + held.size());
   Eigen::MatrixXd energy = Eigen::MatrixXd::Zero(n, n), metric = Eigen::MatrixXd::Identity(n, n);
   for (int k = 0; k < intervals; ++k) {
     for (int leg = 0; leg < 2; ++leg) {
@@ -201,7 +251,8 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
   auto linearize = [&](const Eigen::VectorXd& lambda, Eigen::VectorXd& c, Eigen::MatrixXd& jac,
                        Eigen::MatrixXd& hessian) {
     Eigen::Vector3d nu = Eigen::Vector3d::Zero();
-    for (int i = 0; i < m; ++i) nu += lambda[i] * system.end.row(rows[i]).head<3>().transpose();
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      nu += lambda[i] * system.end.row(rows[i]).head<3>().transpose();
     const FinalPoseDerivatives end = FinalPoseWithDerivatives(v, problem.horizon, nu);
     Eigen::MatrixXd start_q = Eigen::MatrixXd::Zero(5, n), end_q = Eigen::MatrixXd::Zero(5, n);
     for (int i = 0; i < 3; ++i) start_q(i, pose + i) = 1.0;
@@ -214,11 +265,16 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
     q0 << v.tail<3>(), v[0], v[1];
     qT << end.pose, v[2 * intervals], v[2 * intervals + 1];
     c.resize(m);
-    jac.resize(m, n);
-    for (int i = 0; i < m; ++i) {
+    jac.setZero(m, n);
+    for (std::size_t i = 0; i < rows.size(); ++i) {
       const auto a = system.start.row(rows[i]).head<5>(), b = system.end.row(rows[i]).head<5>();
       c[i] = a.dot(q0) + b.dot(qT) - system.rhs[rows[i]];
       jac.row(i) = a * start_q + b * end_q;
+    }
+    for (std::size_t j = 0; j < held.size(); ++j) {  // θ_leg,k = bound
+      const int unknown = 2 * held[j].node + held[j].leg, i = int(rows.size() + j);
+      c[i] = v[unknown] - held[j].bound;
+      jac(i, unknown) = 1.0;
     }
     hessian = energy + end.hessian;
   };
@@ -248,6 +304,11 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
     lambda += step.tail(m);
   }
   linearize(lambda, c, jac, hessian);
+  out.held = int(held.size());
+  out.held_multiplier = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 0; j < held.size(); ++j) {
+    out.held_multiplier = std::min(out.held_multiplier, -held[j].inward * lambda[rows.size() + j]);
+  }
   // The symmetries {B^c R^τ} of docs/model.md §2 — the body-label shift (φ + c, θ − c) and
   // the rotation about the origin (φ + τ, (x0, y0) rotated) — are exact in the transcription
   // (its pose depends on θ + φ only, and rotates with the plane). A combination the boundary
@@ -292,6 +353,7 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
     values.push_back(eigen.eigenvalues()[i]);
   }
   out.smallest = *std::min_element(values.begin(), values.end());
+
   out.nearest_zero = std::abs(values.front());
   for (double value : values) {
     out.nearest_zero = std::min(out.nearest_zero, std::abs(value));
@@ -305,17 +367,23 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
 // less than a tenth of itself from 200 to 400) and no zero mode is left unexplained.
 void ExpectReducedHessianAgrees(const ShootingProblem& problem, const Extremal& extremal,
                                 SecondOrderVerdict verdict, const std::string& what) {
+  // With the box the grid resolves each junction to one interval: the smallest eigenvalue
+  // converges like h, not h² (measured on the rotation: 0.355 at N = 200, 0.242 at 400).
+  const double convergence = extremal.structure.unconstrained() ? 0.1 : 0.5;
   const DirectSecondOrder coarse = DirectReducedHessian(problem, extremal, 200);
   const DirectSecondOrder fine = DirectReducedHessian(problem, extremal, 400);
   std::cout << fmt::format(
                    "{}: reduced Hessian smallest {:.6g} (N 200) {:.6g} (N 400), {} negative, "
-                   "nearest zero {:.3g}, KKT residual {:.2e}, quotiented {}\n",
+                   "nearest zero {:.3g}, KKT residual {:.2e}, quotiented {}, held {}\n",
                    what, coarse.smallest, fine.smallest, fine.negative, fine.nearest_zero,
-                   fine.kkt_residual, fine.quotiented)
+                   fine.kkt_residual, fine.quotiented, fine.held)
             << fmt::format("   [coarse: residual {:.2e}, quotiented {}, negative {}]\n",
                            coarse.kkt_residual, coarse.quotiented, coarse.negative);
   EXPECT_LT(fine.kkt_residual, 1e-8) << what;
-  EXPECT_NEAR(coarse.smallest, fine.smallest, 0.1 * std::abs(fine.smallest)) << what;
+  EXPECT_NEAR(coarse.smallest, fine.smallest, convergence * std::abs(fine.smallest)) << what;
+  if (fine.held > 0) {
+    EXPECT_GT(fine.held_multiplier, 0.0) << what << ": not a KKT point of the box";
+  }
   EXPECT_GT(fine.nearest_zero, 1e-3 * std::abs(fine.smallest)) << what << ": a zero mode";
   if (verdict == SecondOrderVerdict::kNotMin) {
     EXPECT_GE(fine.negative, 1) << what;
@@ -635,6 +703,163 @@ TEST(ElasticaFitTest, ExtremalCurvatureMatchesFiniteDifferencesOfThePath) {
     const std::vector<PathPoint> path = ExtremalPath({t - h, t, t + h}, {zm, z, zp});
     EXPECT_NEAR(path[1].curvature, kappa, 1e-4 * std::max(1.0, std::abs(kappa))) << t;
   }
+}
+
+}  // namespace
+}  // namespace nauplius::shooting
+
+// Extremals with the box (docs/methods.md (M8.7)): the second variation on the critical cone
+// against the energies of re-solved multi-arc problems, held ends against the same ends fixed
+// by the boundary conditions, and the verdicts against the transcription with its active set.
+namespace nauplius::shooting {
+namespace {
+
+struct BoxProblem {
+  ShootingProblem problem;
+  Extremal extremal;
+};
+
+BoxProblem SolveWithTheBox(const std::string& bc) {
+  BoxProblem b{ShootingProblem{BoundaryConditions::Parse(bc)}, {}};
+  GlobalSearchOptions options;
+  options.extremal.verification.require_box = true;
+  const GlobalSearchResult found = FindExtremals(b.problem, options);
+  EXPECT_FALSE(found.extremals.empty()) << bc;
+  if (!found.extremals.empty()) b.extremal = found.extremals.front();
+  return b;
+}
+
+// The lowest interior-point energy (N = 200, the box as bounds) from three copies of the
+// extremal perturbed by 1e-2 and moved 1e-6 inside the box, against the extremal's: a saddle
+// lets it descend clearly below; from a minimum it comes back (within its discretization error).
+void ExpectBoxDescentAgrees(const ShootingProblem& problem, const Extremal& extremal,
+                            SecondOrderVerdict verdict, const std::string& what) {
+  DirectOptions options;
+  options.intervals = 200;
+  options.box = true;
+  options.method = DirectMethod::kInteriorPoint;
+  options.max_iterations = 500;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (unsigned seed : {1u, 2u, 3u}) {
+    Eigen::MatrixXd theta = PerturbedLegPath(extremal, problem.horizon, options.intervals, seed);
+    theta.row(0) = theta.row(0).cwiseMax(1e-6).cwiseMin(std::numbers::pi - 1e-6);
+    theta.row(1) =
+        theta.row(1).cwiseMax(std::numbers::pi + 1e-6).cwiseMin(2 * std::numbers::pi - 1e-6);
+    const DirectSolution direct =
+        SolveDirect(problem, theta, extremal.nodes.col(0).head<3>(), options);
+    if (direct.feasible) lowest = std::min(lowest, direct.energy);
+  }
+  ASSERT_TRUE(std::isfinite(lowest)) << what << ": no feasible direct solution";
+  const double relative = (lowest - extremal.energy()) / extremal.energy();
+  std::cout << fmt::format("{}: descent from 1e-2 ends {:.3e} relative to the extremal\n", what,
+                           relative);
+  if (verdict == SecondOrderVerdict::kNotMin) {
+    EXPECT_LT(relative, -1e-2) << what << ": the direct method did not descend";
+  } else {
+    EXPECT_GT(relative, -2e-3) << what << ": the direct method descended below a local minimum";
+  }
+}
+
+TEST(BoxSecondOrderTest, SecondVariationMatchesEnergiesOfReSolvedMultiArcProblems) {
+  // The rotation with the box (six boundary arcs, both legs held at both ends): Q(a, b) of
+  // (M8.3) with the junction rows of (M8.7) against second differences of the energies of the
+  // fixed-end problems through q(0) + εa, q(T) + εb with the same arcs (their junction times
+  // move), each solved by the multi-arc shooting; a, b random with δθ = 0 at the held ends.
+  const BoxProblem rotation = SolveWithTheBox("phi(0)=0, phi(T)=pi");
+  const Extremal& e = rotation.extremal;
+  ASSERT_TRUE(e.converged());
+  ASSERT_GE(e.structure.arc_count(), 3);
+  const SecondOrder so = AnalyzeSecondOrder(rotation.problem, e);
+  ASSERT_TRUE(so.scan.integrated);
+  EXPECT_EQ(so.held_ends, 4);
+  ArcStructure fixed_structure = e.structure;
+  fixed_structure.end_faces.clear();  // the boundary conditions fix θ at both ends
+  ExtremalOptions options;
+  options.verification.require_box = true;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const Vector10 z0 = e.nodes.col(0), zT = e.nodes.col(e.nodes.cols() - 1);
+  for (int trial = 0; trial < 2; ++trial) {
+    Vector10 ends = Vector10::Zero();
+    for (int c : {0, 1, 2, 5, 6, 7}) ends[c] = normal(rng);
+    ends.normalize();
+    const double predicted =
+        ends.dot(SecondVariationResponse(so.scan.segment_stms, so.scan.trivial_start, ends,
+                                         HeldLegs::Of(e.structure))
+                     .col(0));
+    const double gradient =
+        2 * (zT.tail<5>().dot(ends.tail<5>()) - z0.tail<5>().dot(ends.head<5>()));
+    const double eps = 1e-2;
+    double energy[3];
+    for (int s = -1; s <= 1; ++s) {
+      Vector10 start = z0, end = zT;
+      start.head<5>() += s * eps * ends.head<5>();
+      end.head<5>() += s * eps * ends.tail<5>();
+      ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(start, end)),
+                            rotation.problem.horizon, int(e.nodes.cols()) - 1};
+      const Extremal re = SolveExtremal(fixed, fixed_structure, e.nodes, options);
+      ASSERT_TRUE(re.converged()) << trial << " " << s;
+      energy[s + 1] = re.energy();
+    }
+    const double second = (energy[2] - 2 * energy[1] + energy[0]) / (eps * eps);
+    const double first = (energy[2] - energy[0]) / (2 * eps);
+    // Without the junction rows (the boundary arcs' leg treated as free) Q is another number:
+    // the rows are what the energies measure.
+    const double unheld =
+        ends.dot(SecondVariationResponse(so.scan.segment_stms, so.scan.trivial_start, ends).col(0));
+    std::cout << fmt::format(
+        "trial {}: Q {:.8g} (without the junction rows {:.6g}), second difference {:.8g}; "
+        "gradient {:.8g}, first difference {:.8g}\n",
+        trial, predicted, unheld, second, gradient, first);
+    EXPECT_GT(std::abs(unheld - second), 0.05 * std::abs(second)) << trial;
+    EXPECT_NEAR(second, predicted, 2e-3 * std::abs(predicted) + 1e-3) << trial;
+    EXPECT_NEAR(first, gradient, 1e-3 * std::abs(gradient) + 1e-6) << trial;
+  }
+}
+
+TEST(BoxSecondOrderTest, HeldEndsGiveTheVerdictOfTheSameEndsFixedByTheBoundaryConditions) {
+  // An extremal inside the box whose free leg angles end on faces (positive multipliers):
+  // the critical cone holds δθ = 0 there (M8.7). The same extremal of the problem that fixes
+  // those angles in its boundary conditions (no box, the single-arc path of (M8.4)) must have
+  // the same admissible variations and margin.
+  const BoxProblem b = SolveWithTheBox("phi(0)=0, phi(T)=2.11");
+  ASSERT_TRUE(b.extremal.converged());
+  const SecondOrder boxed = AnalyzeSecondOrder(b.problem, b.extremal);
+  ASSERT_GT(boxed.held_ends, 0);
+  std::string text = "phi(0)=0, phi(T)=2.11";
+  for (const EndFace& end : b.extremal.structure.end_faces) {
+    text += fmt::format(", theta{}({})={:.17g}", end.face.leg + 1, end.at_end ? "T" : "0",
+                        end.face.bound());
+  }
+  ShootingProblem pinned{BoundaryConditions::Parse(text)};
+  ExtremalOptions options;
+  const Extremal same = VerifyNodes(pinned, b.extremal.nodes, options);
+  ASSERT_TRUE(same.converged()) << text;
+  const SecondOrder fixed = AnalyzeSecondOrder(pinned, same);
+  EXPECT_EQ(boxed.verdict, fixed.verdict);
+  EXPECT_EQ(boxed.variations, fixed.variations);
+  ASSERT_TRUE(boxed.margin && fixed.margin);
+  EXPECT_NEAR(*boxed.margin, *fixed.margin, 1e-8 * std::abs(*fixed.margin)) << boxed.reason;
+}
+
+TEST(BoxSecondOrderTest, VerdictsAgreeWithTheTranscriptionOnItsActiveSet) {
+  // Box extremals of three families: the verdict against the inertia of the transcription's
+  // reduced Hessian at N = 200 and 400 with the nodes on the extremal's boundary arcs and held
+  // ends fixed on their faces (the active set), and against descent of the interior-point
+  // transcription from the extremal perturbed by 1e-2 (it never leaves the box).
+  int analyzed = 0;
+  for (const char* bc :
+       {"phi(0)=0, phi(T)=pi", "phi(0)=0, phi(T)=2.5", "x(T)=0.5, y(T)=-0.5, phi(T)=1.5"}) {
+    const BoxProblem b = SolveWithTheBox(bc);
+    if (!b.extremal.converged()) continue;
+    const SecondOrder so = AnalyzeSecondOrder(b.problem, b.extremal);
+    EXPECT_NE(so.verdict, SecondOrderVerdict::kNotAnalyzed) << bc;
+    EXPECT_GT(so.held_arcs + so.held_ends, 0) << bc;
+    ExpectReducedHessianAgrees(b.problem, b.extremal, so.verdict, bc);
+    ExpectBoxDescentAgrees(b.problem, b.extremal, so.verdict, bc);
+    ++analyzed;
+  }
+  EXPECT_EQ(analyzed, 3);
 }
 
 }  // namespace

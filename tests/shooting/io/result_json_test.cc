@@ -13,7 +13,8 @@ namespace nauplius::shooting {
 namespace {
 
 BoxCandidate Candidate(std::string label, std::vector<double> energies, bool converged) {
-  BoxCandidate c{std::move(label)};
+  BoxCandidate c;
+  c.label = std::move(label);
   for (std::size_t i = 0; i < energies.size(); ++i) c.intervals.push_back(100 << i);
   c.direct_energies = std::move(energies);
   c.attempts = {{"interior", converged ? "converged" : "H drift 4.51e-07 > 1e-08"}};

@@ -351,7 +351,9 @@ TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
     const DirectSolution n200 = Refined(problem, n100);
     const DirectSolution n400 = n200.converged ? Refined(problem, n200) : DirectSolution{};
     for (const DirectSolution* d : {&n100, &n200, &n400}) {
-      if (d->converged) EXPECT_LE(best.energy(), d->energy * (1 + 1e-9)) << laps << " laps";
+      if (d->converged) {
+        EXPECT_LE(best.energy(), d->energy * (1 + 1e-9)) << laps << " laps";
+      }
     }
     if (!n400.converged) continue;
     ++chains;

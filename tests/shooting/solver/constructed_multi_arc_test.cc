@@ -19,6 +19,7 @@
 
 #include "nauplius/core/swimmer_model.h"
 #include "nauplius/hamiltonian/normal_flow.h"
+#include "nauplius/shooting/analysis/second_order.h"
 #include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::shooting {
@@ -51,7 +52,9 @@ Vector10 StateAt(const Vector10& z_entry, double entry, double t) {
   Eigen::VectorXd z = z_entry;
   const bool on_face = t >= entry;
   hamiltonian::NormalFlow flow = Flow(on_face ? kFreeLeg2 : hamiltonian::kAllLegs);
-  if (t != entry) EXPECT_TRUE(flow.Propagate(entry, t, z).ok());
+  if (t != entry) {
+    EXPECT_TRUE(flow.Propagate(entry, t, z).ok());
+  }
   return on_face ? WithLegMomentumZero(z) : Vector10(z);
 }
 
@@ -177,6 +180,36 @@ TEST(ConstructedMultiArcTest, InteriorArcIntoAFaceThenABoundaryArcIsRecovered) {
   EXPECT_LE((e.nodes.bottomRows(5) - nodes.bottomRows(5)).cwiseAbs().maxCoeff(), 1e-4);
   ASSERT_EQ(e.verification.arc_multipliers.size(), 1u);
   EXPECT_GT(e.verification.arc_multipliers[0].eta_min, 0.0);
+}
+
+TEST(ConstructedMultiArcTest, ShortExtremalIntoAFaceIsALocalMinimumOnTheCriticalCone) {
+  // The constructed extremal (an entry into θ1 = 0, then the boundary arc to T, θ1(T) free on
+  // the face) through the second-order test of docs/methods.md (M8.7): the scan's reduction at
+  // the entry, the arc's trivial field, the gauge of the arc at T. Short extremals minimize
+  // (T = 1.8: σ_min of ∂q(T)/∂p(0) is 1.5e-7, far from a conjugate time), so the verdict must
+  // be local_min with no conjugate time. (Second differences of re-solved energies, as for the
+  // rotation in BoxSecondOrderTest, fail here for the same reason: the fixed-end shooting
+  // Jacobian has condition 3e8 — exact to 1.5e-9 against finite differences — and a 1e-3
+  // change of the ends stalls it at 2e-8.)
+  const std::optional<Construction> found = DrawInteriorThenBoundary();
+  ASSERT_TRUE(found.has_value());
+  const Construction& c = *found;
+  ArcStructure exact;
+  exact.arcs = {Arc{ArcKind::kInterior, Face{}, 6}, Arc{ArcKind::kBoundary, kFace, 5}};
+  exact.junctions = {c.entry};
+  ShootingProblem problem{BoundaryConditions::Parse(
+      FixedEnds(StateAt(c.entry_state, c.entry, 0.0), StateAt(c.entry_state, c.entry, c.horizon),
+                false, true))};
+  problem.horizon = c.horizon;
+  const Extremal e = VerifyNodes(problem, exact, NodesOf(c, exact), BoxOptions());
+  ASSERT_TRUE(e.converged());
+  const SecondOrder so = AnalyzeSecondOrder(problem, e);
+  ASSERT_TRUE(so.scan.integrated) << so.reason;
+  EXPECT_EQ(so.held_arcs, 1);
+  EXPECT_EQ(so.held_ends, 1);  // θ1(T) on the arc at T
+  EXPECT_TRUE(so.scan.times.empty());
+  EXPECT_TRUE(so.form_computed);
+  EXPECT_EQ(so.verdict, SecondOrderVerdict::kLocalMin) << so.reason;
 }
 
 TEST(ConstructedMultiArcTest, BoundaryArcWithNegativeMultiplierIsRejected) {
