@@ -12,6 +12,7 @@ foreach(name
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngles
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/CornerStroke
+    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/PerimeterStroke
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/OpenLegs
     GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy
     GlobalSearchFarTargetTest.FourTimesTheElasticaDistanceConvergesWithDefaults

@@ -1,6 +1,7 @@
 #include "nauplius/shooting/search/box_structure.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -161,12 +162,16 @@ std::optional<ArcStructure> Repaired(const ArcStructure& structure, const Extrem
   return WithoutArc(structure, shortest, horizon, segments);
 }
 
-// Solved to its target, and failing only tolerances that shorter segments fix.
+// Solved to its target, or stalled close to it, and failing only tolerances that shorter
+// segments fix (with a stall, also a box violation of the stall's size).
 bool WorthRefining(const Extremal& e) {
-  if (e.converged() || !e.solve.solved() || e.verification.unmet.empty()) return false;
-  return std::all_of(e.verification.unmet.begin(), e.verification.unmet.end(), [](const Unmet& u) {
+  if (e.converged() || e.verification.unmet.empty()) return false;
+  const bool stalled_close = !e.solve.solved() && e.solve.final_residual <= 1e-5;
+  if (!e.solve.solved() && !stalled_close) return false;
+  return std::all_of(e.verification.unmet.begin(), e.verification.unmet.end(), [&](const Unmet& u) {
     return u.kind == UnmetKind::kResidual || u.kind == UnmetKind::kHamiltonianDrift ||
-           u.kind == UnmetKind::kEnergy;
+           u.kind == UnmetKind::kEnergy ||
+           (stalled_close && u.kind == UnmetKind::kBox && e.verification.box_violation <= 1e-5);
   });
 }
 
@@ -211,8 +216,9 @@ BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolutio
       out.extremal = SolveExtremal(problem, structure, guess, options);
       const auto unmet = out.extremal.verification.unmet_messages();
       out.attempts.push_back({description, out.extremal.converged() ? "converged"
-                                           : unmet.empty()          ? out.extremal.solve.message
-                                                                    : unmet.front()});
+                                           : unmet.empty()
+                                               ? out.extremal.solve.message
+                                               : fmt::format("{}", fmt::join(unmet, " / "))});
       if (out.extremal.converged()) return out;
     }
     if (options.shooting.flow.integrator.stop.stop_requested()) return out;
