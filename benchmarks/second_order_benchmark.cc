@@ -1,6 +1,7 @@
 // The cost of the second-order certificate (docs/methods.md §M8; target: ≤ 20 % of a
 // cold-start `shoot` of the elastica): the global search on the elastica row, and the
-// verdict on its best extremal alone. Run both in one process and compare the medians.
+// verdict on its best extremal alone; and the verdict on the rotation row's multi-arc extremal
+// with the box. Run in one process and compare.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -40,6 +41,25 @@ void BM_ElasticaSecondOrder(benchmark::State& state) {
   state.counters["local_min"] = so.verdict == SecondOrderVerdict::kLocalMin;
 }
 BENCHMARK(BM_ElasticaSecondOrder)->Iterations(5)->Unit(benchmark::kMillisecond);
+
+// The same certificate on a multi-arc extremal (docs/methods.md (M8.7)): the rotation row with
+// the box (six boundary arcs, legs held at both ends).
+void BM_RotationWithTheBoxSecondOrder(benchmark::State& state) {
+  const ShootingProblem problem{BoundaryConditions::Parse("phi(0)=0, phi(T)=pi")};
+  GlobalSearchOptions options;
+  options.extremal.verification.require_box = true;
+  const GlobalSearchResult found = FindExtremals(problem, options);
+  if (found.extremals.empty()) {
+    state.SkipWithError("the search found no extremal");
+    return;
+  }
+  SecondOrder so;
+  for (auto _ : state) so = AnalyzeSecondOrder(problem, found.extremals.front());
+  state.counters["margin"] = so.margin.value_or(NAN);
+  state.counters["local_min"] = so.verdict == SecondOrderVerdict::kLocalMin;
+  state.counters["held_arcs"] = so.held_arcs;
+}
+BENCHMARK(BM_RotationWithTheBoxSecondOrder)->Iterations(5)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -112,16 +112,24 @@ Eigen::MatrixXd PerturbedLegPath(const Extremal& extremal, double horizon, int i
   return theta;
 }
 
-// The lowest direct energy (N = 200) reached from three perturbed copies of the extremal.
-double DescentEnergy(const ShootingProblem& problem, const Extremal& extremal) {
+// The lowest direct energy (N = 200) reached from three perturbed copies of the extremal; with
+// the box, by the interior-point method with the box as bounds, each copy moved 1e-6 inside it.
+double DescentEnergy(const ShootingProblem& problem, const Extremal& extremal, bool box) {
   DirectOptions options;
   options.intervals = 200;
-  options.max_iterations = 200;
+  options.max_iterations = box ? 500 : 200;
+  options.box = box;
+  if (box) options.method = DirectMethod::kInteriorPoint;
   double lowest = std::numeric_limits<double>::infinity();
   for (unsigned seed : {1u, 2u, 3u}) {
+    Eigen::MatrixXd theta = PerturbedLegPath(extremal, problem.horizon, options.intervals, seed);
+    if (box) {
+      theta.row(0) = theta.row(0).cwiseMax(1e-6).cwiseMin(std::numbers::pi - 1e-6);
+      theta.row(1) =
+          theta.row(1).cwiseMax(std::numbers::pi + 1e-6).cwiseMin(2 * std::numbers::pi - 1e-6);
+    }
     const DirectSolution direct =
-        SolveDirect(problem, PerturbedLegPath(extremal, problem.horizon, options.intervals, seed),
-                    extremal.nodes.col(0).head<3>(), options);
+        SolveDirect(problem, theta, extremal.nodes.col(0).head<3>(), options);
     if (direct.feasible) lowest = std::min(lowest, direct.energy);
   }
   return lowest;
@@ -130,10 +138,12 @@ double DescentEnergy(const ShootingProblem& problem, const Extremal& extremal) {
 // Independent classification: a saddle lets the direct method descend clearly below the
 // extremal's energy; from a minimum it comes back to it (within its discretization error).
 void ExpectDescentAgrees(const ShootingProblem& problem, const Extremal& extremal,
-                         SecondOrderVerdict verdict, const std::string& what) {
-  const double descended = DescentEnergy(problem, extremal);
+                         SecondOrderVerdict verdict, const std::string& what, bool box = false) {
+  const double descended = DescentEnergy(problem, extremal, box);
   ASSERT_TRUE(std::isfinite(descended)) << what << ": no feasible direct solution";
   const double relative = (descended - extremal.energy()) / extremal.energy();
+  std::cout << fmt::format("{}: descent from 1e-2 ends {:.3e} relative to the extremal\n", what,
+                           relative);
   if (verdict == SecondOrderVerdict::kNotMin) {
     EXPECT_LT(relative, -1e-2) << what << ": the direct method did not descend";
   } else {
@@ -729,37 +739,6 @@ BoxProblem SolveWithTheBox(const std::string& bc) {
   return b;
 }
 
-// The lowest interior-point energy (N = 200, the box as bounds) from three copies of the
-// extremal perturbed by 1e-2 and moved 1e-6 inside the box, against the extremal's: a saddle
-// lets it descend clearly below; from a minimum it comes back (within its discretization error).
-void ExpectBoxDescentAgrees(const ShootingProblem& problem, const Extremal& extremal,
-                            SecondOrderVerdict verdict, const std::string& what) {
-  DirectOptions options;
-  options.intervals = 200;
-  options.box = true;
-  options.method = DirectMethod::kInteriorPoint;
-  options.max_iterations = 500;
-  double lowest = std::numeric_limits<double>::infinity();
-  for (unsigned seed : {1u, 2u, 3u}) {
-    Eigen::MatrixXd theta = PerturbedLegPath(extremal, problem.horizon, options.intervals, seed);
-    theta.row(0) = theta.row(0).cwiseMax(1e-6).cwiseMin(std::numbers::pi - 1e-6);
-    theta.row(1) =
-        theta.row(1).cwiseMax(std::numbers::pi + 1e-6).cwiseMin(2 * std::numbers::pi - 1e-6);
-    const DirectSolution direct =
-        SolveDirect(problem, theta, extremal.nodes.col(0).head<3>(), options);
-    if (direct.feasible) lowest = std::min(lowest, direct.energy);
-  }
-  ASSERT_TRUE(std::isfinite(lowest)) << what << ": no feasible direct solution";
-  const double relative = (lowest - extremal.energy()) / extremal.energy();
-  std::cout << fmt::format("{}: descent from 1e-2 ends {:.3e} relative to the extremal\n", what,
-                           relative);
-  if (verdict == SecondOrderVerdict::kNotMin) {
-    EXPECT_LT(relative, -1e-2) << what << ": the direct method did not descend";
-  } else {
-    EXPECT_GT(relative, -2e-3) << what << ": the direct method descended below a local minimum";
-  }
-}
-
 TEST(BoxSecondOrderTest, SecondVariationMatchesEnergiesOfReSolvedMultiArcProblems) {
   // The rotation with the box (six boundary arcs, both legs held at both ends): Q(a, b) of
   // (M8.3) with the junction rows of (M8.7) against second differences of the energies of the
@@ -856,7 +835,7 @@ TEST(BoxSecondOrderTest, VerdictsAgreeWithTheTranscriptionOnItsActiveSet) {
     EXPECT_NE(so.verdict, SecondOrderVerdict::kNotAnalyzed) << bc;
     EXPECT_GT(so.held_arcs + so.held_ends, 0) << bc;
     ExpectReducedHessianAgrees(b.problem, b.extremal, so.verdict, bc);
-    ExpectBoxDescentAgrees(b.problem, b.extremal, so.verdict, bc);
+    ExpectDescentAgrees(b.problem, b.extremal, so.verdict, bc, /*box=*/true);
     ++analyzed;
   }
   EXPECT_EQ(analyzed, 3);
