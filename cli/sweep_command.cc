@@ -31,6 +31,7 @@ struct SweepOptions {
   int steps = 20, max_points = 0, probe_every = 1, threads = 2;
   unsigned seed = 1;
   double max_seconds = kDefaultSweepSeconds;
+  bool no_second_order = false;
 };
 
 void ValidateOutputs(const SweepOptions& options) {
@@ -190,6 +191,7 @@ int RunSweep(const SweepOptions& options) {
   request.equation = spec.problem.bc.FindEquation(options.vary);
   request.continuation = MakeContinuationOptions(options, stop);
   request.box = spec.box;
+  request.second_order = !options.no_second_order;
   request.search.seed = options.seed;
   request.search.threads = options.threads;
   request.search.stop = stop;
@@ -261,6 +263,8 @@ void RegisterSweepCommand(CLI::App& app, int& exit_status) {
   command->add_option("--max-points", options->max_points,
                       "Stop after this many points (0: 20 x steps, at least 400)");
   command->add_option("--seed", options->seed, "Seed of the global searches")->default_val(1);
+  command->add_flag("--no-second-order", options->no_second_order,
+                    "Skip the second-order verdicts (docs/methods.md §M8) at the grid points");
   command->add_option("--threads", options->threads, "Worker threads")->default_val(2);
   command
       ->add_option("--max-seconds", options->max_seconds,

@@ -181,16 +181,18 @@ def sweep_rows(args, workdir):
     """A 100-point sweep (nauplius sweep, wall time with its start-up) against 100 Ipopt
     solves at N = 200 in one process, each warm-started from the previous point's solution
     (the peer's own clock: its solves only). Energies compared point by point. Like for like,
-    nauplius only follows the branch (--probe-every 0: the peer does not search either); one
-    run with its default global search at every grid value is timed after the table row."""
+    nauplius only follows the branch (--probe-every 0: the peer does not search either) and
+    certifies nothing (--no-second-order: the peer has no second-order test); one run with its
+    defaults (a global search and a verdict at every grid value) is timed after the table row."""
     name, bc, vary, lo, hi = SWEEP
     steps = args.sweep_points - 1
     out = os.path.join(workdir, "sweep.json")
 
     def ours(probe_every=0):
+        like_for_like = ["--no-second-order"] if probe_every == 0 else []
         seconds, done = timed([NAUPLIUS, "sweep", "--bc", bc, "--vary", vary, "--from", str(lo),
                                "--to", str(hi), "--steps", str(steps), "--json", out,
-                               "--probe-every", str(probe_every)])
+                               "--probe-every", str(probe_every)] + like_for_like)
         if done.returncode != 0:
             raise RuntimeError(f"nauplius sweep: {done.stderr.strip()}")
         with open(out) as f:
@@ -218,7 +220,7 @@ def sweep_rows(args, workdir):
           f"{rb['converged']} | {ra['error']:.1e} / {rb['error']:.1e} | "
           f"max |dE|/E peer {worst:.1e} |")
     seconds, probed = ours(probe_every=1)
-    print(f"(nauplius sweep with its default --probe-every 1, one run: {seconds:.2f} s, "
+    print(f"(nauplius sweep with its defaults, --probe-every 1 and verdicts, one run: {seconds:.2f} s, "
           f"converged {probed['converged']})")
     sys.stdout.flush()
 

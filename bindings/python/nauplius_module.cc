@@ -308,8 +308,8 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
                   const std::optional<std::string>& horizon, std::optional<bool> box,
                   std::optional<int> nodes, const std::string& vary, const std::string& from,
                   const std::string& to, int steps, int probe_every, const std::string& method,
-                  int max_points, unsigned seed, int threads, double max_seconds, double rtol,
-                  double atol, const std::optional<std::string>& start_guess,
+                  int max_points, bool second_order, unsigned seed, int threads, double max_seconds,
+                  double rtol, double atol, const std::optional<std::string>& start_guess,
                   const std::string& examples, const py::object& progress) {
   const shooting::ProblemSpec spec = Problem(bc, case_name, horizon, box, nodes, examples);
   shooting::SweepRequest request;
@@ -330,6 +330,7 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
   c.probe_every = probe_every;
   c.flow.integrator = Integrator(rtol, atol, "adams", hamiltonian::kDefaultMaxSteps);
   request.box = spec.box;
+  request.second_order = second_order;
   request.search.seed = seed;
   request.search.threads = threads;
   if (start_guess) {
@@ -519,9 +520,9 @@ PYBIND11_MODULE(_nauplius, m) {
       py::arg("text"), py::arg("max_seconds"));
   m.def("sweep", &Sweep, py::arg("bc"), py::arg("case_name"), py::arg("T"), py::arg("box"),
         py::arg("nodes"), py::arg("vary"), py::arg("from_"), py::arg("to"), py::arg("steps"),
-        py::arg("probe_every"), py::arg("method"), py::arg("max_points"), py::arg("seed"),
-        py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
-        py::arg("start"), py::arg("examples"), py::arg("progress"));
+        py::arg("probe_every"), py::arg("method"), py::arg("max_points"), py::arg("second_order"),
+        py::arg("seed"), py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"),
+        py::arg("atol"), py::arg("start"), py::arg("examples"), py::arg("progress"));
   m.def("atlas", &Atlas, py::arg("bc"), py::arg("grid"), py::arg("T"), py::arg("box"),
         py::arg("nodes"), py::arg("out"), py::arg("tile"), py::arg("max_rounds"),
         py::arg("rotation"), py::arg("second_order"), py::arg("starts"), py::arg("seed"),

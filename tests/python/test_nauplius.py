@@ -198,6 +198,13 @@ def test_rotation_sweep_follows_the_closed_form():
     # every grid point certified, no verdict change, in both front ends.
     assert all(g["second_order"]["verdict"] == "local_min" for g in result.grid)
     assert result.verdict_events == [] and doc["verdict_events"] == []
+    # Without the verdicts (second_order=False, --no-second-order): the same branch, no verdicts.
+    plain = nauplius.sweep("phi(0)=0, phi(T)=0.5", vary="phi(T)", from_=0.5, to=1.5, steps=4,
+                           second_order=False)
+    bare, _ = cli_json("sweep", "--bc", "phi(0)=0, phi(T)=0.5", "--vary", "phi(T)",
+                       "--from", "0.5", "--to", "1.5", "--steps", "4", "--no-second-order")
+    assert list(plain.energies) == list(result.energies)
+    assert all(g.get("second_order") is None for g in plain.grid + bare["grid"])
 
 
 def test_flow_matches_cli_and_its_own_energy_identity():

@@ -308,11 +308,12 @@ def analyze(extremal, *, conjugate_horizon=0.0, max_seconds=0.0):
 
 
 def sweep(bc=None, *, vary, from_, to, case=None, targets=None, steps=20, T=None, box=None,
-          nodes=None, probe_every=1, continuation="arclength", max_points=0, seed=1,
-          threads=2, max_seconds=0.0, rtol=_nauplius.default_shoot_rtol,
+          nodes=None, probe_every=1, continuation="arclength", max_points=0, second_order=True,
+          seed=1, threads=2, max_seconds=0.0, rtol=_nauplius.default_shoot_rtol,
           atol=_nauplius.default_shoot_atol, start=None, examples=_EXAMPLES, progress=None):
     """Continuation in the constant of the equation whose left side is `vary`, as
-    `nauplius sweep`. `start`: an Extremal (or shoot JSON dict) at `from_`.
+    `nauplius sweep`. `start`: an Extremal (or shoot JSON dict) at `from_`. second_order:
+    the verdict of docs/methods.md §M8 at every grid point (False: as --no-second-order).
     progress: as in shoot(), with dicts {"stage": "points", "done" (points so far), "total"
     (the point limit), "value" (of `vary` at the latest point), "energy", "from", "to",
     "elapsed"}."""
@@ -321,8 +322,9 @@ def sweep(bc=None, *, vary, from_, to, case=None, targets=None, steps=20, T=None
     with _progress_reporter(progress) as report:
         document = _nauplius.sweep(
             text, case, horizon, box, nodes, vary, _value_text(from_, "from_"),
-            _value_text(to, "to"), steps, probe_every, continuation, max_points, seed, threads,
-            max_seconds, rtol, atol, _guess_text(start), examples, report)
+            _value_text(to, "to"), steps, probe_every, continuation, max_points,
+            bool(second_order), seed, threads, max_seconds, rtol, atol, _guess_text(start),
+            examples, report)
     return SweepResult(_json.loads(document))
 
 
