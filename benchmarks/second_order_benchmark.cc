@@ -28,26 +28,9 @@ void BM_ElasticaColdStart(benchmark::State& state) {
 }
 BENCHMARK(BM_ElasticaColdStart)->Iterations(5)->Unit(benchmark::kMillisecond);
 
-void BM_ElasticaSecondOrder(benchmark::State& state) {
-  const ShootingProblem problem = Elastica();
-  const GlobalSearchResult found = FindExtremals(problem, GlobalSearchOptions{});
-  if (found.extremals.empty()) {
-    state.SkipWithError("the search found no extremal");
-    return;
-  }
-  SecondOrder so;
-  for (auto _ : state) so = AnalyzeSecondOrder(problem, found.extremals.front());
-  state.counters["margin"] = so.margin.value_or(NAN);
-  state.counters["local_min"] = so.verdict == SecondOrderVerdict::kLocalMin;
-}
-BENCHMARK(BM_ElasticaSecondOrder)->Iterations(5)->Unit(benchmark::kMillisecond);
-
-// The same certificate on a multi-arc extremal (docs/methods.md (M8.7)): the rotation row with
-// the box (six boundary arcs, legs held at both ends).
-void BM_RotationWithTheBoxSecondOrder(benchmark::State& state) {
-  const ShootingProblem problem{BoundaryConditions::Parse("phi(0)=0, phi(T)=pi")};
-  GlobalSearchOptions options;
-  options.extremal.verification.require_box = true;
+// The verdict on the best extremal `options` finds for `problem`, timed alone.
+void TimeSecondOrder(benchmark::State& state, const ShootingProblem& problem,
+                     const GlobalSearchOptions& options) {
   const GlobalSearchResult found = FindExtremals(problem, options);
   if (found.extremals.empty()) {
     state.SkipWithError("the search found no extremal");
@@ -58,6 +41,20 @@ void BM_RotationWithTheBoxSecondOrder(benchmark::State& state) {
   state.counters["margin"] = so.margin.value_or(NAN);
   state.counters["local_min"] = so.verdict == SecondOrderVerdict::kLocalMin;
   state.counters["held_arcs"] = so.held_arcs;
+}
+
+void BM_ElasticaSecondOrder(benchmark::State& state) {
+  TimeSecondOrder(state, Elastica(), GlobalSearchOptions{});
+}
+BENCHMARK(BM_ElasticaSecondOrder)->Iterations(5)->Unit(benchmark::kMillisecond);
+
+// The same certificate on a multi-arc extremal (docs/methods.md (M8.7)): the rotation row with
+// the box (six boundary arcs, legs held at both ends).
+void BM_RotationWithTheBoxSecondOrder(benchmark::State& state) {
+  GlobalSearchOptions options;
+  options.extremal.verification.require_box = true;
+  TimeSecondOrder(state, ShootingProblem{BoundaryConditions::Parse("phi(0)=0, phi(T)=pi")},
+                  options);
 }
 BENCHMARK(BM_RotationWithTheBoxSecondOrder)->Iterations(5)->Unit(benchmark::kMillisecond);
 

@@ -13,8 +13,10 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -484,6 +486,40 @@ TEST(SecondOrderTest, FixedEndpointVerdictChangesAtTheConjugateTime) {
   }
 }
 
+// First and second central differences (ε = 1e-2) of the energy of the fixed-end problems
+// through z0 + s·ε·a, zT + s·ε·b (s = −1, 0, 1), each solved by `solve` (false: not
+// converged), against (M8.1)'s gradient 2(⟨p(T), b⟩ − ⟨p(0), a⟩) and `predicted` = Q(a, b).
+void ExpectEnergyDifferencesMatch(
+    const Vector10& z0, const Vector10& zT, const Vector10& ends, double predicted,
+    const std::function<std::optional<double>(const ShootingProblem&)>& solve, int trial,
+    double unheld = std::numeric_limits<double>::quiet_NaN()) {
+  const double gradient = 2 * (zT.tail<5>().dot(ends.tail<5>()) - z0.tail<5>().dot(ends.head<5>()));
+  const double eps = 1e-2;
+  double energy[3];
+  for (int s = -1; s <= 1; ++s) {
+    Vector10 start = z0, end = zT;
+    start.head<5>() += s * eps * ends.head<5>();
+    end.head<5>() += s * eps * ends.tail<5>();
+    const std::optional<double> e =
+        solve(ShootingProblem{BoundaryConditions::Parse(FixedEndpointText(start, end))});
+    ASSERT_TRUE(e.has_value()) << trial << " " << s;
+    energy[s + 1] = *e;
+  }
+  const double second = (energy[2] - 2 * energy[1] + energy[0]) / (eps * eps);
+  const double first = (energy[2] - energy[0]) / (2 * eps);
+  std::cout << fmt::format(
+      "trial {}: Q {:.8g} (without junction rows {:.6g}), second difference {:.8g}; gradient "
+      "{:.8g}, first difference {:.8g}\n",
+      trial, predicted, unheld, second, gradient, first);
+  EXPECT_NEAR(second, predicted, 2e-3 * std::abs(predicted) + 1e-3) << trial;
+  EXPECT_NEAR(first, gradient, 1e-3 * std::abs(gradient) + 1e-6) << trial;
+  // Where junction rows apply, without them Q is another number: the rows are what the
+  // energies measure.
+  if (std::isfinite(unheld)) {
+    EXPECT_GT(std::abs(unheld - second), 0.05 * std::abs(second)) << trial;
+  }
+}
+
 TEST(SecondOrderTest, SecondVariationMatchesEnergiesOfPerturbedEndpoints) {
   // Q(a, b) of (M8.3) on the elastica against second differences of the energies of the
   // fixed-endpoint problems through q(0) + εa, q(T) + εb, each solved by shooting; and the
@@ -502,23 +538,14 @@ TEST(SecondOrderTest, SecondVariationMatchesEnergiesOfPerturbedEndpoints) {
     ends.normalize();
     const double predicted =
         ends.dot(SecondVariationResponse(so.scan.segment_stms, so.scan.trivial_start, ends).col(0));
-    const double gradient =
-        2 * (zT.tail<5>().dot(ends.tail<5>()) - z0.tail<5>().dot(ends.head<5>()));
-    const double eps = 1e-2;
-    double energy[3];
-    for (int s = -1; s <= 1; ++s) {
-      Vector10 start = z0, end = zT;
-      start.head<5>() += s * eps * ends.head<5>();
-      end.head<5>() += s * eps * ends.tail<5>();
-      ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(start, end))};
-      const Extremal e = SolveExtremal(fixed, elastica.nodes);
-      ASSERT_TRUE(e.converged()) << trial << " " << s;
-      energy[s + 1] = e.energy();
-    }
-    const double second = (energy[2] - 2 * energy[1] + energy[0]) / (eps * eps);
-    const double first = (energy[2] - energy[0]) / (2 * eps);
-    EXPECT_NEAR(second, predicted, 2e-3 * std::abs(predicted) + 1e-3) << trial;
-    EXPECT_NEAR(first, gradient, 1e-3 * std::abs(gradient) + 1e-6) << trial;
+    ExpectEnergyDifferencesMatch(
+        z0, zT, ends, predicted,
+        [&](const ShootingProblem& fixed) -> std::optional<double> {
+          const Extremal e = SolveExtremal(fixed, elastica.nodes);
+          if (!e.converged()) return std::nullopt;
+          return e.energy();
+        },
+        trial);
   }
 }
 
@@ -766,33 +793,18 @@ TEST(BoxSecondOrderTest, SecondVariationMatchesEnergiesOfReSolvedMultiArcProblem
         ends.dot(SecondVariationResponse(so.scan.segment_stms, so.scan.trivial_start, ends,
                                          HeldLegs::Of(e.structure))
                      .col(0));
-    const double gradient =
-        2 * (zT.tail<5>().dot(ends.tail<5>()) - z0.tail<5>().dot(ends.head<5>()));
-    const double eps = 1e-2;
-    double energy[3];
-    for (int s = -1; s <= 1; ++s) {
-      Vector10 start = z0, end = zT;
-      start.head<5>() += s * eps * ends.head<5>();
-      end.head<5>() += s * eps * ends.tail<5>();
-      ShootingProblem fixed{BoundaryConditions::Parse(FixedEndpointText(start, end)),
-                            rotation.problem.horizon, int(e.nodes.cols()) - 1};
-      const Extremal re = SolveExtremal(fixed, fixed_structure, e.nodes, options);
-      ASSERT_TRUE(re.converged()) << trial << " " << s;
-      energy[s + 1] = re.energy();
-    }
-    const double second = (energy[2] - 2 * energy[1] + energy[0]) / (eps * eps);
-    const double first = (energy[2] - energy[0]) / (2 * eps);
-    // Without the junction rows (the boundary arcs' leg treated as free) Q is another number:
-    // the rows are what the energies measure.
     const double unheld =
         ends.dot(SecondVariationResponse(so.scan.segment_stms, so.scan.trivial_start, ends).col(0));
-    std::cout << fmt::format(
-        "trial {}: Q {:.8g} (without the junction rows {:.6g}), second difference {:.8g}; "
-        "gradient {:.8g}, first difference {:.8g}\n",
-        trial, predicted, unheld, second, gradient, first);
-    EXPECT_GT(std::abs(unheld - second), 0.05 * std::abs(second)) << trial;
-    EXPECT_NEAR(second, predicted, 2e-3 * std::abs(predicted) + 1e-3) << trial;
-    EXPECT_NEAR(first, gradient, 1e-3 * std::abs(gradient) + 1e-6) << trial;
+    ExpectEnergyDifferencesMatch(
+        z0, zT, ends, predicted,
+        [&](ShootingProblem fixed) -> std::optional<double> {
+          fixed.horizon = rotation.problem.horizon;
+          fixed.segments = int(e.nodes.cols()) - 1;
+          const Extremal re = SolveExtremal(fixed, fixed_structure, e.nodes, options);
+          if (!re.converged()) return std::nullopt;
+          return re.energy();
+        },
+        trial, unheld);
   }
 }
 
