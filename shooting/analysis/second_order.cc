@@ -10,6 +10,7 @@
 #include <limits>
 #include <map>
 
+#include "nauplius/core/swimmer_model.h"
 #include "nauplius/hamiltonian/normal_flow.h"
 
 namespace nauplius::shooting {
@@ -163,12 +164,19 @@ double LocateRoot(SubspaceFlow& flow, const SubspaceState& s, double t1, unsigne
 
 // Local minima of the sampled σ_min below kDoubleConjugateSigma, far below a level reached
 // before them (a slow rise from t = 0 is not a dip), with no sign change of f next to them:
-// where a conjugate point of even multiplicity may hide.
-std::vector<double> DoubleSuspects(const ConjugateScan& scan) {
+// where a conjugate point of even multiplicity may hide. `restarts`: samples from which the
+// rise starts again (after a boundary arc's trivial fields are released at its exit, their δq
+// grows from 0 as at t = 0), sorted.
+std::vector<double> DoubleSuspects(const ConjugateScan& scan, const std::vector<int>& restarts) {
   std::vector<double> suspects;
   const auto& s = scan.sigma_min;
   double earlier_max = s.empty() ? 0.0 : s[0];
+  std::size_t next_restart = 0;
   for (std::size_t i = 1; i + 1 < s.size(); ++i) {
+    while (next_restart < restarts.size() && std::size_t(restarts[next_restart]) <= i) {
+      earlier_max = 0.0;
+      ++next_restart;
+    }
     const bool dip = s[i] < kDoubleConjugateSigma && s[i] < 1e-2 * earlier_max &&
                      s[i] <= s[i - 1] && s[i] <= s[i + 1];
     const bool sign_change =
@@ -535,8 +543,11 @@ void RecordSample(const SubspaceState& state, double horizon, bool global_trivia
   if (std::abs(state.t - horizon) <= 1e-12 * horizon) scan.sigma_min_at_end = scan.sigma_min.back();
 }
 
-// The initial fields δq(0) = 0, δp(0) = the basis directions; when the extremal starts on a
-// boundary arc of leg i, (0, e_pθi) comes first and is trivial on that arc.
+// The initial fields δq(0) = 0, δp(0) = the basis directions. When the extremal starts on a
+// boundary arc of leg i only leg j moves, along F_j: every δp(0) with ⟨δp(0), F_j(q(0))⟩ = 0
+// (four directions, (0, e_pθi) among them) gives δq ≡ 0 on that arc (⟨λ, F_j⟩ is conserved
+// along the linearized flow of one field), so those four come first as trivial fields, and
+// the fifth is F_j itself.
 SubspaceState InitialState(const ArcStructure& structure, const Nodes& nodes,
                            const InitialBasis& basis) {
   SubspaceState state;
@@ -544,13 +555,14 @@ SubspaceState InitialState(const ArcStructure& structure, const Nodes& nodes,
   state.z = nodes.col(0);
   state.y << Eigen::Matrix<double, 5, 5>::Zero(), basis.directions;
   if (structure.arcs.front().kind == ArcKind::kBoundary) {
-    const int leg = 3 + structure.arcs.front().face.leg;
+    const int moving = 1 - structure.arcs.front().face.leg;
+    const Eigen::Matrix<double, 5, 1> field =
+        core::ControlFields(core::SwimmerModel{2}, nodes.col(0).head<5>()).col(moving);
+    const Eigen::JacobiSVD<Eigen::Matrix<double, 1, 5>> svd(field.transpose(), Eigen::ComputeFullV);
     state.y.setZero();
-    state.y(5 + leg, 0) = 1.0;
-    for (int i = 0, c = 1; i < 5; ++i) {
-      if (i != leg) state.y(5 + i, c++) = 1.0;
-    }
-    state.trivial = 1;
+    state.y.bottomLeftCorner<5, 4>() = svd.matrixV().rightCols<4>();
+    state.y.bottomRightCorner<5, 1>() = field.normalized();
+    state.trivial = 4;
   }
   return state;
 }
@@ -567,10 +579,14 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const ArcStructure& struc
   scan.trivial_start = basis.directions.leftCols(basis.trivial);
   Matrix10 segment_stm = Matrix10::Identity();
   int pending = 0;
+  std::vector<int> restarts;  // samples after a boundary arc released its trivial fields
   for (const ScanStep& at : PlanScan(structure, problem.horizon, scan_end, per_segment)) {
     if (at.enters_arc > 0) {
       const bool resolved = !scan.sigma_min.empty() && scan.sigma_min.back() >= kResolvedSigma;
       pending = resolved ? (scan.f.back() < 0.0 ? -1 : 1) : 0;
+      if (structure.arcs[at.enters_arc - 1].kind == ArcKind::kBoundary) {
+        restarts.push_back(static_cast<int>(scan.sigma_min.size()));
+      }
       EnterArc(structure, at.enters_arc, state);
       pending = MatchOrientation(state, pending);
     }
@@ -609,7 +625,7 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const ArcStructure& struc
   }
   // Blocks of an empty matrix offset a null pointer (undefined behaviour, clang's UBSan).
   if (basis.trivial > 0) scan.trivial_end = trivial_fields.bottomRows<5>();
-  scan.double_suspects = DoubleSuspects(scan);
+  scan.double_suspects = DoubleSuspects(scan, restarts);
   scan.integrated = true;
   return scan;
 }

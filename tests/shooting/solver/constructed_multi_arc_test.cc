@@ -210,6 +210,37 @@ TEST(ConstructedMultiArcTest, ShortExtremalIntoAFaceIsALocalMinimumOnTheCritical
   EXPECT_TRUE(so.scan.times.empty());
   EXPECT_TRUE(so.form_computed);
   EXPECT_EQ(so.verdict, SecondOrderVerdict::kLocalMin) << so.reason;
+
+  // Its time reversal (docs/model.md (2.6): q̃(t) = q(T − t), p̃(t) = −p(T − t)) starts on the
+  // boundary arc, with θ1(0) free on the face: an extremal of the reversed problem with the
+  // same second variation (Q̃(a, b) = Q(b, a)), so the same verdict — through the scan's start
+  // on a boundary arc (four trivial fields there: the annihilator of the moving leg's field)
+  // instead of its entry.
+  ArcStructure reversed;
+  reversed.arcs = {exact.arcs[1], exact.arcs[0]};
+  reversed.junctions = {c.horizon - c.entry};
+  const std::vector<double> times = reversed.NodeTimes(c.horizon);
+  Nodes back(10, Eigen::Index(times.size()));
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    Vector10 z = StateAt(c.entry_state, c.entry, c.horizon - times[k]);
+    z.tail<5>() = -z.tail<5>();
+    back.col(Eigen::Index(k)) = z;
+  }
+  ShootingProblem backwards{
+      BoundaryConditions::Parse(FixedEnds(StateAt(c.entry_state, c.entry, c.horizon),
+                                          StateAt(c.entry_state, c.entry, 0.0), true, false))};
+  backwards.horizon = c.horizon;
+  const Extremal r = VerifyNodes(backwards, reversed, back, BoxOptions());
+  ASSERT_TRUE(r.converged()) << fmt::format("{}", fmt::join(r.verification.unmet_messages(), "; "));
+  const SecondOrder so_back = AnalyzeSecondOrder(backwards, r);
+  EXPECT_EQ(so_back.held_arcs, 1);
+  EXPECT_EQ(so_back.held_ends, 1);
+  EXPECT_EQ(so_back.verdict, so.verdict) << so_back.reason;
+  EXPECT_TRUE(so_back.scan.times.empty());
+  EXPECT_TRUE(so_back.scan.double_suspects.empty());
+  // Every end is fixed or held (V = {0}): the scan alone decides, in both directions.
+  EXPECT_EQ(so.variations, 0);
+  EXPECT_EQ(so_back.variations, 0);
 }
 
 TEST(ConstructedMultiArcTest, BoundaryArcWithNegativeMultiplierIsRejected) {
