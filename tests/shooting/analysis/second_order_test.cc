@@ -114,6 +114,14 @@ Eigen::MatrixXd PerturbedLegPath(const Extremal& extremal, double horizon, int i
   return theta;
 }
 
+// Leg angles (2 × (N+1)) moved 1e-6 inside the box, where the interior-point method must start.
+Eigen::MatrixXd StrictlyInsideTheBox(Eigen::MatrixXd theta) {
+  constexpr double kPi = std::numbers::pi, kInside = 1e-6;
+  theta.row(0) = theta.row(0).cwiseMax(kInside).cwiseMin(kPi - kInside);
+  theta.row(1) = theta.row(1).cwiseMax(kPi + kInside).cwiseMin(2 * kPi - kInside);
+  return theta;
+}
+
 // The lowest direct energy (N = 200) reached from three perturbed copies of the extremal; with
 // the box, by the interior-point method with the box as bounds, each copy moved 1e-6 inside it.
 double DescentEnergy(const ShootingProblem& problem, const Extremal& extremal, bool box) {
@@ -125,11 +133,7 @@ double DescentEnergy(const ShootingProblem& problem, const Extremal& extremal, b
   double lowest = std::numeric_limits<double>::infinity();
   for (unsigned seed : {1u, 2u, 3u}) {
     Eigen::MatrixXd theta = PerturbedLegPath(extremal, problem.horizon, options.intervals, seed);
-    if (box) {
-      theta.row(0) = theta.row(0).cwiseMax(1e-6).cwiseMin(std::numbers::pi - 1e-6);
-      theta.row(1) =
-          theta.row(1).cwiseMax(std::numbers::pi + 1e-6).cwiseMin(2 * std::numbers::pi - 1e-6);
-    }
+    if (box) theta = StrictlyInsideTheBox(theta);
     const DirectSolution direct =
         SolveDirect(problem, theta, extremal.nodes.col(0).head<3>(), options);
     if (direct.feasible) lowest = std::min(lowest, direct.energy);
@@ -190,19 +194,15 @@ Eigen::MatrixXd NullSpace(const Eigen::MatrixXd& a) {
 // smallest eigenvalue then converges only like h and has the wrong sign at N = 200 and 400.
 struct HeldNode {
   int node = 0;
-  int leg = 0;
-  double bound = 0.0;
-  double inward = 1.0;  // +1 at a lower bound
+  Face face;
 };
 
 std::vector<HeldNode> DiscreteActiveSet(const ShootingProblem& problem, int intervals,
                                         Eigen::VectorXd& v) {
   std::vector<HeldNode> held;
   Eigen::MatrixXd theta(2, intervals + 1);
-  for (int k = 0; k <= intervals; ++k) {
-    theta(0, k) = std::clamp(v[2 * k], 1e-6, std::numbers::pi - 1e-6);
-    theta(1, k) = std::clamp(v[2 * k + 1], std::numbers::pi + 1e-6, 2 * std::numbers::pi - 1e-6);
-  }
+  for (int k = 0; k <= intervals; ++k) theta.col(k) = v.segment<2>(2 * k);
+  theta = StrictlyInsideTheBox(theta);
   DirectOptions options;
   options.intervals = intervals;
   options.box = true;
@@ -214,10 +214,9 @@ std::vector<HeldNode> DiscreteActiveSet(const ShootingProblem& problem, int inte
     for (int leg = 0; leg < 2; ++leg) {
       v[2 * k + leg] = direct.q(3 + leg, k);
       if (direct.on_face(leg, k) && std::abs(direct.bound_multipliers(leg, k)) > 1e-6) {
-        const double lower = leg == 0 ? 0.0 : std::numbers::pi;
-        const bool at_lower = std::abs(direct.q(3 + leg, k) - lower) < 1e-3;
-        held.push_back(
-            {k, leg, at_lower ? lower : lower + std::numbers::pi, at_lower ? 1.0 : -1.0});
+        Face face{leg, false};
+        face.upper = std::abs(direct.q(3 + leg, k) - face.bound()) >= 1e-3;
+        held.push_back({k, face});
       }
     }
   }
@@ -284,8 +283,8 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
       jac.row(i) = a * start_q + b * end_q;
     }
     for (std::size_t j = 0; j < held.size(); ++j) {  // θ_leg,k = bound
-      const int unknown = 2 * held[j].node + held[j].leg, i = int(rows.size() + j);
-      c[i] = v[unknown] - held[j].bound;
+      const int unknown = 2 * held[j].node + held[j].face.leg, i = int(rows.size() + j);
+      c[i] = v[unknown] - held[j].face.bound();
       jac(i, unknown) = 1.0;
     }
     hessian = energy + end.hessian;
@@ -319,7 +318,8 @@ DirectSecondOrder DirectReducedHessian(const ShootingProblem& problem, const Ext
   out.held = int(held.size());
   out.held_multiplier = std::numeric_limits<double>::infinity();
   for (std::size_t j = 0; j < held.size(); ++j) {
-    out.held_multiplier = std::min(out.held_multiplier, -held[j].inward * lambda[rows.size() + j]);
+    out.held_multiplier =
+        std::min(out.held_multiplier, -held[j].face.inward() * lambda[rows.size() + j]);
   }
   // The symmetries {B^c R^τ} of docs/model.md §2 — the body-label shift (φ + c, θ − c) and
   // the rotation about the origin (φ + τ, (x0, y0) rotated) — are exact in the transcription
