@@ -103,8 +103,24 @@ void WriteGridCsv(const std::string& path, const shooting::ContinuationResult& r
       rows);
 }
 
+void PrintVerdictEvents(const std::string& vary, const shooting::SweepOutcome& outcome) {
+  for (const auto& e : outcome.verdict_events) {
+    const std::string change = fmt::format("{} -> {}", shooting::SecondOrderVerdictName(e.before),
+                                           shooting::SecondOrderVerdictName(e.after));
+    if (e.located) {
+      std::cout << fmt::format("verdict {} at {} = {:.10g} (bracket {:.1e}, energy {:.10g}){}\n",
+                               change, vary, e.value, std::abs(e.hi - e.lo), e.energy,
+                               e.at_fold ? ", at the fold" : "");
+    } else {
+      std::cout << fmt::format("verdict {} between {} = {:.8g} and {:.8g}: {}\n", change, vary,
+                               e.from_value, e.to_value, e.note);
+    }
+  }
+}
+
 void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
-                const shooting::ContinuationResult& r) {
+                const shooting::SweepOutcome& outcome) {
+  const shooting::ContinuationResult& r = outcome.result;
   std::cout << fmt::format("{:>14} {:>16} {:>10} {:>8}  {}\n", vary, "energy", "residual", "box",
                            "converged");
   for (const auto& p : r.grid) {
@@ -141,6 +157,7 @@ void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
                              shooting::StructureEventName(e.kind), vary, e.from_value, e.to_value,
                              e.before, e.after);
   }
+  PrintVerdictEvents(vary, outcome);
   std::cout << fmt::format("{} ({:.2f} s)\n", r.message, r.seconds);
 }
 
@@ -219,7 +236,7 @@ int RunSweep(const SweepOptions& options) {
     }
     EmitJson(options.output, doc);
   } else if (outcome.started) {
-    PrintSweep(options.vary, request.continuation, r);
+    PrintSweep(options.vary, request.continuation, outcome);
   }
   if (interrupted) return kExitInterrupted;
   if (!outcome.started) {
@@ -263,8 +280,9 @@ void RegisterSweepCommand(CLI::App& app, int& exit_status) {
   command->add_option("--max-points", options->max_points,
                       "Stop after this many points (0: 20 x steps, at least 400)");
   command->add_option("--seed", options->seed, "Seed of the global searches")->default_val(1);
-  command->add_flag("--no-second-order", options->no_second_order,
-                    "Skip the second-order verdicts (docs/methods.md §M8) at the grid points");
+  command->add_flag(
+      "--no-second-order", options->no_second_order,
+      "Skip the second-order verdicts (docs/methods.md §M8) and their events along the branch");
   command->add_option("--threads", options->threads, "Worker threads")->default_val(2);
   command
       ->add_option("--max-seconds", options->max_seconds,

@@ -209,6 +209,25 @@ class BranchFollower {
     return std::nullopt;
   }
 
+  // The branch where the hyperplane normal to the chord from the current point to b crosses it
+  // at current + w·(b − current): an arclength correction along the chord. Empty when the
+  // corrector fails, or when b holds other gauge values (it was followed from another start).
+  std::optional<Eigen::VectorXd> OnChord(const Nodes& b, const std::vector<double>& junctions,
+                                         double lambda_b, double w) {
+    for (int i : system_.gauges().symmetry_held) {
+      if (std::abs(b(i, 0) - held_values_[i]) > 1e-12 * std::max(1.0, std::abs(held_values_[i])))
+        return std::nullopt;
+    }
+    Eigen::VectorXd end(n_ + 1);
+    end.head(n_) = Pack(b, junctions).cwiseQuotient(scale_);
+    end[n_] = lambda_b;
+    const Eigen::VectorXd chord = (end - x_).normalized();
+    Eigen::VectorXd point = x_ + w * (end - x_);
+    const Eigen::VectorXd anchor = point;
+    if (Correct(point, &chord, anchor) < 0) return std::nullopt;
+    return point;
+  }
+
   // Replaces the current point by the point at λ = target on the secant previous → current.
   int LandOn(double target) {
     const double w = (target - previous_[n_]) / (x_[n_] - previous_[n_]);
@@ -298,6 +317,57 @@ class BranchFollower {
   double tau_ = 0.0;
 };
 
+// The problem at the generic value from + kGenericFraction·(to − from), whose gauges every
+// follower of a sweep holds.
+ShootingProblem GenericProblem(const ShootingProblem& problem,
+                               const std::vector<SweptEquation>& swept,
+                               const ContinuationOptions& options) {
+  ShootingProblem generic = problem;
+  const double value = options.from + kGenericFraction * (options.to - options.from);
+  for (const SweptEquation& s : swept) generic.bc.SetValue(s.equation, s.coefficient * value);
+  return generic;
+}
+
+// The point x of follower f as a sweep reports it: nodes moved into the box where a symmetry
+// allows, verified (or, unverified, with the energy from H(z(0)) only, for the turning-point
+// bookkeeping of internal homotopies).
+ContinuationPoint PointOf(const BranchFollower& f, const Eigen::VectorXd& x,
+                          const ContinuationOptions& options) {
+  ContinuationPoint point;
+  point.value = x[x.size() - 1];
+  point.tangent_parameter = f.tangent_lambda();
+  const ShootingProblem here = f.ProblemAt(point.value);
+  Extremal& e = point.extremal;
+  e.structure = f.StructureOf(x);
+  e.nodes = f.NodesOf(x);
+  e.gauges = ChooseGauges(here.bc, !e.structure.unconstrained(), e.structure.pins_ends());
+  if (e.structure.unconstrained()) {
+    const auto samples = SampleLegAngles(here, e.nodes, options.flow.integrator.stop);
+    if (samples) e.box_shift = FitToBox(here.bc, *samples);
+    if (e.box_shift.any()) ApplyBoxShift(e.box_shift, e.nodes);
+  }
+  if (options.verify_every_point) {
+    e.verification = VerifyExtremal(here, e.structure, e.nodes, options.verification);
+  } else {
+    const hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
+    e.verification.hamiltonian = h.Value(e.nodes.col(0).data());
+    e.verification.energy = 2.0 * e.verification.hamiltonian * here.horizon;
+  }
+  return point;
+}
+
+// The nodes of a reported point as its follower held them (before the box shift).
+Nodes UnshiftedNodes(const Extremal& e) {
+  Nodes nodes = e.nodes;
+  BoxShift inverse = e.box_shift;
+  inverse.symmetry.body_label = -inverse.symmetry.body_label;
+  inverse.symmetry.rotation = -inverse.symmetry.rotation;
+  inverse.turns[0] = -inverse.turns[0];
+  inverse.turns[1] = -inverse.turns[1];
+  if (e.box_shift.any()) ApplyBoxShift(inverse, nodes);
+  return nodes;
+}
+
 // One sweep: follows branches from the start, records verified points, folds, branch points
 // and jumps to lower extremals the probe finds.
 class Sweep {
@@ -310,11 +380,8 @@ class Sweep {
         direction_(options.to > options.from ? 1.0 : -1.0),
         span_(std::abs(options.to - options.from)),
         grid_(span_ / options.steps),
-        generic_(problem),
-        furthest_(options.from) {
-    const double generic = options.from + kGenericFraction * (options.to - options.from);
-    for (const SweptEquation& s : swept) generic_.bc.SetValue(s.equation, s.coefficient * generic);
-  }
+        generic_(GenericProblem(problem, swept, options)),
+        furthest_(options.from) {}
 
   ContinuationResult Run(const Extremal& start) {
     const auto started = Clock::now();
@@ -551,28 +618,9 @@ class Sweep {
   void Record(const BranchFollower& f, int iterations) { Record(f, f.x(), iterations, false); }
 
   void Record(const BranchFollower& f, const Eigen::VectorXd& x, int iterations, bool grid_only) {
-    ContinuationPoint point;
-    point.value = x[x.size() - 1];
-    point.tangent_parameter = f.tangent_lambda();
+    ContinuationPoint point = PointOf(f, x, options_);
     point.corrector_iterations = iterations;
-    const ShootingProblem here = f.ProblemAt(point.value);
-    Extremal& e = point.extremal;
-    e.structure = f.StructureOf(x);
-    e.nodes = f.NodesOf(x);
-    e.gauges = ChooseGauges(here.bc, !e.structure.unconstrained(), e.structure.pins_ends());
-    if (e.structure.unconstrained()) {
-      const auto samples = SampleLegAngles(here, e.nodes, options_.flow.integrator.stop);
-      if (samples) e.box_shift = FitToBox(here.bc, *samples);
-      if (e.box_shift.any()) ApplyBoxShift(e.box_shift, e.nodes);
-    }
-    if (options_.verify_every_point) {
-      e.verification = VerifyExtremal(here, e.structure, e.nodes, options_.verification);
-    } else {
-      // Unverified: the energy from H(z(0)) only, for the turning-point bookkeeping.
-      const hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
-      e.verification.hamiltonian = h.Value(e.nodes.col(0).data());
-      e.verification.energy = 2.0 * e.verification.hamiltonian * here.horizon;
-    }
+    const Extremal& e = point.extremal;
     furthest_ = direction_ * (point.value - furthest_) > 0.0 ? point.value : furthest_;
     if (grid_only) {
       AddGridPoint(std::move(point));
@@ -777,6 +825,25 @@ const char* ContinuationStatusName(ContinuationStatus status) {
       return "grid incomplete";
   }
   return "unknown";
+}
+
+std::optional<ContinuationPoint> PointOnChord(const ShootingProblem& problem, int equation,
+                                              const ContinuationPoint& a,
+                                              const ContinuationPoint& b, double w,
+                                              const ContinuationOptions& options) {
+  const Extremal &from = a.extremal, &to = b.extremal;
+  if (from.nodes.cols() != to.nodes.cols() || !from.structure.SameArcsAs(to.structure)) {
+    return std::nullopt;
+  }
+  const std::vector<SweptEquation> swept{{equation, 1.0}};
+  BranchFollower f(GenericProblem(problem, swept, options), from.structure, swept,
+                   UnshiftedNodes(from), a.value, options);
+  const std::optional<Eigen::VectorXd> x =
+      f.OnChord(UnshiftedNodes(to), to.structure.junctions, b.value, w);
+  if (!x) return std::nullopt;
+  ContinuationOptions verified = options;
+  verified.verify_every_point = true;
+  return PointOf(f, *x, verified);
 }
 
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,

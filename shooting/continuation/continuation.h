@@ -132,6 +132,15 @@ ContinuationResult Continue(const ShootingProblem& problem, int parameter_equati
 // The same moving several equations at once (values coefficient·λ, λ from options.from).
 ContinuationResult Continue(const ShootingProblem& problem, const std::vector<SweptEquation>& swept,
                             const Extremal& start, const ContinuationOptions& options);
+// Between two consecutive points a and b of one followed branch (docs/methods.md §M7,
+// "Verdict events"): the branch where the hyperplane normal to the chord a → b (scaled
+// coordinates, as the sweep followed it) crosses it at a + w·(b − a), 0 < w < 1, corrected like
+// an arclength step and verified. Goes around folds. Empty when the corrector fails or a and b
+// are not of one follower (other structures, box shifts or gauge values).
+std::optional<ContinuationPoint> PointOnChord(const ShootingProblem& problem, int equation,
+                                              const ContinuationPoint& a,
+                                              const ContinuationPoint& b, double w,
+                                              const ContinuationOptions& options);
 // The same from the nodes of an unconstrained extremal.
 ContinuationResult Continue(const ShootingProblem& problem, int parameter_equation,
                             const Nodes& start, const ContinuationOptions& options);

@@ -242,7 +242,13 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
   doc["bc"] = spec.bc_text;
   doc["method"] = method;
   doc["points"] = nlohmann::json::array();
-  for (const auto& p : result.points) doc["points"].push_back(ContinuationPointJson(spec, p));
+  for (std::size_t i = 0; i < result.points.size(); ++i) {
+    nlohmann::json point = ContinuationPointJson(spec, result.points[i]);
+    if (i < outcome.point_second_order.size()) {
+      point["second_order"] = SecondOrderJson(outcome.point_second_order[i]);
+    }
+    doc["points"].push_back(point);
+  }
   // The requested grid: one (lowest converged) point per value reached, on whichever branch.
   doc["grid"] = nlohmann::json::array();
   for (std::size_t i = 0; i < result.grid.size(); ++i) {
@@ -254,10 +260,20 @@ nlohmann::json SweepJson(const ProblemSpec& spec, const std::string& vary,
   }
   doc["verdict_events"] = nlohmann::json::array();
   for (const VerdictEvent& e : outcome.verdict_events) {
-    doc["verdict_events"].push_back({{"from_value", e.from_value},
-                                     {"to_value", e.to_value},
-                                     {"before", SecondOrderVerdictName(e.before)},
-                                     {"after", SecondOrderVerdictName(e.after)}});
+    nlohmann::json event = {{"from_value", e.from_value},
+                            {"to_value", e.to_value},
+                            {"before", SecondOrderVerdictName(e.before)},
+                            {"after", SecondOrderVerdictName(e.after)},
+                            {"at_fold", e.at_fold},
+                            {"at_branch_point", e.at_branch_point},
+                            {"located", e.located},
+                            {"note", e.note}};
+    if (e.located) {
+      event["value"] = e.value;
+      event["bracket"] = {e.lo, e.hi};
+      event["energy"] = e.energy;
+    }
+    doc["verdict_events"].push_back(std::move(event));
   }
   doc["folds"] = TurningJson(result.folds);
   doc["branch_points"] = TurningJson(result.branch_points);

@@ -34,6 +34,7 @@ struct Arc {
   ArcKind kind = ArcKind::kInterior;
   Face face;         // boundary arcs: the face the leg rests on
   int segments = 1;  // shooting segments on this arc (≥ 1)
+  bool operator==(const Arc&) const = default;
 };
 
 // A leg whose value at one end (t = 0 or T) lies on a face while the adjacent arc is not a
@@ -84,6 +85,10 @@ struct ArcStructure {
 
   // "interior | boundary theta1=pi | interior" (for messages).
   std::string Describe() const;
+  // The same arcs (faces, segments) and end faces; the junction times may differ.
+  bool SameArcsAs(const ArcStructure& other) const {
+    return arcs == other.arcs && end_faces == other.end_faces;
+  }
 };
 
 }  // namespace nauplius::shooting

@@ -4,7 +4,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <functional>
+#include <optional>
+#include <string>
+#include <utility>
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
@@ -23,6 +27,16 @@ bool SweepOutcome::all_converged() const {
 }
 
 namespace {
+
+// How a sweep solves one point from a neighbour's extremal: the continuation's flow, threads
+// and verification (with require_box for sweeps with the box).
+ExtremalOptions PointOptions(const ContinuationOptions& c) {
+  ExtremalOptions local;
+  local.shooting.flow = c.flow;
+  local.shooting.threads = c.threads;
+  local.verification = c.verification;
+  return local;
+}
 
 // The structure without junction times: "interior | boundary theta1=pi | interior; end faces
 // theta1=0 at 0".
@@ -53,11 +67,11 @@ class BoxSweep {
   BoxSweep(const ShootingProblem& problem, const SweepRequest& request,
            const ContinuationOptions& c,
            std::function<std::optional<Extremal>(const ShootingProblem&)> global)
-      : problem_(problem), request_(request), c_(c), global_(std::move(global)) {
-    local_.shooting.flow = c.flow;
-    local_.shooting.threads = c.threads;
-    local_.verification = c.verification;
-  }
+      : problem_(problem),
+        request_(request),
+        c_(c),
+        global_(std::move(global)),
+        local_(PointOptions(c)) {}
 
   ContinuationResult Run(const Extremal& start) {
     const auto started = std::chrono::steady_clock::now();
@@ -141,31 +155,172 @@ class BoxSweep {
   double previous_value_ = 0.0;
 };
 
-}  // namespace
+// Narrows a verdict change between two consecutive points of the branch path (docs/methods.md
+// §M7, "Verdict events") by bisection, each probe solved and analyzed. Along one followed
+// branch the probes are points on the chord's normal hyperplanes (PointOnChord), which go
+// around folds — where a verdict generically changes, the second variation being singular
+// exactly where the shooting Jacobian is. Between points of different structures (the box),
+// the probes are the problem at the midpoint value, solved from the bracket's `before` end.
+// The energies at the final ends must join — otherwise the change is where the sweep moved
+// to another branch, and the event says so.
+class VerdictLocator {
+ public:
+  VerdictLocator(const ShootingProblem& problem, int equation, const ContinuationOptions& c,
+                 const SecondOrderOptions& options)
+      : problem_(problem), equation_(equation), c_(c), options_(options) {}
 
-namespace {
+  void Locate(VerdictEvent& event, const ContinuationPoint& a, const ContinuationPoint& b) const {
+    if (!AlongChord(event, a, b)) AlongValue(event, a, b);
+  }
 
-// The verdict at every grid point, on the problem at that point's value, and where it changes.
-void AddSecondOrder(const ShootingProblem& problem, const SweepRequest& request,
-                    SweepOutcome& outcome) {
-  SecondOrderOptions options;
-  options.stop = request.continuation.flow.integrator.stop;
-  // Independent per point: on the sweep's threads (validated with the continuation options,
-  // also when no search runs), each verdict in its own slot (measured: a 100-point sweep's
-  // verdicts 2.5 s on one thread).
-  const std::vector<ContinuationPoint>& grid = outcome.result.grid;
-  outcome.grid_second_order.assign(grid.size(), SecondOrder{});
-  core::ParallelFor(static_cast<int>(grid.size()), request.continuation.threads, [&](int i) {
+ private:
+  struct Bracket {
+    double at;  // chord fraction or value
+    ContinuationPoint point;
+  };
+
+  // False when a and b are not of one followed branch (then nothing is set).
+  bool AlongChord(VerdictEvent& event, const ContinuationPoint& a,
+                  const ContinuationPoint& b) const {
+    Bracket lo{0.0, a}, hi{1.0, b};
+    bool first = true;
+    while (hi.at - lo.at > kVerdictEventWidth && !Stopped(event)) {
+      const double w = 0.5 * (lo.at + hi.at);
+      std::optional<ContinuationPoint> probe = PointOnChord(problem_, equation_, a, b, w, c_);
+      if (!probe || !probe->extremal.converged()) {
+        if (first) return false;
+        event.note = fmt::format("no converged point on the branch at chord fraction {:.6g}", w);
+        break;
+      }
+      first = false;
+      const bool same = Verdict(probe->value, probe->extremal) == event.before;
+      (same ? lo : hi) = Bracket{w, std::move(*probe)};
+    }
+    Finish(event, lo.point, hi.point, a, b);
+    return true;
+  }
+
+  void AlongValue(VerdictEvent& event, const ContinuationPoint& a,
+                  const ContinuationPoint& b) const {
+    Bracket lo{a.value, a}, hi{b.value, b};
+    const double width = kVerdictEventWidth * std::abs(b.value - a.value);
+    while (std::abs(hi.at - lo.at) > width && !Stopped(event)) {
+      const double mid = 0.5 * (lo.at + hi.at);
+      std::optional<ContinuationPoint> probe = SolveAt(mid, lo.point.extremal, hi.point.extremal);
+      if (!probe) {
+        event.note = fmt::format("no converged extremal at {:.17g}", mid);
+        break;
+      }
+      const bool same = Verdict(mid, probe->extremal) == event.before;
+      (same ? lo : hi) = Bracket{mid, std::move(*probe)};
+    }
+    Finish(event, lo.point, hi.point, a, b);
+  }
+
+  bool Stopped(VerdictEvent& event) const {
+    if (!options_.stop.stop_requested()) return false;
+    event.note = std::string("stopped: ") + options_.stop.reason();
+    return true;
+  }
+
+  static void Finish(VerdictEvent& event, const ContinuationPoint& lo, const ContinuationPoint& hi,
+                     const ContinuationPoint& a, const ContinuationPoint& b) {
+    event.lo = lo.value;
+    event.hi = hi.value;
+    event.value = 0.5 * (lo.value + hi.value);
+    event.energy = lo.extremal.energy();
+    if (!event.note.empty()) return;
+    // An energy gap between the ends, on a bracket ~1e-6 of the step, is not one branch.
+    const double step_change = std::abs(b.extremal.energy() - a.extremal.energy());
+    const double gap = std::abs(hi.extremal.energy() - lo.extremal.energy());
+    if (gap > 1e-3 * step_change + 1e-8 * std::max(1.0, std::abs(lo.extremal.energy()))) {
+      event.note = fmt::format(
+          "the verdict changes where the sweep moved to another branch (energy {:.10g} -> "
+          "{:.10g})",
+          lo.extremal.energy(), hi.extremal.energy());
+      return;
+    }
+    event.located = true;
+  }
+
+  ShootingProblem At(double value) const {
+    ShootingProblem at = problem_;
+    at.bc.SetValue(equation_, value);
+    return at;
+  }
+
+  std::optional<ContinuationPoint> SolveAt(double value, const Extremal& first,
+                                           const Extremal& second) const {
+    const ShootingProblem at = At(value);
+    for (const Extremal* from : {&first, &second}) {
+      ContinuationPoint point;
+      point.value = value;
+      point.extremal = SolveExtremal(at, from->structure, from->nodes, PointOptions(c_));
+      if (point.extremal.converged()) return point;
+    }
+    return std::nullopt;
+  }
+
+  SecondOrderVerdict Verdict(double value, const Extremal& extremal) const {
+    return AnalyzeSecondOrder(At(value), extremal, options_).verdict;
+  }
+
+  const ShootingProblem& problem_;
+  int equation_;
+  const ContinuationOptions& c_;
+  SecondOrderOptions options_;
+};
+
+// Verdicts of `points` (each on the problem at its value), on the sweep's threads (validated
+// with the continuation options, also when no search runs), each in its own slot (measured: a
+// 100-point sweep's verdicts 2.5 s on one thread).
+std::vector<SecondOrder> Verdicts(const ShootingProblem& problem, int equation,
+                                  const std::vector<ContinuationPoint>& points, int threads,
+                                  const SecondOrderOptions& options) {
+  std::vector<SecondOrder> verdicts(points.size());
+  core::ParallelFor(static_cast<int>(points.size()), threads, [&](int i) {
     ShootingProblem at = problem;
-    at.bc.SetValue(request.equation, grid[i].value);
-    outcome.grid_second_order[i] = AnalyzeSecondOrder(at, grid[i].extremal, options);
+    at.bc.SetValue(equation, points[i].value);
+    verdicts[i] = AnalyzeSecondOrder(at, points[i].extremal, options);
   });
-  const auto& verdicts = outcome.grid_second_order;
-  for (std::size_t i = 1; i < verdicts.size(); ++i) {
+  return verdicts;
+}
+
+bool TurnsBetween(const std::vector<TurningPoint>& turns, std::size_t point) {
+  return std::any_of(turns.begin(), turns.end(), [&](const TurningPoint& t) {
+    return t.after_point == static_cast<int>(point);
+  });
+}
+
+// The verdict at every grid point and every point of the branch path, and where it changes
+// along the path (docs/methods.md §M7, "Verdict events").
+void AddSecondOrder(const ShootingProblem& problem, const SweepRequest& request,
+                    const ContinuationOptions& c, SweepOutcome& outcome) {
+  SecondOrderOptions options;
+  options.stop = c.flow.integrator.stop;
+  const ContinuationResult& r = outcome.result;
+  outcome.grid_second_order = Verdicts(problem, request.equation, r.grid, c.threads, options);
+  // With the box the path is the grid (natural steps).
+  outcome.point_second_order =
+      request.box ? outcome.grid_second_order
+                  : Verdicts(problem, request.equation, r.points, c.threads, options);
+  const auto& verdicts = outcome.point_second_order;
+  const VerdictLocator locator(problem, request.equation, c, options);
+  for (std::size_t i = 1; i < verdicts.size() && i < r.points.size(); ++i) {
     if (verdicts[i].verdict == verdicts[i - 1].verdict) continue;
-    outcome.verdict_events.push_back({outcome.result.grid[i - 1].value,
-                                      outcome.result.grid[i].value, verdicts[i - 1].verdict,
-                                      verdicts[i].verdict});
+    VerdictEvent event;
+    event.from_value = r.points[i - 1].value;
+    event.to_value = r.points[i].value;
+    event.before = verdicts[i - 1].verdict;
+    event.after = verdicts[i].verdict;
+    event.at_fold = TurnsBetween(r.folds, i - 1);
+    event.at_branch_point = TurnsBetween(r.branch_points, i - 1);
+    if (r.points[i - 1].extremal.converged() && r.points[i].extremal.converged()) {
+      locator.Locate(event, r.points[i - 1], r.points[i]);
+    } else {
+      event.note = "a point around it has no converged extremal";
+    }
+    outcome.verdict_events.push_back(std::move(event));
   }
 }
 
@@ -189,10 +344,7 @@ SweepOutcome RunSweep(const ShootingProblem& problem, const SweepRequest& reques
 
   SweepOutcome outcome;
   if (request.start) {
-    ExtremalOptions local;
-    local.shooting.flow = c.flow;
-    local.shooting.threads = c.threads;
-    local.verification = c.verification;
+    const ExtremalOptions local = PointOptions(c);
     outcome.start = request.start_structure
                         ? SolveExtremal(at_start, *request.start_structure, *request.start, local)
                         : SolveExtremal(at_start, *request.start, local);
@@ -210,7 +362,7 @@ SweepOutcome RunSweep(const ShootingProblem& problem, const SweepRequest& reques
   } else {
     outcome.result = Continue(at_start, request.equation, outcome.start, c);
   }
-  if (request.second_order) AddSecondOrder(problem, request, outcome);
+  if (request.second_order) AddSecondOrder(problem, request, c, outcome);
   return outcome;
 }
 

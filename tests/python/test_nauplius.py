@@ -185,6 +185,30 @@ def test_no_convergence_is_a_value_not_an_exception(row_a):
     assert not few.converged and few.status == "not_converged"
 
 
+def test_sweep_locates_the_verdict_change_at_a_fold():
+    # The elastica's second extremal swept in y(T) downwards turns back at a fold: the verdict
+    # changes there (local_min -> not_min), located along the branch below every point of the
+    # path (the fold is where the branch's y(T) is lowest), the same in both front ends.
+    data = os.path.join(os.path.dirname(__file__), "..", "data", "elastica_second_extremal.json")
+    with open(data) as f:
+        start = json.load(f)
+    bc = "x(T)=0.1, y(T)=0.5, phi(T)=phi(0), stroke"
+    result = nauplius.sweep(bc, vary="y(T)", from_=0.5, to=0.1, steps=10, max_points=30,
+                            probe_every=0, start=start)
+    assert len(result.folds) == 1
+    events = result.verdict_events
+    assert len(events) == 1
+    event = events[0]
+    assert event["located"] and event["at_fold"], event["note"]
+    assert (event["before"], event["after"]) == ("local_min", "not_min")
+    assert event["value"] <= min(p["value"] for p in result.points) + 1e-12
+    assert all("second_order" in p for p in result.points)
+    doc, _ = cli_json("sweep", "--bc", bc, "--vary", "y(T)", "--from", "0.5", "--to", "0.1",
+                      "--steps", "10", "--max-points", "30", "--probe-every", "0",
+                      "--from-solution", data)
+    assert doc["verdict_events"] == events
+
+
 def test_rotation_sweep_follows_the_closed_form():
     # Without the box: E = 9Δφ²/(4π) (docs/model.md (8.1)), independent of the solver.
     result = nauplius.sweep("phi(0)=0, phi(T)=0.5", vary="phi(T)", from_=0.5, to=1.5, steps=4)

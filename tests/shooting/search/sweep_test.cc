@@ -7,8 +7,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <iostream>
 #include <map>
+#include <string>
+
+#include "nauplius/shooting/io/guess_file.h"
 
 namespace nauplius::shooting {
 namespace {
@@ -36,6 +42,53 @@ TEST(SweepTest, SymmetricFamilyCoversTheGridAndComesOutSymmetric) {
     ASSERT_TRUE(energy.count(k) && energy.count(-k));
     EXPECT_NEAR(energy[k], energy[-k], 1e-8 * energy[k]) << "v = ±" << 0.3 * k;
   }
+}
+
+TEST(SweepTest, VerdictChangesAtTheFoldOfAnElasticaBranch) {
+  // The second-lowest elastica extremal (a local minimum, E ≈ 45.60) swept in y(T) downwards:
+  // the branch turns back at a fold and returns as a saddle. The second variation is singular
+  // exactly where the shooting Jacobian is, so the verdict must change at the fold itself; the
+  // sweep locates the change along the branch. Independently, the fold is where the family's
+  // solutions end: the located value lies below every point of the branch path, the problem
+  // has a solution near it 1e-5 above it and none 1e-5 below.
+  ShootingProblem problem{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.5, phi(T)=phi(0), stroke")};
+  const Guess guess =
+      ReadGuess(std::string(NAUPLIUS_TEST_DATA_DIR) + "/elastica_second_extremal.json", problem);
+  SweepRequest request;
+  request.equation = problem.bc.FindEquation("y(T)");
+  request.continuation.from = 0.5;
+  request.continuation.to = 0.1;
+  request.continuation.steps = 10;
+  request.continuation.max_points = 30;
+  request.start = guess.nodes;
+  const SweepOutcome outcome = RunSweep(problem, request);
+  ASSERT_TRUE(outcome.started) << outcome.reason;
+  const ContinuationResult& r = outcome.result;
+  ASSERT_EQ(r.folds.size(), 1u) << r.message;
+  ASSERT_FALSE(outcome.verdict_events.empty());
+  const VerdictEvent& event = outcome.verdict_events.front();
+  ASSERT_TRUE(event.located) << event.note;
+  EXPECT_TRUE(event.at_fold);
+  EXPECT_EQ(event.before, SecondOrderVerdict::kLocalMin);
+  EXPECT_EQ(event.after, SecondOrderVerdict::kNotMin);
+  double lowest = 1.0;
+  for (const ContinuationPoint& p : r.points) lowest = std::min(lowest, p.value);
+  std::cout << "verdict change at y(T) = " << std::setprecision(12) << event.value << " (within "
+            << event.hi - event.lo << "); lowest path point " << lowest
+            << ", the continuation's fold estimate " << r.folds.front().value << "\n";
+  EXPECT_LE(event.value, lowest + 1e-12);
+  const ContinuationPoint& near = r.points[r.folds.front().after_point];
+  auto solvable = [&](double value) {
+    ShootingProblem at = problem;
+    at.bc.SetValue(request.equation, value);
+    const Extremal e = SolveExtremal(at, near.extremal.nodes);
+    return e.converged() && std::abs(e.energy() - event.energy) < 1e-2 * event.energy;
+  };
+  EXPECT_TRUE(solvable(event.value + 1e-5));
+  EXPECT_FALSE(solvable(event.value - 1e-5));
+  // Past the fold a conjugate time enters (0, T) on the returning saddle branch: no verdict
+  // change there.
+  EXPECT_EQ(outcome.verdict_events.size(), 1u);
 }
 
 }  // namespace
