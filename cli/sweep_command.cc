@@ -134,10 +134,12 @@ void PrintSweep(const std::string& vary, const shooting::ContinuationOptions& c,
       "(JSON \"points\")\n",
       r.grid.size(), c.steps + 1, r.points.size());
   for (const auto& f : r.folds) {
-    std::cout << fmt::format("fold near {} = {:.8g} (energy {:.8g})\n", vary, f.value, f.energy);
+    std::cout << fmt::format("fold {} {} = {:.10g} (energy {:.10g})\n", f.located ? "at" : "near",
+                             vary, f.value, f.energy);
   }
   for (const auto& b : r.branch_points) {
-    std::cout << fmt::format("branch point near {} = {:.8g}\n", vary, b.value);
+    std::cout << fmt::format("branch point {} {} = {:.10g}\n", b.located ? "at" : "near", vary,
+                             b.value);
   }
   for (const auto& j : r.jumps) {
     if (std::isnan(j.from_energy)) {

@@ -8,8 +8,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <utility>
 
 #include "nauplius/core/errors.h"
@@ -36,6 +38,9 @@ constexpr int kChatterFolds = 6;
 // step length of the predictor, which holds on a smooth branch as the step shrinks.
 constexpr double kMaxCorrectionDistance = 1.0;
 constexpr int kMaxRecoveries = 50;
+// Bisections of a step that locate a fold or branch point on it: 2^-16 of the step, so λ at a
+// fold (quadratic there) to ~1e-10 of the step.
+constexpr int kTurnBisections = 16;
 
 struct Linearization {
   Eigen::VectorXd residual;
@@ -208,6 +213,33 @@ class BranchFollower {
     }
     return std::nullopt;
   }
+
+  // Where along the last step (previous → current point) test(tangent) changes sign: bisection
+  // over branch points on hyperplanes normal to the step's chord, each tangent oriented along
+  // the chord (docs/methods.md §M7). Empty when a correction fails or the sign does not change.
+  std::optional<Eigen::VectorXd> LocateInStep(
+      const std::function<double(const BranchFollower&, const Eigen::VectorXd&)>& test) {
+    const Eigen::VectorXd chord = (x_ - previous_).normalized();
+    auto at = [&](double w, Eigen::VectorXd& point) -> std::optional<double> {
+      point = previous_ + w * (x_ - previous_);
+      const Eigen::VectorXd anchor = point;
+      if (Correct(point, &chord, anchor) < 0) return std::nullopt;
+      return test(*this, TangentFrom(chord));
+    };
+    Eigen::VectorXd point;
+    const std::optional<double> first = at(0.0, point), last = at(1.0, point);
+    if (!first || !last || (*first < 0) == (*last < 0)) return std::nullopt;
+    double lo = 0.0, hi = 1.0;
+    for (int i = 0; i < kTurnBisections; ++i) {
+      const double w = 0.5 * (lo + hi);
+      const std::optional<double> value = at(w, point);
+      if (!value) return std::nullopt;
+      ((*value < 0) == (*first < 0) ? lo : hi) = w;
+    }
+    return point;
+  }
+  double TangentLambda(const Eigen::VectorXd& t) const { return t[n_]; }
+  double BranchTest(const Eigen::VectorXd& t) const { return TestFunction(t); }
 
   // The branch where the hyperplane normal to the chord from the current point to b crosses it
   // at current + w·(b − current): an arclength correction along the chord. Empty when the
@@ -563,19 +595,43 @@ class Sweep {
     return true;
   }
 
-  void NoteTurningPoints(const BranchFollower& f, const BranchFollower::StepReport& report) {
+  // Folds and branch points of the last step: located on the branch by bisection when the
+  // sweep reports its points (a user's sweep), else interpolated (internal homotopies, which
+  // only need to know that one was passed).
+  void NoteTurningPoints(BranchFollower& f, const BranchFollower::StepReport& report) {
     const int last = static_cast<int>(result_.points.size()) - 1;
     const double before = f.previous_lambda();
     const double e0 = result_.points[last - 1].extremal.energy();
     const double e1 = result_.points[last].extremal.energy();
     if (report.fold) {
       const double w = report.fold_fraction;
-      result_.folds.push_back(
-          {before + w * (f.lambda() - before), e0 * (1 - w) + e1 * w, last - 1});
+      TurningPoint fold;
+      fold.value = before + w * (f.lambda() - before);
+      fold.energy = e0 * (1 - w) + e1 * w;
+      fold.after_point = last - 1;
+      if (options_.verify_every_point) Locate(f, &BranchFollower::TangentLambda, fold);
+      result_.folds.push_back(fold);
     }
     if (report.branch) {
-      result_.branch_points.push_back({0.5 * (before + f.lambda()), 0.5 * (e0 + e1), last - 1});
+      TurningPoint branch;
+      branch.value = 0.5 * (before + f.lambda());
+      branch.energy = 0.5 * (e0 + e1);
+      branch.after_point = last - 1;
+      if (options_.verify_every_point) Locate(f, &BranchFollower::BranchTest, branch);
+      result_.branch_points.push_back(branch);
     }
+  }
+
+  static void Locate(BranchFollower& f,
+                     double (BranchFollower::*test)(const Eigen::VectorXd&) const,
+                     TurningPoint& turn) {
+    const std::optional<Eigen::VectorXd> x = f.LocateInStep(
+        [test](const BranchFollower& g, const Eigen::VectorXd& t) { return (g.*test)(t); });
+    if (!x) return;
+    turn.value = (*x)[x->size() - 1];
+    const hamiltonian::NormalHamiltonian h(core::SwimmerModel{2});
+    turn.energy = 2.0 * h.Value(f.NodesOf(*x).col(0).data()) * f.ProblemAt(turn.value).horizon;
+    turn.located = true;
   }
 
   // The sweep's verdict is the grid's: every grid value reached with a converged point means

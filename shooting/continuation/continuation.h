@@ -72,8 +72,11 @@ struct ContinuationPoint {
 };
 
 struct TurningPoint {
-  double value = 0.0, energy = 0.0;  // interpolated where the tangent's λ-component vanishes
-  int after_point = 0;               // between points after_point and after_point + 1
+  // Where the tangent's λ-component (folds) or the branch-point test function changes sign:
+  // located on the branch by bisection over the step (`located`), else interpolated.
+  double value = 0.0, energy = 0.0;
+  int after_point = 0;  // between points after_point and after_point + 1
+  bool located = false;
 };
 
 struct Jump {

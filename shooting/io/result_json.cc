@@ -73,7 +73,10 @@ nlohmann::json SolveJson(const Extremal& extremal) {
 nlohmann::json TurningJson(const std::vector<TurningPoint>& list) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& t : list) {
-    a.push_back({{"value", t.value}, {"energy", t.energy}, {"after_point", t.after_point}});
+    a.push_back({{"value", t.value},
+                 {"energy", t.energy},
+                 {"after_point", t.after_point},
+                 {"located", t.located}});
   }
   return a;
 }

@@ -131,6 +131,9 @@ TEST(ContinuationTest, FollowsAnElasticaBranchThroughAFold) {
   const double fold = r.folds.front().value;
   EXPECT_GT(fold, 0.2);
   EXPECT_LT(fold, 0.3);
+  // Located on the branch (bisection over the step): the lowest y(T) the branch reaches.
+  EXPECT_TRUE(r.folds.front().located);
+  for (const ContinuationPoint& p : r.points) EXPECT_GE(p.value, fold - 1e-12) << p.value;
   // After the fold the branch comes back: y(T) increases again.
   EXPECT_GT(r.points.back().value, fold + 0.05);
   EXPECT_FALSE(r.completed());

@@ -74,9 +74,13 @@ TEST(SweepTest, VerdictChangesAtTheFoldOfAnElasticaBranch) {
   double lowest = 1.0;
   for (const ContinuationPoint& p : r.points) lowest = std::min(lowest, p.value);
   std::cout << "verdict change at y(T) = " << std::setprecision(12) << event.value << " (within "
-            << event.hi - event.lo << "); lowest path point " << lowest
-            << ", the continuation's fold estimate " << r.folds.front().value << "\n";
+            << std::abs(event.hi - event.lo) << "); lowest path point " << lowest
+            << "; the fold located by the continuation " << r.folds.front().value << "\n";
   EXPECT_LE(event.value, lowest + 1e-12);
+  // The continuation locates the fold by its own test (the tangent's λ-component), the same
+  // value: the verdict changes at the fold.
+  EXPECT_TRUE(r.folds.front().located);
+  EXPECT_NEAR(r.folds.front().value, event.value, 1e-9);
   const ContinuationPoint& near = r.points[r.folds.front().after_point];
   auto solvable = [&](double value) {
     ShootingProblem at = problem;
