@@ -123,8 +123,9 @@ class SweepResult:
     """A sweep as `nauplius sweep` reports it: `grid` (one dict per requested value),
     `points` (in the order followed), `values` and `energies` (NumPy arrays over the grid,
     NaN where no converged point), `folds`, `branch_points`, `jumps`, `structure_events`
-    (with the box), `verdict_events` (second-order verdict changes), `sample_legs` (the leg
-    paths of the figure), `status`, `json`; each grid point has "second_order"."""
+    (with the box), `verdict_events` (second-order verdict changes along the branch, located
+    there), `sample_legs` (the leg paths of the figure), `status`, `json`; each grid point and
+    each point has "second_order"."""
 
     def __init__(self, document):
         self.json = document
@@ -139,7 +140,8 @@ class SweepResult:
         self.jumps = document.get("jumps", [])
         # With box=True: where the arc structure changes between grid points (docs/box.md).
         self.structure_events = document.get("structure_events", [])
-        # Where the second-order verdict changes between grid points (docs/methods.md §M8).
+        # Where the second-order verdict changes along the branch path, located by bisection
+        # along the branch (docs/methods.md §M7, "Verdict events").
         self.verdict_events = document.get("verdict_events", [])
         # The leg paths plot_sweep draws: [{"value", "energy", "theta1", "theta2"}, ...].
         self.sample_legs = document.get("sample_legs", [])
