@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
@@ -41,7 +42,11 @@ constexpr double kGaussNewtonBelow = 1e-2;
 constexpr int kMaxDenseSegments = 120;
 
 // Evaluates the whole system once per point Ceres asks for (every segment integrated on the
-// thread pool) and hands each residual block its rows.
+// thread pool) and hands each residual block its rows. An evaluation with Φ (a Jacobian, or
+// any evaluation on the consistent map) is kept with its point and served again wherever one
+// is asked for at exactly that point: the Jacobian after the consistent map accepted a trial,
+// the polish's start where the main phase ended, the polish's final residual (measured: the
+// elastica from a 1e-3 guess, 357 → 294 segment integrations, 0.051 → 0.04 s).
 class SharedEvaluation final : public ceres::EvaluationCallback {
  public:
   SharedEvaluation(const ShootingSystem& system, const Nodes& nodes,
@@ -49,18 +54,42 @@ class SharedEvaluation final : public ceres::EvaluationCallback {
       : system_(system), nodes_(nodes), junctions_(junctions) {}
 
   void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override {
-    if (!new_evaluation_point && (have_jacobians_ || !evaluate_jacobians)) return;
-    evaluation_ = system_.Evaluate(nodes_, junctions_, evaluate_jacobians);
-    have_jacobians_ = evaluate_jacobians;
+    if (evaluate_jacobians || system_.consistent_map()) {
+      if (!FullIsHere()) {
+        full_ = system_.Evaluate(nodes_, junctions_, true);
+        full_nodes_ = nodes_;
+        full_junctions_ = junctions_;
+      }
+      current_ = &full_;
+      return;
+    }
+    if (!new_evaluation_point && current_ != nullptr) return;
+    plain_ = system_.Evaluate(nodes_, junctions_, false);
+    current_ = &plain_;
   }
-  const SystemEvaluation& evaluation() const { return evaluation_; }
+  const SystemEvaluation& evaluation() const { return *current_; }
+
+  // Max |residual| here on the consistent map when it was evaluated here (where the polish
+  // ends): what EvaluateWorst would integrate once more.
+  std::optional<double> ConsistentWorstHere() const {
+    if (!system_.consistent_map() || !FullIsHere()) return std::nullopt;
+    if (!full_.ok()) return std::numeric_limits<double>::infinity();
+    return full_.residual.size() ? full_.residual.cwiseAbs().maxCoeff() : 0.0;
+  }
 
  private:
+  bool FullIsHere() const {
+    return full_nodes_.size() == nodes_.size() && (full_nodes_.array() == nodes_.array()).all() &&
+           full_junctions_ == junctions_;
+  }
+
   const ShootingSystem& system_;
   const Nodes& nodes_;  // Ceres writes each trial point into these
   const std::vector<double>& junctions_;
-  SystemEvaluation evaluation_;
-  bool have_jacobians_ = false;
+  SystemEvaluation full_, plain_;
+  const SystemEvaluation* current_ = nullptr;
+  Nodes full_nodes_;
+  std::vector<double> full_junctions_;
 };
 
 // The rows of one group (shooting_system.h) as a Ceres residual block.
@@ -392,7 +421,8 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
     ceres::Solver::Summary polish;
     ceres::Solve(solver, setup.problem.get(), &polish);
     summary.iterations += static_cast<int>(polish.iterations.size()) - 1;
-    worst = EvaluateWorst(*setup.problem);
+    const std::optional<double> cached = setup.shared->ConsistentWorstHere();
+    worst = cached ? *cached : EvaluateWorst(*setup.problem);
   }
   summary.final_residual = worst;
   summary.integrations = equations.integrations();

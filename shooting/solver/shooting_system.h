@@ -114,6 +114,7 @@ class ShootingSystem {
   // Residual-only evaluations integrate with the state-transition matrix as well, so they use
   // the same numerical flow map as Jacobian evaluations (slower; for final polishing).
   void set_consistent_map(bool consistent) { consistent_map_ = consistent; }
+  bool consistent_map() const { return consistent_map_; }
 
  private:
   struct SegmentResult;
