@@ -21,7 +21,7 @@ struct SweepRequest {
   std::optional<Nodes> start;  // a guess at `from` instead of the global search
   std::optional<ArcStructure> start_structure;
   bool box = false;          // impose the leg box on every point
-  bool second_order = true;  // verdicts (docs/methods.md §M8) at every grid point
+  bool second_order = true;  // verdicts (docs/methods.md §M8) at every grid and path point
 };
 
 // A located verdict event's bracket is at most this fraction of its step (chord or value)
