@@ -200,7 +200,7 @@ class GlobalSearch {
       SolveDirectBatch(first, last);
       if (Stopped()) break;
       ShootAll(PromisingStarts());
-      if (first == 0) ShootAll(RandomCostateStarts());
+      if (RandomCostatesDue()) ShootAll(RandomCostateStarts());
       if (Stopped() || NoLongerImproving() || BoxActiveAfterTierZero()) break;
     }
     if (!Stopped()) BoxStage();
@@ -315,6 +315,18 @@ class GlobalSearch {
       if (e.energy() < inside * (1.0 - kSameEnergy)) return true;
     }
     return false;
+  }
+
+  // The random-costate starts run once, after the first batch; with the box only once tier 0
+  // is done, and not at all when the box is active then (BoxActiveAfterTierZero): they can
+  // only add unconstrained extremals, which then leave the box like the others (measured on
+  // the rotation with the box: 6 such shootings, 0.28 s of its 2.3 s, none inside).
+  bool RandomCostatesDue() {
+    if (random_costates_done_) return false;
+    const bool box = options_.extremal.verification.require_box;
+    if (box && result_.candidates < tier0_) return false;
+    random_costates_done_ = true;
+    return !(box && extremals_.empty() && !result_.outside_box.empty());
   }
 
   // After tier 0 with the box, extremals that leave it and none inside: the box is active at
@@ -1000,6 +1012,7 @@ class GlobalSearch {
   std::vector<Extremal> extremals_;
   double best_energy_ = std::numeric_limits<double>::infinity();
   int last_improvement_ = 0;
+  bool random_costates_done_ = false;
   GlobalSearchResult result_;
   std::mutex progress_mutex_;
   SearchProgress progress_;
