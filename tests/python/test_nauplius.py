@@ -193,7 +193,7 @@ def test_sweep_locates_the_verdict_change_at_a_fold():
     with open(data) as f:
         start = json.load(f)
     bc = "x(T)=0.1, y(T)=0.5, phi(T)=phi(0), stroke"
-    result = nauplius.sweep(bc, vary="y(T)", from_=0.5, to=0.1, steps=10, max_points=30,
+    result = nauplius.sweep(bc, vary="y(T)", from_=0.5, to=0.1, steps=10, max_points=12,
                             probe_every=0, start=start)
     assert len(result.folds) == 1
     events = result.verdict_events
@@ -204,7 +204,7 @@ def test_sweep_locates_the_verdict_change_at_a_fold():
     assert event["value"] <= min(p["value"] for p in result.points) + 1e-12
     assert all("second_order" in p for p in result.points)
     doc, _ = cli_json("sweep", "--bc", bc, "--vary", "y(T)", "--from", "0.5", "--to", "0.1",
-                      "--steps", "10", "--max-points", "30", "--probe-every", "0",
+                      "--steps", "10", "--max-points", "12", "--probe-every", "0",
                       "--from-solution", data)
     assert doc["verdict_events"] == events
 

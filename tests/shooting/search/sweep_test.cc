@@ -59,7 +59,7 @@ TEST(SweepTest, VerdictChangesAtTheFoldOfAnElasticaBranch) {
   request.continuation.from = 0.5;
   request.continuation.to = 0.1;
   request.continuation.steps = 10;
-  request.continuation.max_points = 30;
+  request.continuation.max_points = 12;  // the fold comes after 7 points
   request.start = guess.nodes;
   const SweepOutcome outcome = RunSweep(problem, request);
   ASSERT_TRUE(outcome.started) << outcome.reason;
