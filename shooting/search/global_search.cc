@@ -632,10 +632,11 @@ class GlobalSearch {
     std::vector<int> order;
     for (int i = 0; i < count; ++i) {
       result_.candidates += solved[i].iterations > 0;
-      Trace(fmt::format("far direct {} laps: E {:10.5f} {} ({} iterations)", kBoxLoopLaps[i],
-                        solved[i].energy, DirectTerminationName(solved[i].termination),
-                        solved[i].iterations));
-      if (solved[i].converged) order.push_back(i);
+      Trace(fmt::format("far direct {} laps: E {:10.5f} {} ({} iterations, violation {:.1e})",
+                        kBoxLoopLaps[i], solved[i].energy,
+                        DirectTerminationName(solved[i].termination), solved[i].iterations,
+                        solved[i].constraint_violation));
+      if (UsableFarSolution(solved[i])) order.push_back(i);
     }
     result_.direct_converged += static_cast<int>(order.size());
     std::stable_sort(order.begin(), order.end(),
@@ -659,6 +660,18 @@ class GlobalSearch {
         std::max(extremal.shooting.max_iterations, kFarShootingIterations);
     extremal.shooting.abandon_after = 0;
     ShootAll(starts, extremal);
+  }
+
+  // A far direct solution worth refining: converged, or stopped by the iteration limit close
+  // to feasible, where the refinement on twice the grid goes on with the solve (measured on the
+  // stroke to 2.1·(cos 2.3, sin 2.3): the −2-lap start converged in 899 of its 1000
+  // iterations at 657.38 and led to the lowest extremal, 653.66; a change of the derivatives at
+  // the rounding level stopped it at the limit at 688.99 with violation 2.6e-4, and without
+  // it the search's best was 718.39). Its energy orders the starts like the others'.
+  static constexpr double kNearlyFeasible = 1e-3;
+  static bool UsableFarSolution(const DirectSolution& d) {
+    return d.converged || (d.termination == DirectTermination::kMaxIterations &&
+                           d.constraint_violation <= kNearlyFeasible);
   }
 
   // The start from one far direct solution: refined to twice the grid, the costate fitted at

@@ -82,8 +82,11 @@ TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
 TEST(BoxStructureTest, InteriorPointGivesUpAFeasibleStartOnlyAboveItsEnergyBound) {
   // DirectOptions::abandon_above_energy: the −2-lap loop of the rotation runs, feasible, to a
   // local solution far above the box optimum (≈ 73.5). Abandoned under a bound below that
-  // solution, it stops early, feasible and above the bound; under a bound just above the
-  // solution's energy the run is the unbounded one.
+  // solution, it stops early, feasible and above the bound; under the search's bound (25 %
+  // above, kBoxAbandonAboveLowest) of the solution's energy the run is the unbounded one. The
+  // energy can still fall by a few per cent once feasible with the barrier spent (measured:
+  // 121.16 at iteration 73, 115.57 at iteration 424), so a bound just above the solution need
+  // not keep the run; an abandoned run always ends above its bound.
   const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
   DirectOptions options;
   options.method = DirectMethod::kInteriorPoint;
@@ -103,7 +106,11 @@ TEST(BoxStructureTest, InteriorPointGivesUpAFeasibleStartOnlyAboveItsEnergyBound
   EXPECT_GT(abandoned.energy, 100.0);
   EXPECT_LE(abandoned.constraint_violation, 1e-6);
   EXPECT_LT(abandoned.iterations, full.iterations / 2);
-  const DirectSolution kept = solve(full.energy * 1.001);
+  const DirectSolution tight = solve(full.energy * 1.001);
+  if (!tight.converged) {
+    EXPECT_GT(tight.energy, full.energy * 1.001);
+  }
+  const DirectSolution kept = solve(full.energy * 1.25);
   EXPECT_TRUE(kept.converged) << DirectTerminationName(kept.termination);
   EXPECT_EQ(kept.iterations, full.iterations);
   EXPECT_NEAR(kept.energy, full.energy, 1e-9 * full.energy);
