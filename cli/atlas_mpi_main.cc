@@ -19,6 +19,7 @@
 #include "nauplius/cli/atlas_command.h"
 #include "nauplius/cli/command_support.h"
 #include "nauplius/core/errors.h"
+#include "nauplius/core/heap_reuse.h"
 
 namespace {
 
@@ -87,6 +88,7 @@ int main(int argc, char** argv) {
     MpiCluster cluster;
     const bool lead = cluster.rank() == 0;
     cli::InstallInterruptHandler();
+    core::KeepFreedMemoryForReuse();  // core/heap_reuse.h: faster solves
     CLI::App app{"nauplius-atlas: `nauplius atlas` on MPI ranks (mpirun -np N nauplius-atlas ...)",
                  "nauplius-atlas"};
     cli::AtlasCommandOptions options;

@@ -11,6 +11,7 @@
 
 #include "nauplius/cli/command_support.h"
 #include "nauplius/core/errors.h"
+#include "nauplius/core/heap_reuse.h"
 
 namespace {
 
@@ -66,6 +67,7 @@ std::string ParseErrorMessage(const CLI::App& app, const CLI::ParseError& e) {
 int main(int argc, char** argv) {
   using namespace nauplius::cli;
   InstallInterruptHandler();
+  nauplius::core::KeepFreedMemoryForReuse();  // faster solves (core/heap_reuse.h)
   CLI::App app{
       "nauplius: energy-optimal strokes of a two-legged copepod nauplius (Pontryagin maximum "
       "principle, indirect multiple shooting)",

@@ -26,6 +26,7 @@
 #include "nauplius/abnormal/abnormal_json.h"
 #include "nauplius/core/errors.h"
 #include "nauplius/core/growth_vector.h"
+#include "nauplius/core/heap_reuse.h"
 #include "nauplius/core/lie_brackets.h"
 #include "nauplius/hamiltonian/flow_run.h"
 #include "nauplius/shooting/io/analyze_run.h"
@@ -480,6 +481,8 @@ std::string AbnormalVerify() {
 
 PYBIND11_MODULE(_nauplius, m) {
   m.doc() = "Compiled core of the nauplius Python package (use `import nauplius`).";
+  // Process-wide, like the command-line program (core/heap_reuse.h, docs/python.md).
+  core::KeepFreedMemoryForReuse();
   py::register_exception_translator([](std::exception_ptr error) {
     try {
       if (error) std::rethrow_exception(error);
