@@ -1,13 +1,16 @@
-# nauplius_add_benchmark(<name> <source> <libs...>)
+# nauplius_add_benchmark(<name> <source> <libs...>): a Google Benchmark program with the shared
+# main of benchmark_main.cc.
 function(nauplius_add_benchmark name source)
-  add_executable(${name} ${source})
+  add_executable(${name} ${source} benchmark_main.cc)
   target_link_libraries(${name} PRIVATE ${ARGN} benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE NAUPLIUS_TEST_DATA_DIR="${CMAKE_SOURCE_DIR}/tests/data")
 endfunction()
 
 nauplius_add_benchmark(flow_benchmark flow_benchmark.cc nauplius::hamiltonian)
 nauplius_add_benchmark(shooting_benchmark shooting_benchmark.cc nauplius::shooting_io nlohmann_json::nlohmann_json)
-nauplius_add_benchmark(global_search_benchmark global_search_benchmark.cc nauplius::shooting_io)
+# Its own main (it prints a wall-time table after the runs).
+add_executable(global_search_benchmark global_search_benchmark.cc)
+target_link_libraries(global_search_benchmark PRIVATE nauplius::shooting_io benchmark::benchmark)
 nauplius_add_benchmark(sweep_benchmark sweep_benchmark.cc nauplius::shooting_io)
 nauplius_add_benchmark(box_benchmark box_benchmark.cc nauplius::shooting_search)
 nauplius_add_benchmark(second_order_benchmark second_order_benchmark.cc nauplius::shooting_search)

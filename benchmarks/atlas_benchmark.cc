@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "nauplius/core/heap_reuse.h"
 #include "nauplius/shooting/io/shoot_run.h"
 #include "nauplius/shooting/search/atlas.h"
 
@@ -39,6 +40,7 @@ GlobalSearchOptions SearchOptions() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  nauplius::core::KeepFreedMemoryForReuse();  // as the CLI does (core/heap_reuse.h)
   std::vector<int> sizes;
   int checks = 20;
   unsigned seed = 7;

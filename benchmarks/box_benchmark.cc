@@ -53,5 +53,3 @@ void BM_InteriorPointDirect(benchmark::State& state) {
 BENCHMARK(BM_InteriorPointDirect)->Arg(100)->Arg(200)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -94,5 +94,3 @@ void BM_VectorFieldAndJacobian(benchmark::State& state) {
 BENCHMARK(BM_VectorField);
 BENCHMARK(BM_VectorFieldAndJacobian);
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <vector>
 
+#include "nauplius/core/heap_reuse.h"
 #include "nauplius/shooting/search/global_search.h"
 
 namespace {
@@ -45,6 +46,7 @@ BENCHMARK(BM_ElasticaColdStart)
 }  // namespace
 
 int main(int argc, char** argv) {
+  nauplius::core::KeepFreedMemoryForReuse();  // as the CLI does (core/heap_reuse.h)
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   if (!wall_times.empty()) {

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "nauplius/core/heap_reuse.h"
 #include "nauplius/shooting/search/candidates.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 #include "nauplius/shooting/search/global_search.h"
@@ -172,6 +173,7 @@ double Median(std::vector<double> v) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  nauplius::core::KeepFreedMemoryForReuse();  // as the CLI does (core/heap_reuse.h)
   int per_family = 10, seeds = 1, only = -1;
   bool recompute = false;
   std::string dump;  // with --only: write the reference path as CSV (t,x,y,phi,theta1,theta2)

@@ -59,5 +59,3 @@ void BM_RotationWithTheBoxSecondOrder(benchmark::State& state) {
 BENCHMARK(BM_RotationWithTheBoxSecondOrder)->Iterations(5)->Unit(benchmark::kMillisecond);
 
 }  // namespace
-
-BENCHMARK_MAIN();

@@ -68,5 +68,3 @@ BENCHMARK(BM_ElasticaFromPerturbedGuess)
     ->UseRealTime();
 
 }  // namespace
-
-BENCHMARK_MAIN();

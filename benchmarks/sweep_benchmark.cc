@@ -62,5 +62,3 @@ void BM_HundredPointSweep(benchmark::State& state) {
 BENCHMARK(BM_HundredPointSweep)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
-
-BENCHMARK_MAIN();
