@@ -8,6 +8,7 @@ foreach(name
     SweepTest.SymmetricFamilyCoversTheGridAndComesOutSymmetric
     BoxSearchTest.RotationWithTheBoxFromAColdStart
     BoxSweepTest.RotationSweepWithTheBoxCoversTheGridWithStructureEvents
+    BoxSweepTest.GridValuesNextToTheLoopBranchsEndAreReachedAlongIt
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/DisplacedRotation
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngle
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/FixedLegAngles

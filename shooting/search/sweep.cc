@@ -58,6 +58,11 @@ int PinnedCount(const ArcStructure& s) {
   return count;
 }
 
+// Points a gap-filling follow may take between two grid values (measured on the rotation with
+// the box: Δφ from 2.11 to 2.10 in 7 points, from 2.12 to 2.10 in 26, as the step shrinks
+// towards the branch's vertical tangent near 2π/3).
+constexpr int kGapFillPoints = 200;
+
 // The constrained sweep (docs/box.md, "Sweeps with the box"): natural steps over the grid, each
 // point solved from the previous one with its arc structure, the global search (with its box
 // stage) at every probe_every-th value and wherever the warm start fails; the lower converged
@@ -88,14 +93,12 @@ class BoxSweep {
       point.value = value;
       point.extremal = k == 0 ? start : SolveAt(value, previous, k);
       if (c_.progress) c_.progress(k, value, point.extremal.energy());
-      if (point.extremal.converged()) {
-        if (previous && previous->converged()) NoteEvent(result, value, *previous, point.extremal);
-        previous = point.extremal;
-        previous_value_ = value;
-      }
+      if (point.extremal.converged()) previous = point.extremal;
       result.points.push_back(point);
       result.grid.push_back(std::move(point));
     }
+    FillGaps(result);
+    NoteEvents(result);
     Finish(result);
     result.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -126,8 +129,18 @@ class BoxSweep {
     return failed;
   }
 
-  void NoteEvent(ContinuationResult& result, double value, const Extremal& before,
-                 const Extremal& after) {
+  // A structure event between consecutive converged grid points of different structures.
+  static void NoteEvents(ContinuationResult& result) {
+    const ContinuationPoint* previous = nullptr;
+    for (const ContinuationPoint& p : result.grid) {
+      if (!p.extremal.converged()) continue;
+      if (previous) NoteEvent(result, previous->value, p.value, previous->extremal, p.extremal);
+      previous = &p;
+    }
+  }
+
+  static void NoteEvent(ContinuationResult& result, double from_value, double value,
+                        const Extremal& before, const Extremal& after) {
     const std::string a = StructureSignature(before.structure),
                       b = StructureSignature(after.structure);
     if (a == b) return;
@@ -135,16 +148,80 @@ class BoxSweep {
     const StructureEventKind kind = pb > pa   ? StructureEventKind::kArcAppears
                                     : pb < pa ? StructureEventKind::kArcVanishes
                                               : StructureEventKind::kArcsChange;
-    result.structure_events.push_back({previous_value_, value, kind, a, b});
+    result.structure_events.push_back({from_value, value, kind, a, b});
   }
 
-  static void Finish(ContinuationResult& result) {
+  // Grid values without a converged extremal, reached along the branch of a converged
+  // neighbour's arc structure by pseudo-arclength (the nearer neighbour first). Natural steps
+  // and the search fail where the branch turns nearly vertical in λ (the shooting Jacobian
+  // nearly singular at fixed λ); the augmented system of the arclength step is regular there
+  // (measured: rotation with the box, Δφ = 2.10, 0.0056 past the fold-like end of the loop
+  // branch at 2π/3 — the shooting stalls at residual 6e-9 from any start, the branch from
+  // Δφ = 2.11 reaches it converged at 4.8272626525, the direct chain's Richardson limit
+  // 4.82726).
+  void FillGaps(ContinuationResult& result) {
+    const int n = static_cast<int>(result.grid.size());
+    for (int k = 0; k < n; ++k) {
+      if (result.grid[k].extremal.converged() || c_.flow.integrator.stop.stop_requested()) continue;
+      for (int j : NeighboursByDistance(result.grid, k)) {
+        std::optional<Extremal> reached = AlongBranch(result.grid[j], result.grid[k].value);
+        if (!reached) continue;
+        result.grid[k].extremal = *reached;
+        result.points[k].extremal = std::move(*reached);
+        ++filled_;
+        break;
+      }
+    }
+  }
+
+  // The converged grid points nearest to k on either side, nearer first.
+  static std::vector<int> NeighboursByDistance(const std::vector<ContinuationPoint>& grid, int k) {
+    std::vector<int> found;
+    for (int step : {-1, 1}) {
+      for (int j = k + step; j >= 0 && j < static_cast<int>(grid.size()); j += step) {
+        if (grid[j].extremal.converged()) {
+          found.push_back(j);
+          break;
+        }
+      }
+    }
+    std::sort(found.begin(), found.end(),
+              [k](int a, int b) { return std::abs(a - k) < std::abs(b - k); });
+    return found;
+  }
+
+  std::optional<Extremal> AlongBranch(const ContinuationPoint& from, double value) const {
+    ShootingProblem at = problem_;
+    at.bc.SetValue(request_.equation, from.value);
+    ContinuationOptions follow = c_;
+    follow.method = ContinuationMethod::kPseudoArclength;
+    follow.from = from.value;
+    follow.to = value;
+    follow.steps = 1;
+    follow.max_points = kGapFillPoints;
+    follow.probe = nullptr;
+    follow.probe_every = 0;
+    follow.progress = nullptr;
+    follow.verify_every_point = true;  // the grid end is reported only when verified
+    follow.verification.require_box = true;
+    const ContinuationResult r = Continue(at, request_.equation, from.extremal, follow);
+    if (r.grid.size() != 2 || !r.grid.back().extremal.converged()) return std::nullopt;
+    return r.grid.back().extremal;
+  }
+
+  void Finish(ContinuationResult& result) const {
     if (result.status == ContinuationStatus::kStopped) return;
     const bool all = std::all_of(result.grid.begin(), result.grid.end(),
                                  [](const ContinuationPoint& p) { return p.extremal.converged(); });
     result.status = all ? ContinuationStatus::kCompleted : ContinuationStatus::kGridIncomplete;
     result.message = all ? "completed (constrained sweep)"
                          : "grid incomplete: some values have no converged extremal inside the box";
+    if (filled_ > 0) {
+      result.message += fmt::format(
+          "; {} grid value{} reached along a neighbouring point's branch (pseudo-arclength on "
+          "its arc structure)",
+          filled_, filled_ == 1 ? "" : "s");
+    }
   }
 
   const ShootingProblem& problem_;
@@ -152,7 +229,7 @@ class BoxSweep {
   const ContinuationOptions& c_;
   std::function<std::optional<Extremal>(const ShootingProblem&)> global_;
   ExtremalOptions local_;
-  double previous_value_ = 0.0;
+  int filled_ = 0;  // grid values reached by FillGaps
 };
 
 // Narrows a verdict change between two consecutive points of the branch path (docs/methods.md

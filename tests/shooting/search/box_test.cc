@@ -283,19 +283,25 @@ TEST(BoxSearchTest, OptimaInsideTheBoxSkipTheBoxStage) {
 namespace nauplius::shooting {
 namespace {
 
+// A sweep of φ(T) with the box over `steps` equal steps from `from` to `to`.
+SweepRequest BoxRotationSweep(const ShootingProblem& problem, double from, double to, int steps) {
+  SweepRequest request;
+  request.equation = problem.bc.FindEquation("phi(T)");
+  request.continuation.from = from;
+  request.continuation.to = to;
+  request.continuation.steps = steps;
+  request.box = true;
+  return request;
+}
+
 TEST(BoxSweepTest, RotationSweepWithTheBoxCoversTheGridWithStructureEvents) {
   // docs/box.md, "Sweeps with the box": Δφ from 0 to π on 11 grid values. While the diagonal
   // motion fits (Δφ ≤ 2π/3, docs/model.md §8) the box is inactive and E = 9Δφ²/(4π) (closed
   // form); beyond it the structure changes (events), the energy keeps growing, and at π it
   // is the rotation row's value (≤ 73.47; a peer's 73.46).
   ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
-  SweepRequest request;
-  request.equation = problem.bc.FindEquation("phi(T)");
-  request.continuation.from = 0.0;
-  request.continuation.to = kPi;
-  request.continuation.steps = 10;
+  SweepRequest request = BoxRotationSweep(problem, 0.0, kPi, 10);
   request.continuation.probe_every = 1;
-  request.box = true;
   const SweepOutcome outcome = RunSweep(problem, request);
   ASSERT_TRUE(outcome.started) << outcome.reason;
   const ContinuationResult& r = outcome.result;
@@ -317,6 +323,39 @@ TEST(BoxSweepTest, RotationSweepWithTheBoxCoversTheGridWithStructureEvents) {
   EXPECT_GT(first.to_value, 2 * kPi / 3);
   EXPECT_LE(first.from_value, 2 * kPi / 3 + 1e-12);
   EXPECT_EQ(first.kind, StructureEventKind::kArcAppears);
+}
+
+TEST(BoxSweepTest, GridValuesNextToTheLoopBranchsEndAreReachedAlongIt) {
+  // docs/box.md, "Sweeps with the box": just past Δφ = 2π/3 the loop branch of the rotation
+  // turns nearly vertical in Δφ, where the multi-arc shooting at fixed Δφ stalls (residual
+  // 6e-9 at 2.10 from any start). The sweep reaches those grid values along a neighbour's
+  // branch by pseudo-arclength. Independent value: the interior-point transcription from the
+  // 2-lap loop at N = 100, refined to 200 and 400, extrapolated (order 2); measured remainder
+  // of that limit ≤ 1e-5 relative at 2.11.
+  ShootingProblem problem{BoundaryConditions::Parse("phi(0)=0, phi(T)=2.12")};
+  SweepRequest request = BoxRotationSweep(problem, 2.12, 2.10, 2);
+  request.second_order = false;
+  const SweepOutcome outcome = RunSweep(problem, request);
+  ASSERT_TRUE(outcome.started) << outcome.reason;
+  const ContinuationResult& r = outcome.result;
+  ASSERT_EQ(r.grid.size(), 3u);
+  EXPECT_TRUE(r.completed()) << r.message;
+  for (const ContinuationPoint& p : r.grid) {
+    ASSERT_TRUE(p.extremal.converged()) << p.value;
+    EXPECT_LE(p.extremal.verification.box_violation, kBoxTolerance) << p.value;
+  }
+  ShootingProblem at = problem;
+  at.bc.SetValue(request.equation, 2.10);
+  const DirectSolution n100 = InteriorPoint(at, 100, 2.0);
+  ASSERT_TRUE(n100.converged);
+  const DirectSolution n200 = Refined(at, n100);
+  ASSERT_TRUE(n200.converged);
+  const DirectSolution n400 = Refined(at, n200);
+  ASSERT_TRUE(n400.converged);
+  const double limit = n400.energy - (n200.energy - n400.energy) / 3;
+  EXPECT_NEAR(r.grid.back().extremal.energy(), limit, 2e-5 * limit)
+      << n100.energy << " " << n200.energy << " " << n400.energy;
+  EXPECT_LT(r.grid.back().extremal.energy(), n400.energy);  // the direct values lie above
 }
 
 }  // namespace
