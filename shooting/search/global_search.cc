@@ -637,8 +637,8 @@ class GlobalSearch {
                         DirectTerminationName(solved[i].termination), solved[i].iterations,
                         solved[i].constraint_violation));
       if (UsableFarSolution(solved[i])) order.push_back(i);
+      result_.direct_converged += solved[i].converged;
     }
-    result_.direct_converged += static_cast<int>(order.size());
     std::stable_sort(order.begin(), order.end(),
                      [&](int a, int b) { return solved[a].energy < solved[b].energy; });
     std::vector<Start> starts;
