@@ -37,8 +37,8 @@ constexpr double kOnFace = 1e-5;
 // DirectOptions::abandon_above_energy applies once an iterate is this feasible with the
 // barrier this small (its energy then changes by a few per cent at most: 117.8 → 118.8 over
 // 270 iterations on the start that motivated it, 121.2 → 115.6 over 350 on the same start
-// after a rounding-level change of the derivatives; the box stage's bound sits 25 % above its
-// best), and not in the first iterations, whose energies swing widely.
+// under a rounding-level change of the derivatives that was tried and not kept; the box stage's
+// bound sits 25 % above its best), and not in the first iterations, whose energies swing widely.
 constexpr int kAbandonFromIteration = 30;
 constexpr double kAbandonViolation = 1e-6;
 constexpr double kAbandonBarrier = 1e-8;

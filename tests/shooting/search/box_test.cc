@@ -84,8 +84,9 @@ TEST(BoxStructureTest, InteriorPointGivesUpAFeasibleStartOnlyAboveItsEnergyBound
   // local solution far above the box optimum (≈ 73.5). Abandoned under a bound below that
   // solution, it stops early, feasible and above the bound; under the search's bound (25 %
   // above, kBoxAbandonAboveLowest) of the solution's energy the run is the unbounded one. The
-  // energy can still fall by a few per cent once feasible with the barrier spent (measured:
-  // 121.16 at iteration 73, 115.57 at iteration 424), so a bound just above the solution need
+  // energy can still fall by a few per cent once feasible with the barrier spent (measured
+  // under a rounding-level change of the derivatives, tried and not kept: 121.16 at iteration
+  // 73, 115.57 at iteration 424), so a bound just above the solution need
   // not keep the run; an abandoned run always ends above its bound.
   const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
   DirectOptions options;
