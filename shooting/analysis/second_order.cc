@@ -11,6 +11,7 @@
 #include <map>
 
 #include "nauplius/core/swimmer_model.h"
+#include "nauplius/core/thread_pool.h"
 #include "nauplius/hamiltonian/normal_flow.h"
 
 namespace nauplius::shooting {
@@ -504,6 +505,48 @@ std::vector<ScanStep> PlanScan(const ArcStructure& structure, double horizon, do
   return plan;
 }
 
+// The flow over each step of the plan on [0, T]: z and Φ at its end. Every shooting segment
+// starts again from its own node, so the segments are independent of each other and of the
+// fields: they are integrated once, in parallel (each on its own integrators; the values do
+// not depend on the scheduling), and shared by both passes of ScanConjugateTimes. Steps
+// beyond T (segment −1) continue from z(T) and are left to the scan. A failed step ends its
+// segment: `message` says where.
+struct StepFlow {
+  bool integrated = false;
+  std::string message;
+  Vector10 z;
+  Matrix10 stm;
+};
+
+std::vector<StepFlow> FlowsOnHorizon(const std::vector<ScanStep>& plan, const Nodes& nodes,
+                                     const SecondOrderOptions& options) {
+  std::vector<int> segment_starts;
+  for (int s = 0; s < static_cast<int>(plan.size()); ++s) {
+    if (plan[s].segment >= 0 && plan[s].starts_segment) segment_starts.push_back(s);
+  }
+  std::vector<StepFlow> flows(plan.size());
+  const int segments = static_cast<int>(segment_starts.size());
+  const int chunks = std::min(segments, std::clamp(options.threads, 1, core::kMaxThreads));
+  core::ParallelFor(chunks, std::max(1, chunks), [&](int c) {
+    SubspaceFlow flow(options);  // one set of integrators per chunk of segments
+    for (int k = c * segments / chunks; k < (c + 1) * segments / chunks; ++k) {
+      Vector10 z = nodes.col(plan[segment_starts[k]].segment);
+      for (int s = segment_starts[k]; s < static_cast<int>(plan.size()) && plan[s].segment >= 0;
+           ++s) {
+        if (s > segment_starts[k] && plan[s].starts_segment) break;
+        StepFlow& step = flows[s];
+        step.integrated = flow.Step(plan[s].t0, plan[s].t1, z, step.stm, plan[s].legs);
+        if (!step.integrated) {
+          step.message = flow.message();
+          break;
+        }
+        step.z = z;
+      }
+    }
+  });
+  return flows;
+}
+
 // A junction at the start of arc a (M8.7): the leg of a boundary arc that ends is released
 // (the column (0, e_pθ) is an ordinary field from now on); the leg of a boundary arc that
 // begins is held: the fields keep δθ_i = 0 and gain the free jump (0, e_pθi), a trivial field
@@ -567,20 +610,21 @@ SubspaceState InitialState(const ArcStructure& structure, const Nodes& nodes,
   return state;
 }
 
+// The scan along `plan`, its steps on [0, T] taken from `flows` (FlowsOnHorizon).
 ConjugateScan ScanFrom(const ShootingProblem& problem, const ArcStructure& structure,
-                       const Nodes& nodes, const SecondOrderOptions& options,
-                       const InitialBasis& basis, SubspaceFlow& flow) {
+                       const Nodes& nodes, const std::vector<ScanStep>& plan,
+                       const std::vector<StepFlow>& flows, const InitialBasis& basis,
+                       SubspaceFlow& flow) {
   ConjugateScan scan;
   scan.trivial = basis.trivial;
-  const int per_segment = std::max(1, options.substeps_per_segment);
-  const double scan_end = std::max(problem.horizon, options.scan_horizon);
   SubspaceState state = InitialState(structure, nodes, basis);
   Eigen::Matrix<double, 10, Eigen::Dynamic> trivial_fields = state.y.leftCols(basis.trivial);
   scan.trivial_start = basis.directions.leftCols(basis.trivial);
   Matrix10 segment_stm = Matrix10::Identity();
   int pending = 0;
   std::vector<int> restarts;  // samples after a boundary arc released its trivial fields
-  for (const ScanStep& at : PlanScan(structure, problem.horizon, scan_end, per_segment)) {
+  for (std::size_t index = 0; index < plan.size(); ++index) {
+    const ScanStep& at = plan[index];
     if (at.enters_arc > 0) {
       const bool resolved = !scan.sigma_min.empty() && scan.sigma_min.back() >= kResolvedSigma;
       pending = resolved ? (scan.f.back() < 0.0 ? -1 : 1) : 0;
@@ -595,7 +639,14 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const ArcStructure& struc
     if (at.starts_segment) state.z = nodes.col(at.segment);
     Vector10 z = state.z;
     Matrix10 stm;
-    if (!flow.Step(state.t, at.t1, z, stm, at.legs)) {
+    if (at.segment >= 0) {
+      if (!flows[index].integrated) {
+        scan.message = flows[index].message;
+        return scan;
+      }
+      z = flows[index].z;
+      stm = flows[index].stm;
+    } else if (!flow.Step(state.t, at.t1, z, stm, at.legs)) {
       scan.message = flow.message();
       return scan;
     }
@@ -672,12 +723,16 @@ ConjugateScan ScanConjugateTimes(const ShootingProblem& problem, const ArcStruct
   // interior arcs; the block system of (M8.3) is singular if one exists, and says so).
   const InitialBasis basis =
       structure.unconstrained() ? TrivialCandidates(nodes, problem.horizon, flow) : InitialBasis{};
-  ConjugateScan scan = ScanFrom(problem, structure, nodes, options, basis, flow);
+  const double scan_end = std::max(problem.horizon, options.scan_horizon);
+  const std::vector<ScanStep> plan =
+      PlanScan(structure, problem.horizon, scan_end, std::max(1, options.substeps_per_segment));
+  const std::vector<StepFlow> flows = FlowsOnHorizon(plan, nodes, options);
+  ConjugateScan scan = ScanFrom(problem, structure, nodes, plan, flows, basis, flow);
   if (scan.integrated && scan.trivial > 0 && scan.trivial_drift > kTrivialFieldDrift) {
     // The candidates did not stay trivial: an ordinary extremal with a small singular value.
     InitialBasis plain = basis;
     plain.trivial = 0;
-    scan = ScanFrom(problem, structure, nodes, options, plain, flow);
+    scan = ScanFrom(problem, structure, nodes, plan, flows, plain, flow);
   }
   return scan;
 }

@@ -52,6 +52,8 @@ struct SecondOrderOptions {
   int substeps_per_segment = 8;
   // Conjugate times are looked for on (0, max(T, scan_horizon)]; the verdict uses (0, T].
   double scan_horizon = 0.0;
+  // Shooting segments of the scan integrated in parallel (1 ≤ threads ≤ core::kMaxThreads).
+  int threads = 2;
   core::StopToken stop;
 };
 

@@ -29,6 +29,7 @@ void AddSecondOrder(const ProblemSpec& spec, const ShootSettings& settings, Shoo
   SecondOrderOptions options;
   options.stop = settings.stop;
   options.scan_horizon = settings.conjugate_scan_horizon;
+  options.threads = settings.search.threads;
   std::vector<const Extremal*> analyzed = report.extremals;
   if (report.best && report.best->converged() &&
       std::find(analyzed.begin(), analyzed.end(), report.best) == analyzed.end()) {

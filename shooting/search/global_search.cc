@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <map>
 #include <mutex>
 #include <numbers>
@@ -195,14 +196,22 @@ class GlobalSearch {
     // 4, 5; the homotopy 144.642 (lower), 234.873, 408.705 at s = 2, 2.5, 3 and nothing at s ≥ 4.
     FarTargetDirectStage();
     FollowTargetHomotopy();
+    std::future<double> ahead;  // the next batch's direct solves, under way while this one's
+                                // starts are shot (its seconds)
     for (int first = 0; first < static_cast<int>(motions_.size()); first += kBatch) {
-      const int last = std::min<int>(first + kBatch, int(motions_.size()));
-      SolveDirectBatch(first, last);
+      const int last = BatchEnd(first);
+      RecordDirectBatch(first, last, ahead.valid() ? ahead.get() : SolveDirectBatch(first, last));
       if (Stopped()) break;
-      ShootAll(PromisingStarts());
+      std::vector<Start> starts = PromisingStarts();
+      if (NextBatchCertain(last)) {
+        ahead = std::async(std::launch::async,
+                           [this, last] { return SolveDirectBatch(last, BatchEnd(last)); });
+      }
+      ShootAll(starts);
       if (RandomCostatesDue()) ShootAll(RandomCostateStarts());
       if (Stopped() || NoLongerImproving() || BoxActiveAfterTierZero()) break;
     }
+    if (ahead.valid()) ahead.wait();  // only after a stop: its solves end at the stop token
     if (!Stopped()) BoxStage();
     // A deadline during candidate generation leaves fewer motions than asked: time-limited.
     if (result_.stop_message.empty()) Stopped();
@@ -238,7 +247,23 @@ class GlobalSearch {
     return true;
   }
 
-  void SolveDirectBatch(int first, int last) {
+  int BatchEnd(int first) const { return std::min<int>(first + kBatch, int(motions_.size())); }
+
+  // Whether the batch from `first` will be solved whatever this batch's starts give: before
+  // tier 0 is done neither stopping rule can end the search (NoLongerImproving,
+  // BoxActiveAfterTierZero), only a stop, which ends its solves too. It is then solved while
+  // this batch's starts are shot — the shooting leaves cores idle (the refinement runs on one)
+  // — with exactly the same results: a direct solve depends on its motion only, and the batch
+  // is recorded in order (RecordDirectBatch) before anything reads it. With one thread asked
+  // for, never.
+  bool NextBatchCertain(int first) const {
+    return options_.threads > 1 && first < static_cast<int>(motions_.size()) &&
+           result_.candidates < tier0_;
+  }
+
+  // The direct solves of candidates [first, last) into direct_ (nothing else is written, so it
+  // may run beside the shooting of earlier candidates); returns its seconds.
+  double SolveDirectBatch(int first, int last) {
     const auto batch_started = Clock::now();
     core::ParallelFor(
         last - first, options_.threads,
@@ -261,6 +286,10 @@ class GlobalSearch {
           Report("direct", int(motions_.size()));
         },
         [&] { return stop_.stop_requested(); });
+    return std::chrono::duration<double>(Clock::now() - batch_started).count();
+  }
+
+  void RecordDirectBatch(int first, int last, double seconds) {
     for (int i = first; i < last; ++i) {
       result_.candidates += direct_[i].solved;
       result_.direct_converged += direct_[i].usable;
@@ -268,7 +297,7 @@ class GlobalSearch {
                         direct_[i].energy, direct_[i].fit, direct_[i].usable ? "" : " (unusable)",
                         direct_[i].outcome));
     }
-    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - batch_started).count();
+    result_.direct_seconds += seconds;
   }
 
   // The usable direct solutions not yet shot whose energy is within the window of the best so

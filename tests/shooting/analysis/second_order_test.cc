@@ -468,6 +468,37 @@ TEST(SecondOrderTest, ConjugateTimeAgreesWithFiniteDifferenceJacobian) {
   EXPECT_NEAR(t_c, independent, 1e-4 * independent);
 }
 
+// The scan's segments are integrated in parallel (FlowsOnHorizon): the verdict, the conjugate
+// times and every sample must be those of the one-thread scan, to the last bit — on row (a)
+// scanned to 3T (steps beyond T continue from z(T)) and on the rotation's multi-arc extremal.
+void ExpectSameScanOnOneAndFourThreads(const ShootingProblem& problem, const Extremal& extremal,
+                                       double scan_horizon) {
+  SecondOrderOptions one, four;
+  one.threads = 1;
+  four.threads = 4;
+  one.scan_horizon = four.scan_horizon = scan_horizon;
+  const SecondOrder a = AnalyzeSecondOrder(problem, extremal, one);
+  const SecondOrder b = AnalyzeSecondOrder(problem, extremal, four);
+  ASSERT_TRUE(a.scan.integrated) << a.reason;
+  EXPECT_EQ(a.verdict, b.verdict);
+  EXPECT_EQ(a.margin, b.margin);
+  EXPECT_EQ(a.scan.times, b.scan.times);
+  EXPECT_EQ(a.scan.sample_times, b.scan.sample_times);
+  EXPECT_EQ(a.scan.f, b.scan.f);
+  EXPECT_EQ(a.scan.sigma_min, b.scan.sigma_min);
+  ASSERT_EQ(a.scan.segment_stms.size(), b.scan.segment_stms.size());
+  for (std::size_t k = 0; k < a.scan.segment_stms.size(); ++k) {
+    EXPECT_TRUE(a.scan.segment_stms[k] == b.scan.segment_stms[k]) << "segment " << k;
+  }
+}
+
+TEST(SecondOrderTest, ScanDoesNotDependOnTheThreadCount) {
+  const Extremal a = SolveReference("a");
+  ASSERT_TRUE(a.converged());
+  const ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  ExpectSameScanOnOneAndFourThreads(row_a, a, 3 * row_a.horizon);
+}
+
 TEST(SecondOrderTest, FixedEndpointVerdictChangesAtTheConjugateTime) {
   // The same extremal as a fixed-endpoint problem on [0, 0.9 t_c] (a local minimum) and on
   // [0, 1.1 t_c] (not one); the direct method classifies both independently.
@@ -764,6 +795,13 @@ BoxProblem SolveWithTheBox(const std::string& bc) {
   EXPECT_FALSE(found.extremals.empty()) << bc;
   if (!found.extremals.empty()) b.extremal = found.extremals.front();
   return b;
+}
+
+TEST(BoxSecondOrderTest, ScanDoesNotDependOnTheThreadCount) {
+  const BoxProblem rotation = SolveWithTheBox("phi(0)=0, phi(T)=pi");
+  ASSERT_TRUE(rotation.extremal.converged());
+  ASSERT_FALSE(rotation.extremal.structure.unconstrained());
+  ExpectSameScanOnOneAndFourThreads(rotation.problem, rotation.extremal, 0.0);
 }
 
 TEST(BoxSecondOrderTest, SecondVariationMatchesEnergiesOfReSolvedMultiArcProblems) {
