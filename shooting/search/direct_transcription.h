@@ -71,6 +71,11 @@ struct DirectOptions {
   // extremal. 0: only for exactly symmetric problems.
   double phase_gauge_below = 0.0;
   DirectMethod method = DirectMethod::kSqp;
+  // The interior-point method evaluates its intervals' step derivatives on up to this many
+  // threads (1 ≤ threads ≤ core::kMaxThreads); each interval's are independent of the others,
+  // so the solution does not depend on it. (The SQP's reduced form chains the intervals
+  // through φ_k: one thread.)
+  int threads = 1;
 };
 
 // Why the SQP ended.

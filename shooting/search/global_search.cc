@@ -397,6 +397,7 @@ class GlobalSearch {
     direct.intervals = kBoxDirectIntervals;
     direct.max_iterations = kBoxDirectIterations;
     direct.phase_gauge_below = 0.0;
+    direct.threads = options_.threads;  // the box stage solves one start at a time
     return direct;
   }
 
@@ -640,6 +641,7 @@ class GlobalSearch {
     direct.method = DirectMethod::kInteriorPoint;
     direct.intervals = kFarDirectIntervals;
     direct.max_iterations = kFarDirectIterations;
+    direct.threads = options_.threads;  // helps the refinements, solved one at a time
     return direct;
   }
 

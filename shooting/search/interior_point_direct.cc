@@ -21,6 +21,7 @@
 #include <mutex>
 #include <numbers>
 
+#include "nauplius/core/thread_pool.h"
 #include "nauplius/shooting/search/direct_transcription_internal.h"
 
 namespace nauplius::shooting::direct_internal {
@@ -326,11 +327,16 @@ class Transcription : public Ipopt::TNLP {
     const Eigen::Map<const Eigen::VectorXd> v(x, n);
     if (steps_.empty() || steps_x_ != v) {
       steps_.resize(intervals());
-      for (int k = 0; k < intervals(); ++k) {
-        const std::array<int, 5> in = layout_.step_inputs(k);
-        const double ta[2] = {x[in[1]], x[in[2]]}, tb[2] = {x[in[3]], x[in[4]]};
-        StepWithDerivatives(h_, x[in[0]], ta, tb, steps_[k]);
-      }
+      // Most of an iteration's own work (measured on the rotation with the box: 12 % of the
+      // run, MUMPS 37 %): in contiguous chunks, one per thread.
+      const int chunks = std::min(intervals(), std::clamp(options_.threads, 1, core::kMaxThreads));
+      core::ParallelFor(chunks, chunks, [&](int c) {
+        for (int k = c * intervals() / chunks; k < (c + 1) * intervals() / chunks; ++k) {
+          const std::array<int, 5> in = layout_.step_inputs(k);
+          const double ta[2] = {x[in[1]], x[in[2]]}, tb[2] = {x[in[3]], x[in[4]]};
+          StepWithDerivatives(h_, x[in[0]], ta, tb, steps_[k]);
+        }
+      });
       steps_x_ = v;
     }
     return steps_;

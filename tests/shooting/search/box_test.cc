@@ -61,6 +61,26 @@ DirectSolution Refined(const ShootingProblem& problem, const DirectSolution& coa
   return RefineDirect(problem, coarse, options);
 }
 
+TEST(BoxStructureTest, InteriorPointSolutionDoesNotDependOnTheThreadCount) {
+  // The intervals' step derivatives are evaluated in parallel chunks (DirectOptions::threads):
+  // the iterates, hence the solution, must be those of one thread to the last bit.
+  const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
+  DirectOptions options;
+  options.method = DirectMethod::kInteriorPoint;
+  options.box = true;
+  options.intervals = 100;
+  options.max_iterations = 1000;
+  options.threads = 1;
+  const DirectSolution one = SolveDirect(problem, Loop(100, 2), Eigen::Vector3d::Zero(), options);
+  options.threads = 3;
+  const DirectSolution three = SolveDirect(problem, Loop(100, 2), Eigen::Vector3d::Zero(), options);
+  ASSERT_TRUE(one.converged) << DirectTerminationName(one.termination);
+  EXPECT_EQ(one.iterations, three.iterations);
+  EXPECT_EQ(one.energy, three.energy);
+  EXPECT_TRUE(one.q == three.q);
+  EXPECT_TRUE(one.bound_multipliers == three.bound_multipliers);
+}
+
 TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
   // docs/box.md eq. B9: the 2-lap loop start reaches a solution strictly within the box whose
   // active bounds form boundary arcs (the leg box has to be active: the unconstrained optimum,
