@@ -22,13 +22,17 @@ ctest --test-dir build-sanitize -j2 --output-on-failure --timeout 900 -LE "long|
 # goes through core::ParallelFor, whose tasks write caller-owned slots) and over the threaded
 # code built on it in shooting/: the shooting system's segment loop (MultipleShootingTest, two
 # threads by default), the global search's parallel starts and stages (GlobalSearch*, box
-# search), the continuation's probes and the sweep (ContinuationTest, SweepTest). Not the
-# atlas: its tests are long (minutes in Release). Measured 2026-12-21 on this 2-core machine:
-# the TSan build of shooting_tests 365 s, these 18 tests 72 s.
+# search), the continuation's probes and the sweep (ContinuationTest, SweepTest), and the
+# parallel loops inside one computation whose results must not depend on the thread count
+# (the verification's and the second-order scan's segments, the interior-point method's
+# intervals: the tests named *DoesNotDependOnTheThreadCount, *DoNotDependOnTheThreadCount).
+# Not the atlas: its tests are long (minutes in Release). Measured 2026-12-23 on this 2-core
+# machine: the TSan build of shooting_tests 8 min 43 s (with the Release build beside it),
+# these 24 tests 115 s.
 cmake -S . -B build-tsan -DCMAKE_BUILD_TYPE=None -DNAUPLIUS_SANITIZE_THREAD=ON \
       -DNAUPLIUS_BUILD_BENCHMARKS=OFF -DNAUPLIUS_BUILD_PYTHON=OFF > /dev/null
 cmake --build build-tsan -j2 --target core_tests shooting_tests
 export TSAN_OPTIONS=halt_on_error=1
 ./build-tsan/tests/core_tests
 ctest --test-dir build-tsan -j2 --output-on-failure --timeout 600 -LE "long|slow_under_sanitizers" \
-      -R "^(ContinuationTest|SweepTest|GlobalSearchTest|MultipleShootingTest|BoxSearchTest|Families/GlobalSearchFamilyTest)\."
+      -R "^(ContinuationTest|SweepTest|GlobalSearchTest|MultipleShootingTest|BoxSearchTest|Families/GlobalSearchFamilyTest)\.|(DoesNot|DoNot)DependOnTheThreadCount$"

@@ -14,6 +14,7 @@ ExtremalOptions ShootExtremalOptions(const ShootSettings& settings, bool box) {
   extremal.set_stop(settings.stop);
   extremal.shooting.max_iterations = settings.max_iterations;
   extremal.shooting.threads = settings.search.threads;
+  extremal.verification.threads = settings.search.threads;
   extremal.shooting.progress = settings.lm_progress;
   // K given: exactly K segments, as asked.
   extremal.refine = !settings.segments_given;

@@ -8,6 +8,7 @@
 
 #include "nauplius/core/errors.h"
 #include "nauplius/core/leg_box.h"
+#include "nauplius/core/thread_pool.h"
 #include "nauplius/hamiltonian/normal_flow.h"
 #include "nauplius/shooting/solver/multiple_shooting.h"
 #include "nauplius/shooting/solver/shooting_system.h"
@@ -50,23 +51,71 @@ struct TraceTotals {
   double h0 = 0.0;
 };
 
-bool TraceSegments(const ShootingProblem& problem, const ArcStructure& structure,
-                   const Nodes& nodes, const VerificationOptions& options, Verification& v,
-                   TraceTotals& totals) {
+// One segment's dense re-integration: its samples and measures, up to a failure.
+struct SegmentTrace {
+  hamiltonian::IntegrationStatus status;
+  std::vector<double> times;
+  std::vector<Vector10> states;
+  double hamiltonian_drift = 0.0, box_violation = 0.0, energy = 0.0;
+  double eta_min = std::numeric_limits<double>::infinity();
+  double eta_max = -std::numeric_limits<double>::infinity();
+  Vector10 end;
+};
+
+SegmentTrace TraceSegment(const ShootingProblem& problem, const ArcStructure& structure,
+                          const Nodes& nodes, const VerificationOptions& options, double h0,
+                          int k) {
   hamiltonian::FlowOptions flow_options;
   flow_options.integrator.rtol = options.rtol;
   flow_options.integrator.atol = options.atol;
   flow_options.integrator.stop = options.stop;
   const std::vector<double> node_times = structure.NodeTimes(problem.horizon);
   const hamiltonian::NormalHamiltonian full(core::SwimmerModel{2});
+  const double h_scale = std::max(std::abs(h0), 1e-12);
+  const Arc& arc = structure.arcs[structure.arc_of_segment(k)];
+  flow_options.active_legs = structure.active_legs(structure.arc_of_segment(k));
+  hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
+  SegmentTrace trace;
+  trace.end = nodes.col(k);
+  hamiltonian::OutputRequest output =
+      Samples(node_times[k], node_times[k + 1], options.samples_per_segment);
+  output.every_step = true;
+  output.observer = [&](double t, const double* y) {
+    const Vector10 state = WithTrueCostate(Eigen::Map<const Vector10>(y), arc);
+    trace.hamiltonian_drift =
+        std::max(trace.hamiltonian_drift, std::abs(full.Value(state.data()) - h0) / h_scale);
+    trace.box_violation =
+        std::max(trace.box_violation, core::LegBoxDistance(Eigen::Vector2d(state[3], state[4])));
+    if (arc.kind == ArcKind::kBoundary) {
+      const double value = BoundaryMultiplier(flow.hamiltonian(), state, arc.face);
+      trace.eta_min = std::min(trace.eta_min, value);
+      trace.eta_max = std::max(trace.eta_max, value);
+    }
+    trace.times.push_back(t);
+    trace.states.push_back(state);
+  };
+  trace.status =
+      flow.Trace(node_times[k], node_times[k + 1], trace.end.data(), output, &trace.energy);
+  return trace;
+}
+
+// The segments are independent (each from its own node): traced in parallel, merged in segment
+// order — the same numbers as one after the other (maxima and minima are exact, the energy is
+// summed in order), and on a failure the samples up to it, as before.
+bool TraceSegments(const ShootingProblem& problem, const ArcStructure& structure,
+                   const Nodes& nodes, const VerificationOptions& options, Verification& v,
+                   TraceTotals& totals) {
+  const hamiltonian::NormalHamiltonian full(core::SwimmerModel{2});
   totals.h0 = full.Value(WithTrueCostate(nodes.col(0), structure.arcs[0]).data());
-  const double h_scale = std::max(std::abs(totals.h0), 1e-12);
-  for (int k = 0; k < structure.total_segments(); ++k) {
+  const int segments = structure.total_segments();
+  std::vector<SegmentTrace> traces(segments);
+  core::ParallelFor(segments, std::clamp(options.threads, 1, core::kMaxThreads), [&](int k) {
+    traces[k] = TraceSegment(problem, structure, nodes, options, totals.h0, k);
+  });
+  for (int k = 0; k < segments; ++k) {
     const int a = structure.arc_of_segment(k);
     const Arc& arc = structure.arcs[a];
-    flow_options.active_legs = structure.active_legs(a);
-    hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
-    ArcMultiplier* eta = nullptr;
+    SegmentTrace& trace = traces[k];
     if (arc.kind == ArcKind::kBoundary) {
       if (v.arc_multipliers.empty() || v.arc_multipliers.back().arc != a) {
         v.arc_multipliers.push_back({a, arc.face, structure.arc_start(a, problem.horizon),
@@ -74,37 +123,22 @@ bool TraceSegments(const ShootingProblem& problem, const ArcStructure& structure
                                      std::numeric_limits<double>::infinity(),
                                      -std::numeric_limits<double>::infinity()});
       }
-      eta = &v.arc_multipliers.back();
+      ArcMultiplier& eta = v.arc_multipliers.back();
+      eta.eta_min = std::min(eta.eta_min, trace.eta_min);
+      eta.eta_max = std::max(eta.eta_max, trace.eta_max);
     }
-    Vector10 z = nodes.col(k);
-    double energy = 0.0;
-    hamiltonian::OutputRequest output =
-        Samples(node_times[k], node_times[k + 1], options.samples_per_segment);
-    output.every_step = true;
-    output.observer = [&](double t, const double* y) {
-      const Vector10 state = WithTrueCostate(Eigen::Map<const Vector10>(y), arc);
-      v.hamiltonian_drift =
-          std::max(v.hamiltonian_drift, std::abs(full.Value(state.data()) - totals.h0) / h_scale);
-      v.box_violation =
-          std::max(v.box_violation, core::LegBoxDistance(Eigen::Vector2d(state[3], state[4])));
-      if (eta) {
-        const double value = BoundaryMultiplier(flow.hamiltonian(), state, arc.face);
-        eta->eta_min = std::min(eta->eta_min, value);
-        eta->eta_max = std::max(eta->eta_max, value);
-      }
-      v.times.push_back(t);
-      v.states.push_back(state);
-      v.arcs.push_back(a);
-    };
-    const hamiltonian::IntegrationStatus status =
-        flow.Trace(node_times[k], node_times[k + 1], z.data(), output, &energy);
-    if (!status.ok()) {
-      v.message =
-          fmt::format("segment {} failed at t = {:.6g}: {}", k, status.t_reached, status.message);
+    v.hamiltonian_drift = std::max(v.hamiltonian_drift, trace.hamiltonian_drift);
+    v.box_violation = std::max(v.box_violation, trace.box_violation);
+    v.times.insert(v.times.end(), trace.times.begin(), trace.times.end());
+    v.states.insert(v.states.end(), trace.states.begin(), trace.states.end());
+    v.arcs.insert(v.arcs.end(), trace.times.size(), a);
+    if (!trace.status.ok()) {
+      v.message = fmt::format("segment {} failed at t = {:.6g}: {}", k, trace.status.t_reached,
+                              trace.status.message);
       return false;
     }
-    v.energy_quadrature += energy;
-    totals.ends.push_back(z);
+    v.energy_quadrature += trace.energy;
+    totals.ends.push_back(trace.end);
   }
   return true;
 }
@@ -227,23 +261,31 @@ std::vector<std::string> Verification::unmet_messages() const {
 std::optional<std::vector<Eigen::Vector2d>> SampleLegAngles(const ShootingProblem& problem,
                                                             const Nodes& nodes,
                                                             const core::StopToken& stop,
-                                                            int samples_per_segment) {
+                                                            int samples_per_segment, int threads) {
   hamiltonian::FlowOptions flow_options;
   flow_options.integrator.rtol = kShootingRtol;
   flow_options.integrator.atol = kShootingAtol;
   flow_options.integrator.stop = stop;
-  hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
-  std::vector<Eigen::Vector2d> samples;
-  for (int k = 0; k < problem.segments; ++k) {
-    Vector10 z = nodes.col(k);
-    hamiltonian::OutputRequest output =
-        Samples(problem.node_time(k), problem.node_time(k + 1), samples_per_segment);
-    output.every_step = true;
-    output.observer = [&](double, const double* y) { samples.emplace_back(y[3], y[4]); };
-    if (!flow.Trace(problem.node_time(k), problem.node_time(k + 1), z.data(), output).ok()) {
-      return std::nullopt;
+  // Contiguous chunks of segments, one flow each, concatenated in order.
+  const int segments = problem.segments;
+  const int chunks = std::min(segments, std::clamp(threads, 1, core::kMaxThreads));
+  std::vector<std::vector<Eigen::Vector2d>> parts(chunks);
+  std::vector<char> failed(chunks, 0);
+  core::ParallelFor(chunks, std::max(1, chunks), [&](int c) {
+    hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
+    for (int k = c * segments / chunks; k < (c + 1) * segments / chunks && !failed[c]; ++k) {
+      Vector10 z = nodes.col(k);
+      hamiltonian::OutputRequest output =
+          Samples(problem.node_time(k), problem.node_time(k + 1), samples_per_segment);
+      output.every_step = true;
+      output.observer = [&](double, const double* y) { parts[c].emplace_back(y[3], y[4]); };
+      failed[c] =
+          !flow.Trace(problem.node_time(k), problem.node_time(k + 1), z.data(), output).ok();
     }
-  }
+  });
+  if (std::any_of(failed.begin(), failed.end(), [](char f) { return f != 0; })) return std::nullopt;
+  std::vector<Eigen::Vector2d> samples;
+  for (const auto& part : parts) samples.insert(samples.end(), part.begin(), part.end());
   return samples;
 }
 

@@ -34,6 +34,9 @@ struct VerificationOptions {
   double atol = kVerificationAtol;
   bool require_box = false;
   int samples_per_segment = 64;  // for the box distance and trajectory output
+  // Segments re-integrated in parallel (1 ≤ threads ≤ core::kMaxThreads; the numbers do not
+  // depend on it).
+  int threads = 2;
   core::StopToken stop;
 
   // The verification of a solve at integrator tolerances (rtol, atol): 100× tighter, but not
@@ -109,11 +112,12 @@ Verification VerifyExtremal(const ShootingProblem& problem, const Nodes& nodes,
                             const VerificationOptions& options = {});
 
 // Samples of (θ1, θ2) along the trajectory from the nodes (integrated at the solve
-// tolerance, under the run's deadline `stop`), used to choose a box shift; nothing when an
-// integration failed or was stopped.
+// tolerance, under the run's deadline `stop`, segments on up to `threads` threads), used to
+// choose a box shift; nothing when an integration failed or was stopped.
 std::optional<std::vector<Eigen::Vector2d>> SampleLegAngles(const ShootingProblem& problem,
                                                             const Nodes& nodes,
                                                             const core::StopToken& stop,
-                                                            int samples_per_segment = 32);
+                                                            int samples_per_segment = 32,
+                                                            int threads = 2);
 
 }  // namespace nauplius::shooting

@@ -21,6 +21,7 @@
 #include "nauplius/hamiltonian/normal_flow.h"
 #include "nauplius/shooting/analysis/second_order.h"
 #include "nauplius/shooting/solver/extremal.h"
+#include "tests/shooting/solver/same_verification.h"
 
 namespace nauplius::shooting {
 namespace {
@@ -180,6 +181,29 @@ TEST(ConstructedMultiArcTest, InteriorArcIntoAFaceThenABoundaryArcIsRecovered) {
   EXPECT_LE((e.nodes.bottomRows(5) - nodes.bottomRows(5)).cwiseAbs().maxCoeff(), 1e-4);
   ASSERT_EQ(e.verification.arc_multipliers.size(), 1u);
   EXPECT_GT(e.verification.arc_multipliers[0].eta_min, 0.0);
+}
+
+TEST(ConstructedMultiArcTest, VerificationDoesNotDependOnTheThreadCount) {
+  // A boundary arc's multiplier η is bounded over its samples: merged from parallel segments
+  // in order, the same as on one thread.
+  const std::optional<Construction> found = DrawInteriorThenBoundary();
+  ASSERT_TRUE(found.has_value());
+  const Construction& c = *found;
+  ShootingProblem problem{BoundaryConditions::Parse(
+      FixedEnds(StateAt(c.entry_state, c.entry, 0.0), StateAt(c.entry_state, c.entry, c.horizon),
+                false, true))};
+  problem.horizon = c.horizon;
+  ArcStructure exact;
+  exact.arcs = {Arc{ArcKind::kInterior, Face{}, 6}, Arc{ArcKind::kBoundary, kFace, 5}};
+  exact.junctions = {c.entry};
+  ExtremalOptions one = BoxOptions(), four = BoxOptions();
+  one.verification.threads = 1;
+  four.verification.threads = 4;
+  const Extremal a = VerifyNodes(problem, exact, NodesOf(c, exact), one);
+  const Extremal b = VerifyNodes(problem, exact, NodesOf(c, exact), four);
+  ASSERT_TRUE(a.converged());
+  ASSERT_EQ(a.verification.arc_multipliers.size(), 1u);
+  testing::ExpectSameVerification(a.verification, b.verification);
 }
 
 TEST(ConstructedMultiArcTest, ShortExtremalIntoAFaceIsALocalMinimumOnTheCriticalCone) {

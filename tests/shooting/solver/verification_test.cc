@@ -13,6 +13,7 @@
 
 #include "nauplius/shooting/problem/node_guesses.h"
 #include "tests/shooting/reference_extremals.h"
+#include "tests/shooting/solver/same_verification.h"
 
 namespace nauplius::shooting {
 namespace {
@@ -105,6 +106,36 @@ TEST(VerificationTest, NodesThatCannotBeIntegratedOrAStoppedRunAreNeverConverged
   const Verification v = VerifyExtremal(c.problem, c.nodes, stopped);
   EXPECT_FALSE(v.converged);
   EXPECT_FALSE(v.integrated);
+}
+
+TEST(VerificationTest, ResultDoesNotDependOnTheThreadCount) {
+  // The segments are re-integrated in parallel and merged in order: every reference extremal
+  // (the unconstrained rotation with the box: a violation, the maximum over segments), and one
+  // that fails in its fourth segment (samples up to the failure), as on one thread.
+  VerificationOptions one, four;
+  one.threads = 1;
+  four.threads = 4;
+  one.require_box = four.require_box = true;
+  for (const auto& reference : LoadReferenceExtremals()) {
+    const Case c = FromReference(reference);
+    testing::ExpectSameVerification(VerifyExtremal(c.problem, c.nodes, one),
+                                    VerifyExtremal(c.problem, c.nodes, four));
+  }
+  Case c = FromReference(FindReference("elastica"));
+  c.nodes(6, 3) = std::numeric_limits<double>::quiet_NaN();
+  const Verification failed = VerifyExtremal(c.problem, c.nodes, one);
+  EXPECT_FALSE(failed.integrated);
+  testing::ExpectSameVerification(failed, VerifyExtremal(c.problem, c.nodes, four));
+}
+
+TEST(VerificationTest, LegAngleSamplesDoNotDependOnTheThreadCount) {
+  const Case c = FromReference(FindReference("elastica"));
+  const auto one = SampleLegAngles(c.problem, c.nodes, {}, 32, 1);
+  const auto four = SampleLegAngles(c.problem, c.nodes, {}, 32, 4);
+  ASSERT_TRUE(one.has_value());
+  ASSERT_TRUE(four.has_value());
+  EXPECT_TRUE(*one == *four);
+  EXPECT_GT(one->size(), std::size_t(32 * c.problem.segments));
 }
 
 TEST(VerificationTest, TighterThanStaysWithinDoublePrecision) {
