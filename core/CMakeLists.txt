@@ -1,3 +1,3 @@
 nauplius_library(core
-  SOURCES closed_form_fields.cc errors.cc growth_vector.cc heap_reuse.cc leg_box.cc lie_brackets.cc stop_token.cc swimmer_model.cc thread_pool.cc
+  SOURCES background_loop.cc closed_form_fields.cc errors.cc growth_vector.cc heap_reuse.cc leg_box.cc lie_brackets.cc stop_token.cc swimmer_model.cc thread_pool.cc
   PUBLIC Eigen3::Eigen Threads::Threads)

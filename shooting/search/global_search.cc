@@ -5,13 +5,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <future>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numbers>
 #include <optional>
 #include <random>
 
+#include "nauplius/core/background_loop.h"
 #include "nauplius/core/errors.h"
 #include "nauplius/core/thread_pool.h"
 #include "nauplius/shooting/continuation/continuation.h"
@@ -196,22 +197,21 @@ class GlobalSearch {
     // 4, 5; the homotopy 144.642 (lower), 234.873, 408.705 at s = 2, 2.5, 3 and nothing at s ≥ 4.
     FarTargetDirectStage();
     FollowTargetHomotopy();
-    std::future<double> ahead;  // the next batch's direct solves, under way while this one's
-                                // starts are shot (its seconds)
+    std::unique_ptr<core::BackgroundLoop> ahead;  // the next batch, begun on idle cores
     for (int first = 0; first < static_cast<int>(motions_.size()); first += kBatch) {
       const int last = BatchEnd(first);
-      RecordDirectBatch(first, last, ahead.valid() ? ahead.get() : SolveDirectBatch(first, last));
+      RecordDirectBatch(first, last, ahead ? FinishAhead(*ahead) : SolveDirectBatch(first, last));
+      ahead.reset();
       if (Stopped()) break;
       std::vector<Start> starts = PromisingStarts();
-      if (NextBatchCertain(last)) {
-        ahead = std::async(std::launch::async,
-                           [this, last] { return SolveDirectBatch(last, BatchEnd(last)); });
+      if (options_.threads > 1 && last < static_cast<int>(motions_.size())) {
+        ahead = BeginAhead(last, BatchEnd(last));
       }
       ShootAll(starts);
       if (RandomCostatesDue()) ShootAll(RandomCostateStarts());
       if (Stopped() || NoLongerImproving() || BoxActiveAfterTierZero()) break;
     }
-    if (ahead.valid()) ahead.wait();  // only after a stop: its solves end at the stop token
+    if (ahead) AbandonAhead(*ahead, last_ahead_);
     if (!Stopped()) BoxStage();
     // A deadline during candidate generation leaves fewer motions than asked: time-limited.
     if (result_.stop_message.empty()) Stopped();
@@ -249,44 +249,59 @@ class GlobalSearch {
 
   int BatchEnd(int first) const { return std::min<int>(first + kBatch, int(motions_.size())); }
 
-  // Whether the batch from `first` will be solved whatever this batch's starts give: before
-  // tier 0 is done neither stopping rule can end the search (NoLongerImproving,
-  // BoxActiveAfterTierZero), only a stop, which ends its solves too. It is then solved while
-  // this batch's starts are shot — the shooting leaves cores idle (the refinement runs on one)
-  // — with exactly the same results: a direct solve depends on its motion only, and the batch
-  // is recorded in order (RecordDirectBatch) before anything reads it. With one thread asked
-  // for, never.
-  bool NextBatchCertain(int first) const {
-    return options_.threads > 1 && first < static_cast<int>(motions_.size()) &&
-           result_.candidates < tier0_;
+  void SolveCandidate(int i, const DirectOptions& options) {
+    const DirectSolution solution = SolveDirect(
+        problem_, motions_[i].theta, Eigen::Vector3d(0.0, 0.0, motions_[i].phi0), options);
+    DirectCandidate& c = direct_[i];
+    c.solved = true;
+    c.energy = solution.energy;
+    c.outcome = fmt::format("{} after {} iterations, violation {:.1e}",
+                            DirectTerminationName(solution.termination), solution.iterations,
+                            solution.constraint_violation);
+    if (solution.feasible) {
+      c.nodes = EstimateShootingNodes(problem_, solution, &c.fit);
+      c.usable = c.fit < kUsableFit && c.nodes.allFinite();
+      c.path = solution;
+    }
+    Report("direct", int(motions_.size()));
   }
 
-  // The direct solves of candidates [first, last) into direct_ (nothing else is written, so it
-  // may run beside the shooting of earlier candidates); returns its seconds.
+  // The direct solves of candidates [first, last) into direct_; returns its seconds.
   double SolveDirectBatch(int first, int last) {
     const auto batch_started = Clock::now();
     core::ParallelFor(
-        last - first, options_.threads,
-        [&](int j) {
-          const int i = first + j;
-          const DirectSolution solution =
-              SolveDirect(problem_, motions_[i].theta, Eigen::Vector3d(0.0, 0.0, motions_[i].phi0),
-                          direct_options_);
-          DirectCandidate& c = direct_[i];
-          c.solved = true;
-          c.energy = solution.energy;
-          c.outcome = fmt::format("{} after {} iterations, violation {:.1e}",
-                                  DirectTerminationName(solution.termination), solution.iterations,
-                                  solution.constraint_violation);
-          if (solution.feasible) {
-            c.nodes = EstimateShootingNodes(problem_, solution, &c.fit);
-            c.usable = c.fit < kUsableFit && c.nodes.allFinite();
-            c.path = solution;
-          }
-          Report("direct", int(motions_.size()));
-        },
+        last - first, options_.threads, [&](int j) { SolveCandidate(first + j, direct_options_); },
         [&] { return stop_.stop_requested(); });
     return std::chrono::duration<double>(Clock::now() - batch_started).count();
+  }
+
+  // The next batch begun while this one's starts are shot, on cores the shooting leaves idle
+  // (its refinement runs on one): a direct solve depends on its motion only and writes only
+  // its own direct_ entry, which nothing reads before RecordDirectBatch, so the search's
+  // outcome is that of solving the batches one after the other. Its solves stop with the
+  // search or when the batch is abandoned (ahead_stop_).
+  std::unique_ptr<core::BackgroundLoop> BeginAhead(int first, int last) {
+    ahead_stop_ = stop_.WithDeadline(0.0);
+    ahead_options_ = direct_options_;
+    ahead_options_.stop = ahead_stop_;
+    last_ahead_ = {first, last};
+    return std::make_unique<core::BackgroundLoop>(
+        last - first, [this, first](int j) { SolveCandidate(first + j, ahead_options_); });
+  }
+
+  // The rest of the batch begun early, at full speed; the seconds the search waited for it.
+  double FinishAhead(core::BackgroundLoop& ahead) {
+    const auto started = Clock::now();
+    ahead.Finish(options_.threads);
+    return std::chrono::duration<double>(Clock::now() - started).count();
+  }
+
+  // The search ended before the batch begun early was needed: its solves are cut short and
+  // forgotten (never recorded, as if never begun).
+  void AbandonAhead(core::BackgroundLoop& ahead, std::pair<int, int> range) {
+    ahead_stop_.Cancel();
+    ahead.Abandon();
+    for (int i = range.first; i < range.second; ++i) direct_[i] = DirectCandidate{};
   }
 
   void RecordDirectBatch(int first, int last, double seconds) {
@@ -1048,6 +1063,10 @@ class GlobalSearch {
   core::StopToken stop_;
   Clock::time_point started_;
   DirectOptions direct_options_;
+  // The batch begun early (BeginAhead): its options with a stop token of its own, its range.
+  DirectOptions ahead_options_;
+  core::StopToken ahead_stop_;
+  std::pair<int, int> last_ahead_{0, 0};
   ExtremalOptions extremal_options_;
   std::vector<LegMotion> motions_;
   int tier0_ = 0;
