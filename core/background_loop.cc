@@ -11,22 +11,36 @@ namespace nauplius::core {
 
 namespace {
 
-// Best effort: without the policy the loop still runs, only competing with the caller.
-void MakeThisThreadIdle() {
+// Whether a thread may go to idle priority and come back: leaving SCHED_IDLE needs CAP_SYS_NICE
+// or RLIMIT_NICE ≥ 20 (measured: root here may, an ordinary user may not). Without the way
+// back, a task still running at idle priority when the loop is finished or abandoned could
+// wait behind the process's other threads for seconds (its share of a busy core is ~0.3 %),
+// so then nothing is begun early. Probed once, on a throwaway thread.
+bool IdleIsReversible() {
 #if defined(__linux__)
-  sched_param parameters{};
-  pthread_setschedparam(pthread_self(), SCHED_IDLE, &parameters);
+  static const bool reversible = [] {
+    bool ok = false;
+    std::thread probe([&ok] {
+      sched_param parameters{};
+      ok = pthread_setschedparam(pthread_self(), SCHED_IDLE, &parameters) == 0 &&
+           pthread_setschedparam(pthread_self(), SCHED_OTHER, &parameters) == 0;
+    });
+    probe.join();
+    return ok;
+  }();
+  return reversible;
+#else
+  return false;
 #endif
 }
 
-// Leaving SCHED_IDLE needs RLIMIT_NICE ≥ 20 unless privileged; when refused, the thread's last
-// task runs as soon as the finishing threads leave a core idle.
-void MakeNormal(std::thread& thread) {
+void SetIdle(std::thread::native_handle_type thread, bool idle) {
 #if defined(__linux__)
   sched_param parameters{};
-  pthread_setschedparam(thread.native_handle(), SCHED_OTHER, &parameters);
+  pthread_setschedparam(thread, idle ? SCHED_IDLE : SCHED_OTHER, &parameters);
 #else
   (void)thread;
+  (void)idle;
 #endif
 }
 
@@ -34,8 +48,9 @@ void MakeNormal(std::thread& thread) {
 
 BackgroundLoop::BackgroundLoop(int count, std::function<void(int)> task)
     : task_(std::move(task)), count_(count) {
+  if (!IdleIsReversible()) return;  // Finish runs every task
   thread_ = std::thread([this] {
-    MakeThisThreadIdle();
+    SetIdle(pthread_self(), true);
     try {
       Drain();
     } catch (...) {
@@ -58,7 +73,7 @@ void BackgroundLoop::Drain() {
 }
 
 void BackgroundLoop::Finish(int threads) {
-  MakeNormal(thread_);
+  if (thread_.joinable()) SetIdle(thread_.native_handle(), false);
   std::exception_ptr error;
   try {
     ParallelFor(threads, threads, [this](int) { Drain(); });
@@ -66,14 +81,14 @@ void BackgroundLoop::Finish(int threads) {
     error = std::current_exception();
     abandoned_ = true;
   }
-  thread_.join();
+  if (thread_.joinable()) thread_.join();
   if (!error) error = error_;
   if (error) std::rethrow_exception(error);
 }
 
 void BackgroundLoop::Abandon() {
   abandoned_ = true;
-  thread_.join();
+  if (thread_.joinable()) thread_.join();
 }
 
 }  // namespace nauplius::core

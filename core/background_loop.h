@@ -1,6 +1,7 @@
 // Independent tasks begun early on idle cores: one thread at idle priority (SCHED_IDLE on
 // Linux — it runs only on a core nothing else wants) works through tasks 0..count−1 while the
-// caller does something else; later the caller either finishes the loop at full speed (the
+// caller does something else (only where the thread may return to normal priority: otherwise
+// nothing is begun early); later the caller either finishes the loop at full speed (the
 // tasks not yet begun on `threads` threads through core::ParallelFor, then waits for all) or
 // abandons it (no further task begins; the one running is waited for — the caller cancels its
 // own stop token first to cut it short). Each task runs exactly once, so outcomes written to
