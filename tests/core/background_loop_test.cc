@@ -35,7 +35,7 @@ TEST(BackgroundLoopTest, AbandonedNoTaskBeginsAfterwards) {
     loop.Abandon();
     const int at_abandon = begun.load();
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    EXPECT_EQ(begun.load(), at_abandon);  // nothing began after Abandon returned
+    EXPECT_EQ(begun.load(), at_abandon);    // nothing began after Abandon returned
     EXPECT_EQ(begun.load(), ended.load());  // the running task was waited for
   }
   EXPECT_LT(begun.load(), 1000);
