@@ -128,7 +128,9 @@ struct GlobalSearchResult {
   int candidates = 0, direct_converged = 0, shooting_runs = 0, converged_runs = 0;
   SearchStop stop = SearchStop::kBudgetSpent;
   std::string stop_message;  // the stop in words ("no lower extremal in the last 24 candidates")
-  double seconds = 0.0, direct_seconds = 0.0;  // total, and of the direct stage
+  // Total, and of the direct stage: the wall time the search spent waiting for direct solves
+  // (a batch begun early on idle cores counts from when the search needed it).
+  double seconds = 0.0, direct_seconds = 0.0;
   bool time_limited = false;
 };
 
