@@ -610,6 +610,22 @@ SubspaceState InitialState(const ArcStructure& structure, const Nodes& nodes,
   return state;
 }
 
+// z and Φ at the end of step `at`: on [0, T] the precomputed flow, beyond T continued from
+// z(T) in `state`. False with `message` on an integration failure.
+bool FlowOverStep(const ScanStep& at, const StepFlow& precomputed, const SubspaceState& state,
+                  SubspaceFlow& flow, Vector10& z, Matrix10& stm, std::string& message) {
+  if (at.segment >= 0) {
+    if (!precomputed.integrated) message = precomputed.message;
+    z = precomputed.z;
+    stm = precomputed.stm;
+    return precomputed.integrated;
+  }
+  z = state.z;
+  if (flow.Step(state.t, at.t1, z, stm, at.legs)) return true;
+  message = flow.message();
+  return false;
+}
+
 // The scan along `plan`, its steps on [0, T] taken from `flows` (FlowsOnHorizon).
 ConjugateScan ScanFrom(const ShootingProblem& problem, const ArcStructure& structure,
                        const Nodes& nodes, const std::vector<ScanStep>& plan,
@@ -634,22 +650,12 @@ ConjugateScan ScanFrom(const ShootingProblem& problem, const ArcStructure& struc
       EnterArc(structure, at.enters_arc, state);
       pending = MatchOrientation(state, pending);
     }
-    // On [0, T] every shooting segment starts again from its own node (the verified values);
-    // beyond T the flow continues from z(T).
+    // On [0, T] every shooting segment starts again from its own node (the verified values;
+    // the root location below integrates from it too); beyond T the flow continues from z(T).
     if (at.starts_segment) state.z = nodes.col(at.segment);
-    Vector10 z = state.z;
+    Vector10 z;
     Matrix10 stm;
-    if (at.segment >= 0) {
-      if (!flows[index].integrated) {
-        scan.message = flows[index].message;
-        return scan;
-      }
-      z = flows[index].z;
-      stm = flows[index].stm;
-    } else if (!flow.Step(state.t, at.t1, z, stm, at.legs)) {
-      scan.message = flow.message();
-      return scan;
-    }
+    if (!FlowOverStep(at, flows[index], state, flow, z, stm, scan.message)) return scan;
     const Subspace y1 = stm * state.y;
     const double f0 = ConjugateFunction(state.y, state.sign, state.trivial);
     const double f1 = ConjugateFunction(y1, state.sign, state.trivial);
