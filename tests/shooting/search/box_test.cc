@@ -34,13 +34,19 @@ Eigen::MatrixXd Loop(int intervals, double laps) {
   return theta;
 }
 
-DirectSolution InteriorPoint(const ShootingProblem& problem, int intervals, double laps) {
+// The box stage's interior-point transcription on `intervals`, with a generous iteration limit.
+DirectOptions InteriorPointOptions(int intervals) {
   DirectOptions options;
   options.method = DirectMethod::kInteriorPoint;
   options.box = true;
   options.intervals = intervals;
   options.max_iterations = 1000;
-  return SolveDirect(problem, Loop(intervals, laps), Eigen::Vector3d::Zero(), options);
+  return options;
+}
+
+DirectSolution InteriorPoint(const ShootingProblem& problem, int intervals, double laps) {
+  return SolveDirect(problem, Loop(intervals, laps), Eigen::Vector3d::Zero(),
+                     InteriorPointOptions(intervals));
 }
 
 // The lowest converged solution from the box stage's four loop starts (±1, ±2 laps).
@@ -65,11 +71,7 @@ TEST(BoxStructureTest, InteriorPointSolutionDoesNotDependOnTheThreadCount) {
   // The intervals' step derivatives are evaluated in parallel chunks (DirectOptions::threads):
   // the iterates, hence the solution, must be those of one thread to the last bit.
   const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
-  DirectOptions options;
-  options.method = DirectMethod::kInteriorPoint;
-  options.box = true;
-  options.intervals = 100;
-  options.max_iterations = 1000;
+  DirectOptions options = InteriorPointOptions(100);
   options.threads = 1;
   const DirectSolution one = SolveDirect(problem, Loop(100, 2), Eigen::Vector3d::Zero(), options);
   options.threads = 3;
@@ -109,11 +111,7 @@ TEST(BoxStructureTest, InteriorPointGivesUpAFeasibleStartOnlyAboveItsEnergyBound
   // 73, 115.57 at iteration 424), so a bound just above the solution need
   // not keep the run; an abandoned run always ends above its bound.
   const ShootingProblem problem{BoundaryConditions::Parse(kRotation)};
-  DirectOptions options;
-  options.method = DirectMethod::kInteriorPoint;
-  options.box = true;
-  options.intervals = 100;
-  options.max_iterations = 1000;
+  DirectOptions options = InteriorPointOptions(100);
   auto solve = [&](double bound) {
     options.abandon_above_energy = bound;
     return SolveDirect(problem, Loop(100, -2), Eigen::Vector3d::Zero(), options);
