@@ -41,6 +41,12 @@ constexpr int kMaxRecoveries = 50;
 // Bisections of a step that locate a fold or branch point on it: 2^-16 of the step, so λ at a
 // fold (quadratic there) to ~1e-10 of the step.
 constexpr int kTurnBisections = 16;
+// A step may land on the next grid value (a grid step) when the corrector of the step before
+// converged within this many iterations: where the branch is smooth at the step length. After
+// harder steps the λ-plane can cut the branch at a shallow angle (measured on a stroke sweep
+// in φ(T) near its branch points: grid steps failed, or took 5–6 iterations where arclength
+// steps took 3–4, and the sweep became slower than with arclength steps only).
+constexpr int kGridStepAfter = 3;
 
 struct Linearization {
   Eigen::VectorXd residual;
@@ -99,7 +105,9 @@ class BranchFollower {
 
   // Gauss–Newton at fixed λ (minimum-norm steps) or with the arclength condition
   // normal·(x − anchor) = 0. Returns the iterations used, or −1.
-  int Correct(Eigen::VectorXd& x, const Eigen::VectorXd* normal, const Eigen::VectorXd& anchor) {
+  // Iterates farther than max_distance from the anchor give up at once.
+  int Correct(Eigen::VectorXd& x, const Eigen::VectorXd* normal, const Eigen::VectorXd& anchor,
+              double max_distance = std::numeric_limits<double>::infinity()) {
     double last = std::numeric_limits<double>::infinity();
     for (int iteration = 0; iteration <= kCorrectorIterations; ++iteration) {
       if (!Linearize(x)) return -1;
@@ -114,6 +122,7 @@ class BranchFollower {
       const Eigen::VectorXd step = CorrectorStep(x, normal, anchor);
       if (!step.allFinite()) return -1;
       x += step;
+      if ((x - anchor).norm() > max_distance) return -1;
     }
     return -1;
   }
@@ -185,15 +194,27 @@ class BranchFollower {
       report.iterations = -1;
       return report;
     }
-    const Eigen::VectorXd next = TangentFrom(tangent_);
-    const double next_tau = TestFunction(next);
-    report.fold = next[n_] * tangent_[n_] < 0.0;
-    report.fold_fraction = report.fold ? tangent_[n_] / (tangent_[n_] - next[n_]) : 0.0;
-    report.branch = next_tau * tau_ < 0.0;
-    previous_ = x_;
-    x_ = trial;
-    tangent_ = next;
-    tau_ = next_tau;
+    AdvanceTo(trial, report);
+    return report;
+  }
+
+  // A step of length ds along the tangent that ends at λ = lambda (a grid value), corrected
+  // with λ held there (minimum-norm Gauss–Newton, like a grid point's correction). Accepted on
+  // the same distance test as an arclength step, which here also ends the correction as soon
+  // as an iterate fails it (measured: corrections that wandered off spent 3× the time of the
+  // whole sweep's other integrations); folds and branch points as there.
+  StepReport GridStep(double ds, double lambda) {
+    StepReport report;
+    Eigen::VectorXd trial = x_ + ds * tangent_;
+    trial[n_] = lambda;
+    const Eigen::VectorXd predictor = trial;
+    report.iterations = Correct(trial, nullptr, predictor, kMaxCorrectionDistance * ds);
+    if (report.iterations < 0) return report;
+    if ((trial - predictor).norm() > kMaxCorrectionDistance * ds) {
+      report.iterations = -1;
+      return report;
+    }
+    AdvanceTo(trial, report);
     return report;
   }
   double previous_lambda() const { return previous_[n_]; }
@@ -276,6 +297,21 @@ class BranchFollower {
     for (std::size_t j = 0; j < free_.size(); ++j) y[j] = nodes.data()[free_[j]];
     for (int a = 0; a < system_.junction_count(); ++a) y[free_.size() + a] = junctions[a];
     return y;
+  }
+
+  // Moves the follower to the corrected point `next_x` (linearized there by the corrector's
+  // last iteration): its tangent, oriented along the previous one, and the sign changes of
+  // the tangent's λ-component (a fold) and of the branch-point test function in between.
+  void AdvanceTo(const Eigen::VectorXd& next_x, StepReport& report) {
+    const Eigen::VectorXd next = TangentFrom(tangent_);
+    const double next_tau = TestFunction(next);
+    report.fold = next[n_] * tangent_[n_] < 0.0;
+    report.fold_fraction = report.fold ? tangent_[n_] / (tangent_[n_] - next[n_]) : 0.0;
+    report.branch = next_tau * tau_ < 0.0;
+    previous_ = x_;
+    x_ = next_x;
+    tangent_ = next;
+    tau_ = next_tau;
   }
 
   Eigen::VectorXd CorrectorStep(const Eigen::VectorXd& x, const Eigen::VectorXd* normal,
@@ -530,6 +566,10 @@ class Sweep {
     }
     double ds = grid_ / std::max(std::abs(f.tangent_lambda()), 1e-3);
     const double ds_cap = 4.0 * ds, ds_min = ds / 256.0;
+    // Grid steps only after an easy step (kGridStepAfter); a failed one is taken again as an
+    // arclength step of the same length.
+    int last_iterations = kCorrectorIterations;
+    bool grid_step_failed = false;
     for (;;) {
       if (Stopped()) return std::nullopt;
       if (static_cast<int>(result_.points.size()) >= options_.point_limit()) {
@@ -540,7 +580,15 @@ class Sweep {
       // Never coarser than the requested resolution in λ.
       const double step =
           std::min({ds, ds_cap, grid_ / std::max(std::abs(f.tangent_lambda()), 1e-3)});
-      const BranchFollower::StepReport report = f.ArclengthStep(step);
+      const std::optional<long> landing = last_iterations <= kGridStepAfter && !grid_step_failed
+                                              ? GridValueWithin(f, step)
+                                              : std::nullopt;
+      const BranchFollower::StepReport report =
+          landing ? f.GridStep((LandingValue(*landing) - f.lambda()) / f.tangent_lambda(),
+                               LandingValue(*landing))
+                  : f.ArclengthStep(step);
+      grid_step_failed = landing && report.iterations < 0;
+      if (grid_step_failed) continue;  // the same step again, as an arclength step
       if (report.iterations < 0) {
         ds = step * 0.5;
         if (ds < ds_min) {
@@ -558,8 +606,15 @@ class Sweep {
           return jump;
         }
       }
+      last_iterations = report.iterations;
       if (LandedOnEnd(f, report)) return std::nullopt;
       Record(f, report.iterations);
+      if (landing) {
+        if (std::optional<Extremal> jump = ProbeGridValue(*landing)) {
+          from_value = GridValue(*landing);
+          return jump;
+        }
+      }
       NoteTurningPoints(f, report);
       if (report.fold && Chattering()) {
         Finish(ContinuationStatus::kCorrectorFailed,
@@ -703,6 +758,30 @@ class Sweep {
   }
 
   double GridValue(long j) const { return options_.from + direction_ * grid_ * j; }
+  // A grid step's λ: the grid value, the interval's ends exactly.
+  double LandingValue(long j) const {
+    return j == 0 ? options_.from : j == options_.steps ? options_.to : GridValue(j);
+  }
+
+  // The next grid value in the tangent's direction when a step of length `step` along it
+  // reaches that value: the step is then shortened to land there (BranchFollower::GridStep),
+  // so the branch's points are the grid's and no extra correction per grid value is needed.
+  // Near a fold the tangent's λ-component shrinks, the grid value moves out of reach, and the
+  // follower takes ordinary arclength steps.
+  std::optional<long> GridValueWithin(const BranchFollower& f, double step) const {
+    const double t = f.tangent_lambda();
+    if (!options_.land_on_grid || t == 0.0) return std::nullopt;
+    const double position = (f.lambda() - options_.from) / (direction_ * grid_);
+    const long j = t * direction_ > 0.0 ? std::lround(std::floor(position + 1e-6)) + 1
+                                        : std::lround(std::ceil(position - 1e-6)) - 1;
+    if (j < 0 || j > options_.steps) return std::nullopt;
+    // (The slack: at the largest step, grid/|t|, a grid value exactly one grid step away must
+    // count as reached despite rounding.)
+    if (std::abs(LandingValue(j) - f.lambda()) > (1.0 + 1e-9) * step * std::abs(t)) {
+      return std::nullopt;
+    }
+    return j;
+  }
 
   // Grid values crossed by the last arclength step get their own corrected points; returns
   // their indices in the order crossed.

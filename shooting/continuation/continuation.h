@@ -7,7 +7,9 @@
 // {R = 0, t·(x − x_pred) = 0}; ds adapts to the corrector's iterations and is halved on
 // failure. Turning points (folds) are where the λ-component of t changes sign; branch points
 // where det[J_sq; tᵀ] changes sign, J_sq being a fixed square selection of the (redundant)
-// rows. Natural-parameter stepping (λ on an equal grid, secant predictor) is the option.
+// rows. A step that reaches the next grid value lands on it, λ held there in the correction
+// ("grid steps", docs/methods.md §M7), so on smooth branches the path is the grid.
+// Natural-parameter stepping (λ on an equal grid, secant predictor) is the option.
 // Every reported point is verified (verification.h) like a `shoot` result.
 #pragma once
 
@@ -57,6 +59,10 @@ struct ContinuationOptions {
   // Verify every point (as `sweep` reports them); false: only the last one (internal
   // homotopies, which only need where they arrive).
   bool verify_every_point = true;
+  // Arclength steps that reach the next grid value are shortened to land on it, λ held there
+  // in the correction (docs/methods.md §M7, "Grid steps"); false: every step is an arclength
+  // step and crossed grid values are corrected separately.
+  bool land_on_grid = true;
 
   // Throws core::InputError for steps outside 1..kMaxContinuationSteps, equal or non-finite
   // ends, max_points or threads out of range.

@@ -826,6 +826,9 @@ class GlobalSearch {
     // thread count (measured: the same target gave 310.56 and 354.67).
     c.verification = extremal_options_.verification;
     c.verify_every_point = false;
+    // Its pieces need no grid, and the far-target energies of docs/methods.md §M6 were
+    // measured with arclength steps only: which branch a far piece ends on is that path's.
+    c.land_on_grid = false;
     Extremal current = start;
     double lambda = lambda0;
     while (lambda < 1.0 && !Stopped()) {

@@ -1,11 +1,14 @@
 // Continuation: the rotation problem against E = 9v²/(4π) (docs/model.md §8), a
 // stroke with rotation against independent cold-start searches, the x(T) sweep of row (a),
-// a fold on the elastica's second branch, confirmed independently by natural-parameter
-// stepping failing beyond it, and a shrinking target that must not fall onto the rest state.
+// grid steps against arclength steps only, a fold on the elastica's second branch, confirmed
+// independently by natural-parameter stepping failing beyond it, and a shrinking target that must
+// not fall onto the rest state.
 #include "nauplius/shooting/continuation/continuation.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
 #include "nauplius/shooting/io/guess_file.h"
@@ -66,13 +69,23 @@ TEST(ContinuationTest, StrokeWithRotationAgreesWithIndependentColdStarts) {
   };
   const ContinuationResult r = Continue(problem, equation, ColdStart(problem), options);
   ASSERT_TRUE(r.completed()) << r.message;
+  // Not compared: a point superseded by a jump at the same value (not on the reported curve),
+  // and points between a branch point and the next grid value, where the probe decides which
+  // of the meeting branches is lower (docs/methods.md §M7).
+  const double grid = (options.to - options.from) / options.steps;
+  auto compared_here = [&](std::size_t i) {
+    const double v = r.points[i].value;
+    for (const TurningPoint& b : r.branch_points) {
+      const double next_grid = options.from + grid * std::ceil((b.value - options.from) / grid);
+      if (v > b.value && v < next_grid) return false;
+    }
+    return std::none_of(r.jumps.begin(), r.jumps.end(),
+                        [&](const Jump& j) { return j.after_point == static_cast<int>(i); });
+  };
   int compared = 0;
   for (std::size_t i = 2; i < r.points.size(); i += 9) {
-    // A point superseded by a jump at the same value is not on the reported curve.
-    const bool superseded = std::any_of(r.jumps.begin(), r.jumps.end(), [&](const Jump& j) {
-      return j.after_point == static_cast<int>(i);
-    });
-    if (superseded) ++i;
+    while (i < r.points.size() && !compared_here(i)) ++i;
+    if (i >= r.points.size()) break;
     const auto& p = r.points[i];
     ShootingProblem at = problem;
     at.bc.SetValue(equation, p.value);
@@ -83,6 +96,57 @@ TEST(ContinuationTest, StrokeWithRotationAgreesWithIndependentColdStarts) {
     ++compared;
   }
   EXPECT_GE(compared, 3);
+}
+
+// The grid value nearest to v, or NaN when v lies off the grid of `options`.
+double GridValueAt(const ContinuationOptions& options, double v) {
+  const double grid = (options.to - options.from) / options.steps;
+  const double g = options.from + grid * std::round((v - options.from) / grid);
+  return std::abs(v - g) <= 1e-12 * std::abs(options.to - options.from) ? g : std::nan("");
+}
+
+TEST(ContinuationTest, GridStepsLandOnTheGridAndAgreeWithArclengthStepsOnly) {
+  // docs/methods.md §M7, "Grid steps": on smooth branches the steps land on the grid values,
+  // so the path is the grid (the first step, an arclength step, aside); the energies are the
+  // closed form 9v²/(4π) of the rotation problem and those of row (a)'s x(T) branch followed
+  // with arclength steps only (each point then corrected separately at its grid value).
+  const ShootingProblem rotation{BoundaryConditions::Parse("phi(0)=0, phi(T)=0")};
+  const ShootingProblem row_a{BoundaryConditions::Parse("x(T)=0.1, y(T)=0.1, stroke")};
+  struct Case {
+    const ShootingProblem& problem;
+    const char* equation;
+    double from, to;
+  };
+  for (const Case& c : {Case{rotation, "phi(T)", 0.0, kPi}, Case{row_a, "x(T)", 0.1, 0.2}}) {
+    const int equation = c.problem.bc.FindEquation(c.equation);
+    ContinuationOptions options;
+    options.from = c.from;
+    options.to = c.to;
+    options.steps = 10;
+    ShootingProblem start = c.problem;
+    start.bc.SetValue(equation, c.from);
+    const Extremal first = ColdStart(start);
+    const ContinuationResult landed = Continue(c.problem, equation, first, options);
+    options.land_on_grid = false;
+    const ContinuationResult arclength = Continue(c.problem, equation, first, options);
+    ASSERT_TRUE(landed.completed()) << landed.message;
+    ASSERT_TRUE(arclength.completed()) << arclength.message;
+    int off_grid = 0;
+    for (const ContinuationPoint& p : landed.points)
+      off_grid += std::isnan(GridValueAt(options, p.value));
+    EXPECT_LE(off_grid, 1) << c.equation;
+    EXPECT_LE(landed.points.size(), std::size_t(options.steps + 2)) << c.equation;
+    ASSERT_EQ(landed.grid.size(), arclength.grid.size());
+    for (std::size_t j = 0; j < landed.grid.size(); ++j) {
+      const double v = landed.grid[j].value, e = landed.grid[j].extremal.energy();
+      EXPECT_TRUE(landed.grid[j].extremal.converged()) << v;
+      EXPECT_NEAR(arclength.grid[j].value, v, 1e-12);
+      EXPECT_NEAR(e, arclength.grid[j].extremal.energy(), 1e-8 * e) << c.equation << " = " << v;
+      if (&c.problem == &rotation) {
+        EXPECT_NEAR(e, 9 * v * v / (4 * kPi), 1e-8 * e + 1e-12) << "v = " << v;
+      }
+    }
+  }
 }
 
 TEST(ContinuationTest, RowAPositionSweepIsSmoothAndConverged) {
