@@ -1,5 +1,6 @@
 #include "nauplius/core/thread_pool.h"
 
+#include <algorithm>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -126,6 +127,18 @@ void ParallelFor(int count, int threads, const std::function<void(int)>& task,
   loop->closed = true;
   loop->idle.wait(lock, [&] { return loop->in_flight == 0; });
   if (loop->error) std::rethrow_exception(loop->error);
+}
+
+int ChunkCount(int count, int threads) {
+  return std::max(0, std::min(count, std::clamp(threads, 1, kMaxThreads)));
+}
+
+void ParallelForChunks(int count, int threads,
+                       const std::function<void(int chunk, int begin, int end)>& task) {
+  const int chunks = ChunkCount(count, threads);
+  if (chunks == 0) return;
+  ParallelFor(chunks, chunks,
+              [&](int c) { task(c, c * count / chunks, (c + 1) * count / chunks); });
 }
 
 int PoolWorkers() { return ThreadPool::Instance().workers(); }

@@ -526,10 +526,9 @@ std::vector<StepFlow> FlowsOnHorizon(const std::vector<ScanStep>& plan, const No
   }
   std::vector<StepFlow> flows(plan.size());
   const int segments = static_cast<int>(segment_starts.size());
-  const int chunks = std::min(segments, std::clamp(options.threads, 1, core::kMaxThreads));
-  core::ParallelFor(chunks, std::max(1, chunks), [&](int c) {
+  core::ParallelForChunks(segments, options.threads, [&](int, int begin, int end) {
     SubspaceFlow flow(options);  // one set of integrators per chunk of segments
-    for (int k = c * segments / chunks; k < (c + 1) * segments / chunks; ++k) {
+    for (int k = begin; k < end; ++k) {
       Vector10 z = nodes.col(plan[segment_starts[k]].segment);
       for (int s = segment_starts[k]; s < static_cast<int>(plan.size()) && plan[s].segment >= 0;
            ++s) {

@@ -329,9 +329,8 @@ class Transcription : public Ipopt::TNLP {
       steps_.resize(intervals());
       // Most of an iteration's own work (measured on the rotation with the box: 12 % of the
       // run, MUMPS 37 %): in contiguous chunks, one per thread.
-      const int chunks = std::min(intervals(), std::clamp(options_.threads, 1, core::kMaxThreads));
-      core::ParallelFor(chunks, chunks, [&](int c) {
-        for (int k = c * intervals() / chunks; k < (c + 1) * intervals() / chunks; ++k) {
+      core::ParallelForChunks(intervals(), options_.threads, [&](int, int begin, int end) {
+        for (int k = begin; k < end; ++k) {
           const std::array<int, 5> in = layout_.step_inputs(k);
           const double ta[2] = {x[in[1]], x[in[2]]}, tb[2] = {x[in[3]], x[in[4]]};
           StepWithDerivatives(h_, x[in[0]], ta, tb, steps_[k]);

@@ -268,12 +268,12 @@ std::optional<std::vector<Eigen::Vector2d>> SampleLegAngles(const ShootingProble
   flow_options.integrator.stop = stop;
   // Contiguous chunks of segments, one flow each, concatenated in order.
   const int segments = problem.segments;
-  const int chunks = std::min(segments, std::clamp(threads, 1, core::kMaxThreads));
+  const int chunks = core::ChunkCount(segments, threads);
   std::vector<std::vector<Eigen::Vector2d>> parts(chunks);
   std::vector<char> failed(chunks, 0);
-  core::ParallelFor(chunks, std::max(1, chunks), [&](int c) {
+  core::ParallelForChunks(segments, threads, [&](int c, int begin, int end) {
     hamiltonian::NormalFlow flow(core::SwimmerModel{2}, flow_options);
-    for (int k = c * segments / chunks; k < (c + 1) * segments / chunks && !failed[c]; ++k) {
+    for (int k = begin; k < end && !failed[c]; ++k) {
       Vector10 z = nodes.col(k);
       hamiltonian::OutputRequest output =
           Samples(problem.node_time(k), problem.node_time(k + 1), samples_per_segment);

@@ -1,12 +1,15 @@
-// ParallelFor: every index runs exactly once whatever the thread count, results land in
+// ParallelFor: every index runs exactly once whatever the thread count (in contiguous
+// chunks too), results land in
 // caller-owned slots, and an exception thrown in a task comes back to the caller (it used to
 // escape its std::thread and call std::terminate).
 #include "nauplius/core/thread_pool.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace nauplius::core {
@@ -17,6 +20,30 @@ TEST(ThreadPoolTest, EveryIndexRunsOnceForAnyThreadCount) {
     std::vector<int> hits(1000, 0);
     ParallelFor(static_cast<int>(hits.size()), threads, [&](int i) { hits[i] += 1; });
     for (int h : hits) ASSERT_EQ(h, 1) << threads;
+  }
+}
+
+TEST(ThreadPoolTest, ChunksCoverEveryIndexOnceInContiguousRanges) {
+  // Counts below, at and above the thread count; no items gives no chunk.
+  for (int count : {0, 1, 3, 7, 100}) {
+    for (int threads : {1, 2, 7}) {
+      const int chunks = ChunkCount(count, threads);
+      EXPECT_EQ(chunks, std::min(count, threads)) << count << " " << threads;
+      std::vector<int> owner(count, -1);
+      std::vector<std::pair<int, int>> ranges(chunks, {-1, -1});
+      ParallelForChunks(count, threads, [&](int c, int begin, int end) {
+        ranges[c] = {begin, end};
+        for (int k = begin; k < end; ++k) owner[k] = c;
+      });
+      int next = 0;  // ranges in chunk order, each starting where the one before ended
+      for (int c = 0; c < chunks; ++c) {
+        EXPECT_EQ(ranges[c].first, next) << count << " " << threads << " chunk " << c;
+        EXPECT_GT(ranges[c].second, ranges[c].first);
+        next = ranges[c].second;
+      }
+      EXPECT_EQ(next, count);
+      for (int k = 0; k < count; ++k) EXPECT_GE(owner[k], 0) << k;
+    }
   }
 }
 
