@@ -62,14 +62,14 @@ struct SegmentTrace {
   Vector10 end;
 };
 
-SegmentTrace TraceSegment(const ShootingProblem& problem, const ArcStructure& structure,
+// Segment k from its node over [node_times[k], node_times[k+1]].
+SegmentTrace TraceSegment(const ArcStructure& structure, const std::vector<double>& node_times,
                           const Nodes& nodes, const VerificationOptions& options, double h0,
                           int k) {
   hamiltonian::FlowOptions flow_options;
   flow_options.integrator.rtol = options.rtol;
   flow_options.integrator.atol = options.atol;
   flow_options.integrator.stop = options.stop;
-  const std::vector<double> node_times = structure.NodeTimes(problem.horizon);
   const hamiltonian::NormalHamiltonian full(core::SwimmerModel{2});
   const double h_scale = std::max(std::abs(h0), 1e-12);
   const Arc& arc = structure.arcs[structure.arc_of_segment(k)];
@@ -108,9 +108,10 @@ bool TraceSegments(const ShootingProblem& problem, const ArcStructure& structure
   const hamiltonian::NormalHamiltonian full(core::SwimmerModel{2});
   totals.h0 = full.Value(WithTrueCostate(nodes.col(0), structure.arcs[0]).data());
   const int segments = structure.total_segments();
+  const std::vector<double> node_times = structure.NodeTimes(problem.horizon);
   std::vector<SegmentTrace> traces(segments);
   core::ParallelFor(segments, std::clamp(options.threads, 1, core::kMaxThreads), [&](int k) {
-    traces[k] = TraceSegment(problem, structure, nodes, options, totals.h0, k);
+    traces[k] = TraceSegment(structure, node_times, nodes, options, totals.h0, k);
   });
   for (int k = 0; k < segments; ++k) {
     const int a = structure.arc_of_segment(k);
