@@ -635,6 +635,9 @@ DirectSolution RefineDirect(const ShootingProblem& problem, const DirectSolution
         k % 2 == 0 ? left : Eigen::Vector2d(0.5 * (left + coarse.q.block<2, 1>(3, k / 2 + 1)));
   }
   options.intervals = n;
+  if (options.abandon_violation_growth <= 0.0) {
+    options.abandon_violation_growth = kRefinementViolationGrowth;
+  }
   return SolveDirect(problem, theta, coarse.q.block<3, 1>(0, 0), options);
 }
 

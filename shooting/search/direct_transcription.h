@@ -61,6 +61,14 @@ struct DirectOptions {
   // 118 from iteration 60, then crawls 270 iterations to 118.8 against a best of 75.2
   // (docs/box.md, eq. B9).
   double abandon_above_energy = std::numeric_limits<double>::infinity();
+  // Interior point only, when > 0: give up as soon as the violation exceeds this multiple of
+  // max(the start's violation, 1e-4). RefineDirect sets it: a refinement starts at a feasible
+  // coarse solution, and an iterate that far from feasible has left its basin. Measured on
+  // the stroke to (0.8, 0.8): the 400-interval refinement of the lowest far direct solution
+  // (violation 5e-8 at the start) jumped to 25 in one step and spent its 1000 iterations, 10.5
+  // of the run's 12.7 s, wandering to E = 4e7; healthy refinements stayed below 3e-6 (the far
+  // stroke to (0.2, 1.0)) and below their start's 2e-2 (the rotation's box stage).
+  double abandon_violation_growth = 0.0;
   // The largest change of any unknown (radians) in one SQP step: far from a solution the
   // linearized boundary equations are poor, and a full step typically shrinks a loop to zero
   // motion, where the displacement (second order in the loop size) has a degenerate Jacobian.
@@ -85,7 +93,8 @@ enum class DirectTermination {
   kLineSearchFailure,  // no step decreased the merit function
   kStalled,            // steps below the rounding level
   kAbandoned,          // still infeasible after abandon_after iterations, or (interior
-                       // point) feasible above abandon_above_energy
+                       // point) feasible above abandon_above_energy, or its violation grew
+                       // abandon_violation_growth-fold
   kStopped,            // deadline or cancellation
   kSolverFailure,      // the interior-point solver failed (restoration, numerical trouble)
 };
@@ -120,6 +129,9 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
 // `coarse` (its angles at the old nodes, their means at the new midpoints, its start pose): the
 // same local solution, resolved better — short boundary arcs of one or two intervals become
 // readable, and the energies of successive refinements converge with order 2 (docs/box.md B8).
+// An interior-point refinement whose violation grows kRefinementViolationGrowth-fold has left
+// that solution and is abandoned (DirectOptions::abandon_violation_growth, unless set).
+inline constexpr double kRefinementViolationGrowth = 100.0;
 DirectSolution RefineDirect(const ShootingProblem& problem, const DirectSolution& coarse,
                             DirectOptions options);
 

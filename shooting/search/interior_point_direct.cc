@@ -43,6 +43,8 @@ constexpr double kOnFace = 1e-5;
 constexpr int kAbandonFromIteration = 30;
 constexpr double kAbandonViolation = 1e-6;
 constexpr double kAbandonBarrier = 1e-8;
+// DirectOptions::abandon_violation_growth multiplies at least this violation.
+constexpr double kLeftBasinViolationFloor = 1e-4;
 
 // The lifted unknowns: the reduced layout first (so the shared boundary and gauge rows apply
 // unchanged), then s_1 … s_N; s_0 is the reduced layout's start pose.
@@ -237,8 +239,13 @@ class Transcription : public Ipopt::TNLP {
                              Number, Number mu, Number, Number, Number, Number, Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     iterations_ = iteration;
-    abandoned_ = iteration >= kAbandonFromIteration && violation <= kAbandonViolation &&
-                 mu <= kAbandonBarrier && energy > options_.abandon_above_energy;
+    if (iteration == 0) start_violation_ = violation;
+    const bool crawling = iteration >= kAbandonFromIteration && violation <= kAbandonViolation &&
+                          mu <= kAbandonBarrier && energy > options_.abandon_above_energy;
+    const bool left_basin = options_.abandon_violation_growth > 0.0 &&
+                            violation > options_.abandon_violation_growth *
+                                            std::max(start_violation_, kLeftBasinViolationFloor);
+    abandoned_ = crawling || left_basin;
     return !abandoned_ && !options_.stop.stop_requested();
   }
 
@@ -383,6 +390,7 @@ class Transcription : public Ipopt::TNLP {
   DirectSolution solution_;
   int iterations_ = 0;
   bool abandoned_ = false;
+  double start_violation_ = 0.0;  // at iteration 0
 };
 
 // Debian's Ipopt factorizes with sequential MUMPS, whose Fortran state is shared by all

@@ -2,7 +2,8 @@
 // (nodes and junction times) against finite differences; the rotation row of docs/model.md §8
 // with the box from a cold start against independent values — the interior-point direct
 // transcription on two grids (upper bounds converging down to it) and a re-simulation of the
-// extremal's leg angles by the prescribed-stroke integrator (hamiltonian/prescribed_stroke.h).
+// extremal's leg angles by the prescribed-stroke integrator (hamiltonian/prescribed_stroke.h);
+// interior-point refinements that leave their solution are abandoned early.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "nauplius/core/swimmer_model.h"
 #include "nauplius/hamiltonian/prescribed_stroke.h"
 #include "nauplius/shooting/search/box_structure.h"
+#include "nauplius/shooting/search/canonical_frame.h"
 #include "nauplius/shooting/search/direct_transcription.h"
 #include "nauplius/shooting/search/global_search.h"
 #include "nauplius/shooting/search/sweep.h"
@@ -81,6 +83,41 @@ TEST(BoxStructureTest, InteriorPointSolutionDoesNotDependOnTheThreadCount) {
   EXPECT_EQ(one.energy, three.energy);
   EXPECT_TRUE(one.q == three.q);
   EXPECT_TRUE(one.bound_multipliers == three.bound_multipliers);
+}
+
+TEST(BoxStructureTest, InteriorPointRefinementsConvergeOrAreAbandonedEarly) {
+  // RefineDirect gives up on a refinement whose violation grows 100-fold from its feasible
+  // start (DirectOptions::abandon_violation_growth). Measured without it: the refinement of the
+  // 2-lap far direct solution of the stroke to (0.8, 0.8) spent its 1000 iterations wandering
+  // to E = 4e7. A refinement now ends converged near its coarse solution or abandoned within a
+  // few iterations, never at the iteration limit; the rotation's (box) refinement converges.
+  struct Case {
+    const char* bc;
+    bool box;
+    int intervals;
+    double laps;
+  };
+  for (const Case& c :
+       {Case{"x(T)=0.8, y(T)=0.8, stroke", false, 200, 2.0}, Case{kRotation, true, 100, 2.0}}) {
+    // The stroke as the search solves it: its target moved onto the x axis.
+    ShootingProblem problem{BoundaryConditions::Parse(c.bc)};
+    if (!c.box) problem = CanonicalFrameOf(problem)->problem;
+    DirectOptions options = InteriorPointOptions(c.intervals);
+    options.box = c.box;
+    options.phase_gauge_below = 0.3;
+    const DirectSolution coarse =
+        SolveDirect(problem, Loop(c.intervals, c.laps), Eigen::Vector3d::Zero(), options);
+    ASSERT_TRUE(coarse.converged) << c.bc << ": " << DirectTerminationName(coarse.termination);
+    const DirectSolution fine = RefineDirect(problem, coarse, options);
+    EXPECT_NE(fine.termination, DirectTermination::kMaxIterations) << c.bc;
+    if (fine.converged) {
+      EXPECT_NEAR(fine.energy, coarse.energy, 1e-2 * coarse.energy) << c.bc;
+    } else {
+      EXPECT_EQ(fine.termination, DirectTermination::kAbandoned) << c.bc;
+      EXPECT_LT(fine.iterations, 50) << c.bc;
+    }
+    if (c.box) EXPECT_TRUE(fine.converged) << DirectTerminationName(fine.termination);
+  }
 }
 
 TEST(BoxStructureTest, InteriorPointStaysInsideAndShowsBoundaryArcs) {
