@@ -571,22 +571,14 @@ class Sweep {
     int last_iterations = kCorrectorIterations;
     bool grid_step_failed = false;
     for (;;) {
-      if (Stopped()) return std::nullopt;
-      if (static_cast<int>(result_.points.size()) >= options_.point_limit()) {
-        Finish(ContinuationStatus::kMaxPoints,
-               fmt::format("stopped after {} points (--max-points)", options_.point_limit()));
-        return std::nullopt;
-      }
+      if (Stopped() || PointLimitReached()) return std::nullopt;
       // Never coarser than the requested resolution in λ.
       const double step =
           std::min({ds, ds_cap, grid_ / std::max(std::abs(f.tangent_lambda()), 1e-3)});
       const std::optional<long> landing = last_iterations <= kGridStepAfter && !grid_step_failed
                                               ? GridValueWithin(f, step)
                                               : std::nullopt;
-      const BranchFollower::StepReport report =
-          landing ? f.GridStep((LandingValue(*landing) - f.lambda()) / f.tangent_lambda(),
-                               LandingValue(*landing))
-                  : f.ArclengthStep(step);
+      const BranchFollower::StepReport report = Step(f, step, landing);
       grid_step_failed = landing && report.iterations < 0;
       if (grid_step_failed) continue;  // the same step again, as an arclength step
       if (report.iterations < 0) {
@@ -601,19 +593,13 @@ class Sweep {
         continue;
       }
       for (long j : LandOnCrossedGridValues(f)) {
-        if (std::optional<Extremal> jump = ProbeGridValue(j)) {
-          from_value = GridValue(j);
-          return jump;
-        }
+        if (std::optional<Extremal> jump = JumpAtGridValue(j, from_value)) return jump;
       }
       last_iterations = report.iterations;
       if (LandedOnEnd(f, report)) return std::nullopt;
       Record(f, report.iterations);
       if (landing) {
-        if (std::optional<Extremal> jump = ProbeGridValue(*landing)) {
-          from_value = GridValue(*landing);
-          return jump;
-        }
+        if (std::optional<Extremal> jump = JumpAtGridValue(*landing, from_value)) return jump;
       }
       NoteTurningPoints(f, report);
       if (report.fold && Chattering()) {
@@ -622,20 +608,52 @@ class Sweep {
                            f.lambda()));
         return RecoverAhead(from_value);
       }
-      if (report.fold || report.branch) {
-        if (std::optional<Extremal> jump = ProbeForLower(f)) {
-          from_value = f.lambda();
-          return jump;
-        }
-        // At a branch point the branches meet, so the probe there cannot tell which is lower;
-        // one grid value on they have separated (measured: a stroke sweep in φ(T) stayed
-        // 0.1–4.8 above the cold starts from a branch point at 2.23 to the end, π).
-        if (report.branch) probe_next_grid_value_ = true;
+      if (std::optional<Extremal> jump = ProbeAfterTurningPoint(f, report, from_value)) {
+        return jump;
       }
       if (report.iterations <= 2) ds = std::min(1.5 * step, ds_cap);
       if (report.iterations >= 5) ds = step * 0.6;
       if (LeftInterval(f)) return RecoverAhead(from_value);
     }
+  }
+
+  bool PointLimitReached() {
+    if (static_cast<int>(result_.points.size()) < options_.point_limit()) return false;
+    Finish(ContinuationStatus::kMaxPoints,
+           fmt::format("stopped after {} points (--max-points)", options_.point_limit()));
+    return true;
+  }
+
+  // A grid step onto grid value `landing` when there is one, else an arclength step.
+  BranchFollower::StepReport Step(BranchFollower& f, double step,
+                                  const std::optional<long>& landing) const {
+    if (!landing) return f.ArclengthStep(step);
+    const double lambda = LandingValue(*landing);
+    return f.GridStep((lambda - f.lambda()) / f.tangent_lambda(), lambda);
+  }
+
+  // The probe at grid value j; when it finds a lower extremal the sweep restarts from it there.
+  std::optional<Extremal> JumpAtGridValue(long j, double& from_value) {
+    std::optional<Extremal> jump = ProbeGridValue(j);
+    if (jump) from_value = GridValue(j);
+    return jump;
+  }
+
+  // After a step over a fold or branch point: the probe at the current value, and after a
+  // branch point the next grid value's too.
+  std::optional<Extremal> ProbeAfterTurningPoint(const BranchFollower& f,
+                                                 const BranchFollower::StepReport& report,
+                                                 double& from_value) {
+    if (!report.fold && !report.branch) return std::nullopt;
+    if (std::optional<Extremal> jump = ProbeForLower(f)) {
+      from_value = f.lambda();
+      return jump;
+    }
+    // At a branch point the branches meet, so the probe there cannot tell which is lower;
+    // one grid value on they have separated (measured: a stroke sweep in φ(T) stayed
+    // 0.1–4.8 above the cold starts from a branch point at 2.23 to the end, π).
+    if (report.branch) probe_next_grid_value_ = true;
+    return std::nullopt;
   }
 
   // Passing `to` (no fold in between): land on it exactly and finish.
