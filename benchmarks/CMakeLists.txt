@@ -22,8 +22,11 @@ target_link_libraries(atlas_benchmark PRIVATE nauplius::shooting_io)
 
 # Peers for benchmarks/peers/compare.sh: a user's direct transcription with Ipopt (independent
 # of the library's direct stage; it shares only the model and the BC grammar).
+add_library(nauplius_peers STATIC peers/trapezoidal_nlp.cc)
+target_include_directories(nauplius_peers PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(nauplius_peers PUBLIC nauplius::shooting_problem PRIVATE PkgConfig::IPOPT)
 add_executable(ipopt_peer peers/ipopt_peer.cc)
-target_link_libraries(ipopt_peer PRIVATE nauplius::shooting_problem PkgConfig::IPOPT)
+target_link_libraries(ipopt_peer PRIVATE nauplius_peers nauplius::hamiltonian)
 if(NAUPLIUS_BUILD_TESTS AND NOT NAUPLIUS_SANITIZE AND EXISTS /usr/bin/python3)
   add_test(NAME peers_answer_the_problem
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
@@ -31,3 +34,10 @@ if(NAUPLIUS_BUILD_TESTS AND NOT NAUPLIUS_SANITIZE AND EXISTS /usr/bin/python3)
   set_tests_properties(peers_answer_the_problem PROPERTIES
     ENVIRONMENT "NAUPLIUS_IPOPT_PEER=$<TARGET_FILE:ipopt_peer>" TIMEOUT 300)
 endif()
+# The box search against the peers' Ipopt multistart (benchmarks/README.md, "box_quality").
+add_executable(box_quality_benchmark box_quality_benchmark.cc)
+target_link_libraries(box_quality_benchmark PRIVATE nauplius_peers nauplius::shooting_io
+                      nlohmann_json::nlohmann_json fmt::fmt)
+# The library's stage-wise interior point against Ipopt (benchmarks/README.md, "interior point").
+add_executable(interior_point_benchmark interior_point_benchmark.cc)
+target_link_libraries(interior_point_benchmark PRIVATE nauplius::shooting_search fmt::fmt)

@@ -18,6 +18,7 @@ nauplius_add_test(core_tests
   SOURCES core/dual_test.cc core/swimmer_model_test.cc core/lie_brackets_test.cc
           core/growth_vector_test.cc core/leg_box_test.cc core/thread_pool_test.cc
           core/stop_token_test.cc core/heap_reuse_test.cc core/background_loop_test.cc
+          core/optimal_control/riccati_kkt_test.cc core/optimal_control/interior_point_test.cc
   LIBS nauplius::core)
 
 nauplius_add_test(cli_tests

@@ -618,6 +618,9 @@ DirectSolution SolveDirect(const ShootingProblem& problem, const Eigen::MatrixXd
     throw core::InputError("direct guess is not finite");
   }
   if (options.method == DirectMethod::kInteriorPoint) {
+    return direct_internal::SolveStagewiseInteriorPoint(problem, theta_guess, pose_guess, options);
+  }
+  if (options.method == DirectMethod::kIpopt) {
     return direct_internal::SolveInteriorPoint(problem, theta_guess, pose_guess, options);
   }
   DirectSqp sqp(problem, options, theta_guess, pose_guess);
@@ -635,6 +638,7 @@ DirectSolution RefineDirect(const ShootingProblem& problem, const DirectSolution
         k % 2 == 0 ? left : Eigen::Vector2d(0.5 * (left + coarse.q.block<2, 1>(3, k / 2 + 1)));
   }
   options.intervals = n;
+  options.refinement = true;
   if (options.abandon_violation_growth <= 0.0) {
     options.abandon_violation_growth = kRefinementViolationGrowth;
   }

@@ -18,7 +18,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <functional>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "nauplius/core/stop_token.h"
@@ -33,10 +35,13 @@ inline constexpr int kDirectIntervals = 60;
 inline constexpr int kMaxDirectIntervals = 2000;
 
 // Which solver runs the transcription: the SQP of this file (with the box as an exterior
-// penalty), or the primal-dual interior-point method of Ipopt (interior_point_direct.cc), which
-// keeps every iterate strictly inside the box and so cannot slide onto motions that need more
-// leg travel than the box allows (docs/box.md, eq. B8).
-enum class DirectMethod { kSqp, kInteriorPoint };
+// penalty), or a primal-dual interior-point method, which keeps every iterate strictly inside
+// the box and so cannot slide onto motions that need more leg travel than the box allows
+// (docs/box.md, eq. B8): the library's own, whose stage-wise factorization is thread-safe and
+// O(N) per iteration (docs/interior_point.md), or Ipopt's (interior_point_direct.cc), whose
+// Debian build solves one problem at a time per process (kept for comparison:
+// benchmarks/README.md, "interior point").
+enum class DirectMethod { kSqp, kInteriorPoint, kIpopt };
 
 struct DirectOptions {
   int intervals = kDirectIntervals;
@@ -79,6 +84,11 @@ struct DirectOptions {
   // extremal. 0: only for exactly symmetric problems.
   double phase_gauge_below = 0.0;
   DirectMethod method = DirectMethod::kSqp;
+  // The guess is a solution on a coarser grid (RefineDirect): the interior point starts with a
+  // small barrier parameter and bound push so that it stays in that solution's basin.
+  bool refinement = false;
+  // The library's interior point: one line per iteration, for studying a solve (may be empty).
+  std::function<void(const std::string&)> trace;
   // The interior-point method evaluates its intervals' step derivatives on up to this many
   // threads (1 ≤ threads ≤ core::kMaxThreads); each interval's are independent of the others,
   // so the solution does not depend on it. (The SQP's reduced form chains the intervals

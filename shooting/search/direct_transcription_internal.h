@@ -67,8 +67,12 @@ void StepWithDerivatives(double h, double phi, const double* ta, const double* t
                          StepDerivatives& out);
 Eigen::Vector3d StepIncrementValue(double h, double phi, const double* ta, const double* tb);
 
-// The transcription solved by Ipopt's interior-point method (interior_point_direct.cc); sizes
-// already checked by SolveDirect.
+// The transcription solved by the library's interior point (stagewise_direct.cc) or Ipopt's
+// (interior_point_direct.cc); sizes already checked by SolveDirect.
+DirectSolution SolveStagewiseInteriorPoint(const ShootingProblem& problem,
+                                           const Eigen::MatrixXd& theta_guess,
+                                           const Eigen::Vector3d& pose_guess,
+                                           const DirectOptions& options);
 DirectSolution SolveInteriorPoint(const ShootingProblem& problem,
                                   const Eigen::MatrixXd& theta_guess,
                                   const Eigen::Vector3d& pose_guess, const DirectOptions& options);

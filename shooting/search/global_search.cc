@@ -407,7 +407,7 @@ class GlobalSearch {
 
   DirectOptions BoxDirectOptions() const {
     DirectOptions direct = direct_options_;
-    direct.method = DirectMethod::kInteriorPoint;
+    direct.method = DirectMethod::kIpopt;
     direct.box = true;
     direct.intervals = kBoxDirectIntervals;
     direct.max_iterations = kBoxDirectIterations;
@@ -653,7 +653,7 @@ class GlobalSearch {
   // twice the grid, their costate fits shot with kFarShootingIterations.
   DirectOptions FarDirectOptions() const {
     DirectOptions direct = direct_options_;
-    direct.method = DirectMethod::kInteriorPoint;
+    direct.method = DirectMethod::kIpopt;
     direct.intervals = kFarDirectIntervals;
     direct.max_iterations = kFarDirectIterations;
     direct.threads = options_.threads;  // helps the refinements, solved one at a time

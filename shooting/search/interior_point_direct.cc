@@ -405,6 +405,8 @@ std::mutex& IpoptMutex() {
 DirectSolution SolveInteriorPoint(const ShootingProblem& problem,
                                   const Eigen::MatrixXd& theta_guess,
                                   const Eigen::Vector3d& pose_guess, const DirectOptions& options) {
+  // Held until Ipopt and MUMPS are torn down too: their destructors call into MUMPS as well.
+  std::lock_guard<std::mutex> lock(IpoptMutex());
   Ipopt::SmartPtr<Transcription> nlp = new Transcription(problem, options, theta_guess, pose_guess);
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", 0);
@@ -415,7 +417,6 @@ DirectSolution SolveInteriorPoint(const ShootingProblem& problem,
   app->Options()->SetStringValue("mu_strategy", "adaptive");
   DirectSolution failed;
   failed.termination = DirectTermination::kSolverFailure;
-  std::lock_guard<std::mutex> lock(IpoptMutex());
   // No options file: an ipopt.opt in the working directory must not change the results.
   if (app->Initialize("") != Ipopt::Solve_Succeeded) return failed;
   app->OptimizeTNLP(nlp);
