@@ -63,6 +63,7 @@ add_subdirectory(abnormal)
 add_subdirectory(cli)
 
 nauplius_install_package()
+install(FILES LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 if(NAUPLIUS_FUZZ)
   add_subdirectory(tests/fuzz)

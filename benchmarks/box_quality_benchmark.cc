@@ -17,8 +17,9 @@
 // excess, the median and maximum time, and which route of the box search found each best.
 //
 // Options: --seed S (targets; default 1), --targets N (per family, default 6), --reference FILE,
-// --references-only (compute and cache the references, no search), --shard K/M (targets with
-// index ≡ K mod M only), --only I, --search-seed S (nauplius' --seed, default 1), --trace.
+// --references-only (compute and cache the references, no search), --cached-only (skip targets
+// without a cached reference), --shard K/M (targets with index ≡ K mod M only), --only I,
+// --search-seed S (nauplius' --seed, default 1), --trace.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -73,7 +74,9 @@ Target DrawTarget(int family, Draw& d) {
   Target t;
   switch (family) {
     case 0: {
-      const Eigen::Vector2d p = d.Displacement(0.75, 1.0);
+      // Below |d| ≈ 1 the reference's lowest stroke with φ(T) = φ(0) mostly lies inside the
+      // box (6 of 8 draws on [0.75, 1]).
+      const Eigen::Vector2d p = d.Displacement(1.0, 1.4);
       t.family = "stroke, phi periodic";
       t.bc = fmt::format("x(T)={:.4f}, y(T)={:.4f}, phi(T)=phi(0), stroke", p[0], p[1]);
       break;
@@ -213,6 +216,9 @@ struct Reference {
   double seconds = 0.0;
 };
 
+bool trace = false, explain = false;  // --trace, --explain
+std::string dump_path;                // --dump FILE: the reference's lowest path (with --explain)
+
 Reference ComputeReference(const Target& target) {
   const BoundaryConditions bc = BoundaryConditions::Parse(target.bc);
   peers::TrapezoidalOptions coarse;
@@ -227,6 +233,9 @@ Reference ComputeReference(const Target& target) {
         peers::StartFromLegPath(guess, Eigen::Vector3d(0, 0, target.phi0), coarse.horizon));
     ++ref.starts;
     ref.seconds += s.seconds;
+    if (explain)
+      std::printf("  reference start %2d: E %.5f %s\n", ref.starts - 1, s.energy,
+                  s.converged ? "" : "(failed)");
 
     if (!s.converged) continue;
     ++ref.converged;
@@ -252,6 +261,17 @@ Reference ComputeReference(const Target& target) {
     if (kept.energy < ref.energy) {
       ref.energy = kept.energy;
       ref.box_active = kept.touches_box;
+      if (!dump_path.empty()) {
+        std::ofstream out(dump_path);
+        out.precision(17);
+        out << "t,x,y,phi,theta1,theta2\n";
+        const int nodes = static_cast<int>(kept.x.size()) / peers::kNodeVariables;
+        for (int k = 0; k < nodes; ++k) {
+          out << fine.horizon * k / (nodes - 1);
+          for (int c = 0; c < 5; ++c) out << ',' << kept.x[peers::kNodeVariables * k + c];
+          out << '\n';
+        }
+      }
     }
   }
   return ref;
@@ -280,7 +300,7 @@ struct Run {
   std::string route, verdict;
 };
 
-bool trace = false;
+BoxSearchSettings box_settings;
 
 Run ColdStart(const Target& target, unsigned seed) {
   ProblemSpec spec;
@@ -289,6 +309,7 @@ Run ColdStart(const Target& target, unsigned seed) {
   spec.bc_text = target.bc;
   ShootSettings settings;
   settings.search.seed = seed;
+  settings.search.box = box_settings;
   if (trace) {
     settings.search.trace = [](const std::string& line) { std::printf("    %s\n", line.c_str()); };
   }
@@ -315,6 +336,7 @@ struct Arguments {
   unsigned seed = 1, search_seed = 1;
   int per_family = 6, only = -1, shard = 0, shards = 1;
   bool references_only = false;
+  bool cached_only = false;  // targets without a cached reference are skipped, not computed
   std::string reference_path = "benchmarks/data/box_reference.json";
 };
 
@@ -337,8 +359,26 @@ Arguments Parse(int argc, char** argv) {
       std::sscanf(argv[++i], "%d/%d", &a.shard, &a.shards);
     else if (arg == "--references-only")
       a.references_only = true;
+    else if (arg == "--cached-only")
+      a.cached_only = true;
     else if (arg == "--trace")
       trace = true;
+    else if (arg == "--explain")
+      explain = true;
+    else if (arg == "--dump" && value)
+      dump_path = argv[++i];
+    else if (arg == "--box-patience" && value)
+      box_settings.patience = std::atoi(argv[++i]);
+    else if (arg == "--box-starts" && value)
+      box_settings.max_starts = std::atoi(argv[++i]);
+    else if (arg == "--box-intervals" && value)
+      box_settings.screening_intervals = std::atoi(argv[++i]);
+    else if (arg == "--no-abandon")
+      box_settings.abandon_above_lowest = std::numeric_limits<double>::infinity();
+    else if (arg == "--no-homotopy")
+      box_settings.homotopy = false;
+    else if (arg == "--no-neighbours")
+      box_settings.neighbours = false;
     else
       throw std::invalid_argument("unknown or incomplete argument " + arg);
   }
@@ -361,7 +401,7 @@ std::vector<std::pair<Target, Reference>> BoxActiveTargets(const Arguments& a,
       const Target target = DrawTarget(family, d);
       const bool mine = (index++ % a.shards) == a.shard;
       if (!cache.contains(target.bc)) {
-        if (!mine) continue;  // another shard computes it
+        if (!mine || a.cached_only) continue;  // another shard computes it
         const Reference r = ComputeReference(target);
         cache[target.bc] = ToJson(r);
         const std::string path =
@@ -396,6 +436,7 @@ int main(int argc, char** argv) {
   for (std::size_t t = 0; t < targets.size(); ++t) {
     if (args.only >= 0 && static_cast<int>(t) != args.only) continue;
     const auto& [target, reference] = targets[t];
+    if (explain) ComputeReference(target);
     const Run run = ColdStart(target, args.search_seed);
     const double excess = run.energy / reference.energy - 1.0;
     const bool ok = excess <= kAtOrBelow;

@@ -226,6 +226,9 @@ nlohmann::json ShootJson(const ProblemSpec& spec, const ShootReport& report) {
                               {"candidate", found.best_origin.candidate},
                               {"tier", found.best_origin.tier},
                               {"label", found.best_origin.label}}}};
+    if (found.best_origin.box_route) {
+      stats["best_origin"]["route"] = BoxRouteName(*found.best_origin.box_route);
+    }
     if (!found.outside_box.empty()) {
       stats["outside_box"] = nlohmann::json::array();
       for (const auto& e : found.outside_box)
@@ -391,11 +394,9 @@ nlohmann::json BoxCandidatesJson(const GlobalSearchResult& found) {
     for (const BoxSolveAttempt& a : c.attempts) {
       attempts.push_back({{"structure", a.structure}, {"outcome", a.outcome}});
     }
-    nlohmann::json entry = {{"label", c.label},
-                            {"intervals", c.intervals},
-                            {"direct_energies", c.direct_energies},
-                            {"converged", c.converged},
-                            {"attempts", attempts}};
+    nlohmann::json entry = {{"label", c.label},         {"route", BoxRouteName(c.route)},
+                            {"intervals", c.intervals}, {"direct_energies", c.direct_energies},
+                            {"converged", c.converged}, {"attempts", attempts}};
     entry["energy"] = c.converged ? nlohmann::json(c.energy) : nlohmann::json(nullptr);
     list.push_back(entry);
   }

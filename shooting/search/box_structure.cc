@@ -175,7 +175,145 @@ bool WorthRefining(const Extremal& e) {
   });
 }
 
+// Interior arc a split by a boundary arc on `face` over [from, to] (inside the arc).
+ArcStructure WithBoundaryArc(const ArcStructure& structure, int a, Face face, double from,
+                             double to, double horizon, int segments) {
+  ArcStructure out = structure;
+  const double start = structure.arc_start(a, horizon), end = structure.arc_end(a, horizon);
+  Arc boundary;
+  boundary.kind = ArcKind::kBoundary;
+  boundary.face = face;
+  std::vector<Arc> arcs;
+  std::vector<double> junctions;
+  if (from > start) {
+    arcs.push_back(Arc{});
+    junctions.push_back(from);
+  }
+  arcs.push_back(boundary);
+  if (to < end) {
+    junctions.push_back(to);
+    arcs.push_back(Arc{});
+  }
+  out.arcs.erase(out.arcs.begin() + a);
+  out.arcs.insert(out.arcs.begin() + a, arcs.begin(), arcs.end());
+  out.junctions.insert(out.junctions.begin() + a, junctions.begin(), junctions.end());
+  DistributeSegments(horizon, segments, out);
+  return out;
+}
+
+// The arc a sample time lies on.
+int ArcAt(const ArcStructure& structure, double t, double horizon) {
+  for (int a = 0; a < structure.arc_count(); ++a) {
+    if (t <= structure.arc_end(a, horizon)) return a;
+  }
+  return structure.arc_count() - 1;
+}
+
+// Boundary arcs where a leg on an interior arc comes within kNearFace of a face (a local
+// minimum of its distance h = s(θ − b) there), over ±2 % of T about the closest approach.
+void AddNearTouches(const ShootingProblem& problem, const Extremal& e, int segments,
+                    std::vector<NeighbourStructure>& out) {
+  const std::vector<double>& t = e.verification.times;
+  const auto& z = e.verification.states;
+  const double horizon = problem.horizon, half_width = 0.02 * horizon;
+  for (const Face& face : BoxFaces()) {
+    for (std::size_t i = 1; i + 1 < t.size(); ++i) {
+      auto h = [&](std::size_t j) { return face.inward() * (z[j][3 + face.leg] - face.bound()); };
+      if (!(h(i) < kNearFace && h(i) > 1e-6 && h(i) <= h(i - 1) && h(i) < h(i + 1))) continue;
+      const int a = ArcAt(e.structure, t[i], horizon);
+      if (e.structure.arcs[a].kind != ArcKind::kInterior) continue;
+      const double start = e.structure.arc_start(a, horizon), end = e.structure.arc_end(a, horizon);
+      const double from = std::max(start, t[i] - half_width), to = std::min(end, t[i] + half_width);
+      if (!(to - from > 1e-3 * horizon)) continue;
+      out.push_back({fmt::format("boundary arc on {} added at t = {:.4g} (h = {:.2g})", face.name(),
+                                 t[i], h(i)),
+                     WithBoundaryArc(e.structure, a, face, from, to, horizon, segments)});
+    }
+  }
+}
+
+// Boundary arcs a − 1 and a + 1 on one face around an interior arc a shorter than 5 % of T.
+void AddJoins(const ShootingProblem& problem, const Extremal& e, int segments,
+              std::vector<NeighbourStructure>& out) {
+  const ArcStructure& s = e.structure;
+  for (int a = 1; a + 1 < s.arc_count(); ++a) {
+    const Arc &before = s.arcs[a - 1], &after = s.arcs[a + 1];
+    if (s.arcs[a].kind != ArcKind::kInterior || before.kind != ArcKind::kBoundary ||
+        after.kind != ArcKind::kBoundary || !(before.face == after.face)) {
+      continue;
+    }
+    if (s.arc_end(a, problem.horizon) - s.arc_start(a, problem.horizon) > 0.05 * problem.horizon) {
+      continue;
+    }
+    ArcStructure joined = s;
+    joined.arcs.erase(joined.arcs.begin() + a, joined.arcs.begin() + a + 2);
+    joined.junctions.erase(joined.junctions.begin() + a - 1, joined.junctions.begin() + a + 1);
+    DistributeSegments(problem.horizon, segments, joined);
+    out.push_back(
+        {fmt::format("boundary arcs {} and {} on {} joined", a - 1, a + 1, before.face.name()),
+         joined});
+  }
+}
+
+// End faces: each released; added for a leg whose end value the BC leaves free and that ends
+// within kNearFace of a face without resting on it.
+void AddEndFaceChanges(const ShootingProblem& problem, const Extremal& e, int segments,
+                       std::vector<NeighbourStructure>& out) {
+  const ArcStructure& s = e.structure;
+  for (std::size_t i = 0; i < s.end_faces.size(); ++i) {
+    ArcStructure released = s;
+    released.end_faces.erase(released.end_faces.begin() + static_cast<std::ptrdiff_t>(i));
+    out.push_back({fmt::format("released {} at t = {}", s.end_faces[i].face.name(),
+                               s.end_faces[i].at_end ? "T" : "0"),
+                   released});
+  }
+  const auto& z = e.verification.states;
+  for (bool at_end : {false, true}) {
+    const Eigen::Matrix<double, 10, 1>& end = at_end ? z.back() : z.front();
+    const Arc& arc = at_end ? s.arcs.back() : s.arcs.front();
+    for (const Face& face : BoxFaces()) {
+      const int c = 3 + face.leg;
+      const bool fixed = at_end ? problem.bc.fixed_at_end(c) : problem.bc.fixed_at_start(c);
+      const double h = face.inward() * (end[c] - face.bound());
+      const bool held = std::any_of(s.end_faces.begin(), s.end_faces.end(), [&](const EndFace& f) {
+        return f.at_end == at_end && f.face.leg == face.leg;
+      });
+      if (fixed || held || (arc.kind == ArcKind::kBoundary && arc.face.leg == face.leg) ||
+          !(h > 1e-6 && h < kNearFace)) {
+        continue;
+      }
+      ArcStructure added = s;
+      added.end_faces.push_back({at_end, face});
+      out.push_back({fmt::format("{} added at t = {}", face.name(), at_end ? "T" : "0"), added});
+    }
+  }
+  (void)segments;
+}
+
 }  // namespace
+
+std::vector<NeighbourStructure> NeighbouringStructures(const ShootingProblem& problem,
+                                                       const Extremal& extremal, int segments) {
+  std::vector<NeighbourStructure> out;
+  const ArcStructure& s = extremal.structure;
+  for (int a = 0; a < s.arc_count(); ++a) {
+    if (s.arcs[a].kind != ArcKind::kBoundary) continue;
+    out.push_back({fmt::format("dropped boundary arc {} ({})", a, s.arcs[a].face.name()),
+                   WithoutArc(s, a, problem.horizon, segments)});
+  }
+  AddJoins(problem, extremal, segments, out);
+  AddNearTouches(problem, extremal, segments, out);
+  AddEndFaceChanges(problem, extremal, segments, out);
+  std::erase_if(out, [&](const NeighbourStructure& n) {
+    try {
+      n.structure.Validate(problem.horizon);
+    } catch (const core::InputError&) {
+      return true;
+    }
+    return n.structure.SameArcsAs(s) && n.structure.junctions == s.junctions;
+  });
+  return out;
+}
 
 ArcStructure ArcStructureFromDirect(const ShootingProblem& problem, const DirectSolution& direct,
                                     int segments) {

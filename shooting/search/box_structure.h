@@ -43,4 +43,17 @@ BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolutio
                              int segments, const ExtremalOptions& options,
                              int max_repairs = kMaxBoxRepairs);
 
+// A structure next to a verified multi-arc extremal's (docs/box.md B10): one boundary arc
+// dropped, one end face released, two boundary arcs on one face joined across a short interior
+// arc, a boundary arc added where a leg on an interior arc comes within kNearFace of a face
+// without resting on it, or an end face added where a free end value does. The extremal's
+// junction times are kept; about `segments` shooting segments are spread over the arcs.
+inline constexpr double kNearFace = 0.05;  // radians
+struct NeighbourStructure {
+  std::string change;  // "dropped boundary arc 3 (theta1=pi)", ...
+  ArcStructure structure;
+};
+std::vector<NeighbourStructure> NeighbouringStructures(const ShootingProblem& problem,
+                                                       const Extremal& extremal, int segments);
+
 }  // namespace nauplius::shooting

@@ -9,6 +9,7 @@
 #include <random>
 
 #include "nauplius/shooting/search/direct_transcription.h"
+#include "nauplius/shooting/search/leg_conditions.h"
 
 namespace nauplius::shooting {
 
@@ -20,30 +21,6 @@ const Eigen::Vector2d kBoxCenter(kPi / 2, 3 * kPi / 2);
 constexpr double kPsiCentres[4] = {-kPi, -kPi / 2, 0.0, kPi / 2};
 constexpr double kPsiBetween[4] = {-3 * kPi / 4, -kPi / 4, kPi / 4, 3 * kPi / 4};
 constexpr double kGoldenAngle = 2.399963229728653;
-
-// What the BC says about leg i: fixed start/end values and a coupling offset.
-struct LegConditions {
-  bool start_fixed = false, end_fixed = false, coupled = false;
-  double start = 0.0, end = 0.0, offset = 0.0;
-};
-
-LegConditions ConditionsOf(const BoundaryConditions& bc, int leg) {
-  LegConditions c;
-  for (const auto& e : bc.equations()) {
-    if (e.component != 3 + leg) continue;
-    if (e.at_start != 0.0 && e.at_end == 0.0) {
-      c.start_fixed = true;
-      c.start = e.value / e.at_start;
-    } else if (e.at_end != 0.0 && e.at_start == 0.0) {
-      c.end_fixed = true;
-      c.end = e.value / e.at_end;
-    } else {
-      c.coupled = true;
-      c.offset = e.value;  // θ(T) − θ(0)
-    }
-  }
-  return c;
-}
 
 // What shapes the candidate set: periodic legs (strokes) or open ones, whether the absolute
 // position of a loop matters (no body-label symmetry), the box.
@@ -61,10 +38,7 @@ Setting SettingOf(const ShootingProblem& problem, bool box, int intervals) {
   Setting s;
   s.legs[0] = ConditionsOf(problem.bc, 0);
   s.legs[1] = ConditionsOf(problem.bc, 1);
-  for (const auto& leg : s.legs) {
-    const double turns = leg.offset / (2 * kPi);
-    s.periodic &= leg.coupled && std::abs(turns - std::round(turns)) < 1e-12;
-  }
+  s.periodic = LegsPeriodic(s.legs);
   // Without a θ-shifting symmetry (the body-label shift) the angles themselves matter.
   s.position_matters = !problem.bc.phi_shift_invariant() || !problem.bc.theta_shift_invariant();
   s.box = box;

@@ -14,6 +14,7 @@
 
 #include "nauplius/core/dual.h"
 #include "nauplius/core/errors.h"
+#include "nauplius/core/jet.h"
 #include "nauplius/core/swimmer_model.h"
 #include "nauplius/shooting/problem/symmetries.h"
 #include "nauplius/shooting/search/direct_transcription_internal.h"
@@ -28,95 +29,103 @@ const core::SwimmerModel kModel{2};
 // 1.1·|μ| as needed).
 constexpr double kInitialMeritPenalty = 10.0;
 
-using Jet5 = core::Dual<core::Dual<double, 5>, 5>;  // value, gradient, Hessian in 5 variables
+// The pose increment of one interval depends on (φ_k, θ_k, θ_{k+1}) only through the legs'
+// inertial angles at its ends, α_a = θ_k + φ_k and α_b = θ_{k+1} + φ_k (docs/model.md (2.2):
+// M and K_i depend on α_i = θ_i + φ alone, and along the RK4 stages α moves by the leg speed
+// and the φ increments), so its second-order jets carry 4 directions instead of 5.
+using Jet4 = core::Jet<4>;  // value, gradient, Hessian in (α_a1, α_a2, α_b1, α_b2)
 
-// The body velocities w(φ, θ1, θ2) in any scalar; for the second-order jets of the SQP
-// (5 variables: φ_k, θ_k, θ_{k+1}) they are evaluated as 3-variable jets and composed by the
-// chain rule, ∇²(w∘y) = Σ ∂²w/∂y_m∂y_n ∇y_m ∇y_nᵀ + Σ ∂w/∂y_m ∇²y_m: the resistance solve, the
-// costly part, then runs on 16 numbers per value instead of 36 (measured: the direct stage
-// 1.6× faster).
+// The body velocities w(α) in any scalar (core::BodyVelocities at φ = 0, θ = α).
 template <typename S>
-void VelocitiesAt(const S& phi, const S* theta, S* w) {
-  core::BodyVelocities(kModel, phi, theta, w);
+void VelocitiesAt(const S* alpha, S* w) {
+  core::BodyVelocities(kModel, S(0.0), alpha, w);
 }
 
-// Unknown k of a nested dual number (value, first and second derivatives in N directions).
-template <int N>
-core::Dual<core::Dual<double, N>, N> SecondOrderVariable(double value, int k) {
-  using D1 = core::Dual<double, N>;
-  core::Dual<D1, N> x(D1::Variable(value, k));
-  x.d[k] = D1(1.0);
-  return x;
-}
-
+// For the 4-direction jets the velocities are evaluated as jets in the two angles α_1, α_2 and
+// composed by the chain rule, ∇²(w∘α) = Σ ∂²w/∂α_m∂α_n ∇α_m ∇α_nᵀ + Σ ∂w/∂α_m ∇²α_m: the
+// resistance solve, the costly part, then runs on 6 numbers per value instead of 15.
 template <>
-void VelocitiesAt<Jet5>(const Jet5& phi, const Jet5* theta, Jet5* w) {
-  using D2 = core::Dual<core::Dual<double, 3>, 3>;
-  auto variable = [](double value, int k) { return SecondOrderVariable<3>(value, k); };
-  const D2 ph = variable(phi.v.v, 0);
-  const D2 th[2] = {variable(theta[0].v.v, 1), variable(theta[1].v.v, 2)};
-  D2 f[6];
-  core::BodyVelocities(kModel, ph, th, f);
-  const Jet5* y[3] = {&phi, &theta[0], &theta[1]};
+void VelocitiesAt<Jet4>(const Jet4* alpha, Jet4* w) {
+  using Jet2 = core::Jet<2>;
+  const Jet2 a[2] = {Jet2::Variable(alpha[0].v, 0), Jet2::Variable(alpha[1].v, 1)};
+  Jet2 f[6];
+  core::BodyVelocities(kModel, Jet2(0.0), a, f);
   for (int r = 0; r < 6; ++r) {
-    Jet5& out = w[r];
-    out = Jet5(f[r].v.v);
-    for (int i = 0; i < 5; ++i) {
-      double g = 0.0;
-      for (int m = 0; m < 3; ++m) g += f[r].v.d[m] * y[m]->v.d[i];
-      out.v.d[i] = g;
-      out.d[i].v = g;
-      for (int j = 0; j < 5; ++j) {
-        double h = 0.0;
-        for (int m = 0; m < 3; ++m) {
-          h += f[r].v.d[m] * y[m]->d[i].d[j];
-          for (int n = 0; n < 3; ++n) h += f[r].d[m].d[n] * y[m]->v.d[i] * y[n]->v.d[j];
+    Jet4& out = w[r];
+    out = Jet4(f[r].v);
+    for (int i = 0; i < 4; ++i) out.g[i] = f[r].g[0] * alpha[0].g[i] + f[r].g[1] * alpha[1].g[i];
+    for (int i = 0, e = 0; i < 4; ++i) {
+      for (int j = 0; j <= i; ++j, ++e) {
+        double h = f[r].g[0] * alpha[0].h[e] + f[r].g[1] * alpha[1].h[e];
+        for (int m = 0; m < 2; ++m) {
+          for (int n = 0; n < 2; ++n) {
+            h += f[r].hessian(m, n) * alpha[m].g[i] * alpha[n].g[j];
+          }
         }
-        out.d[i].d[j] = h;
+        out.h[e] = h;
       }
     }
   }
 }
 
-// Pose increment over one interval of length h with θ linear from ta to tb (u constant): one
-// RK4 step of d(x, y, φ)/dt = Σ u_i w_i(φ, θ(t)). Only φ enters the right-hand side.
+// Pose increment over one interval of length h with θ linear (u constant), in the inertial
+// angles at its ends: one RK4 step of d(x, y, φ)/dt = Σ u_i w_i(α(t)), α(t) = α_a + t u + (φ(t)
+// − φ_k).
 template <typename S>
-void StepIncrement(double h, const S& phi, const S* ta, const S* tb, S* delta) {
-  const S u[2] = {(tb[0] - ta[0]) / h, (tb[1] - ta[1]) / h};
-  auto rate = [&](double tau, const S& ph, S* out) {
-    const S theta[2] = {ta[0] + tau * u[0], ta[1] + tau * u[1]};
+void StepIncrement(double h, const S* aa, const S* ab, S* delta) {
+  const S u[2] = {(ab[0] - aa[0]) / h, (ab[1] - aa[1]) / h};
+  auto rate = [&](double tau, const S& dphi, S* out) {
+    const S alpha[2] = {aa[0] + tau * u[0] + dphi, aa[1] + tau * u[1] + dphi};
     S w[6];
-    VelocitiesAt(ph, theta, w);
+    VelocitiesAt(alpha, w);
     for (int r = 0; r < 3; ++r) out[r] = u[0] * w[r] + u[1] * w[3 + r];
   };
   S k1[3], k2[3], k3[3], k4[3];
-  rate(0.0, phi, k1);
-  rate(0.5 * h, phi + (0.5 * h) * k1[2], k2);
-  rate(0.5 * h, phi + (0.5 * h) * k2[2], k3);
-  rate(h, phi + h * k3[2], k4);
+  rate(0.0, S(0.0), k1);
+  rate(0.5 * h, (0.5 * h) * k1[2], k2);
+  rate(0.5 * h, (0.5 * h) * k2[2], k3);
+  rate(h, h * k3[2], k4);
   for (int r = 0; r < 3; ++r) delta[r] = (h / 6.0) * (k1[r] + 2.0 * k2[r] + 2.0 * k3[r] + k4[r]);
+}
+
+// The same from (φ_k, θ_k, θ_{k+1}).
+template <typename S>
+void StepIncrement(double h, const S& phi, const S* ta, const S* tb, S* delta) {
+  const S aa[2] = {ta[0] + phi, ta[1] + phi}, ab[2] = {tb[0] + phi, tb[1] + phi};
+  StepIncrement(h, aa, ab, delta);
 }
 
 }  // namespace
 
 namespace direct_internal {
 
+// Jets in (α_a1, α_a2, α_b1, α_b2), mapped back to l = (φ_k, θ_k, θ_{k+1}) by α_m = φ + l_{1+m}:
+// ∂/∂φ = Σ_m ∂/∂α_m, ∂/∂l_{1+m} = ∂/∂α_m, and the Hessian Tᵀ H T for that linear map.
 void StepWithDerivatives(double h, double phi, const double* ta, const double* tb,
                          StepDerivatives& out) {
-  using D1 = core::Dual<double, 5>;
-  using D2 = core::Dual<D1, 5>;
-  auto variable = [](double value, int k) { return SecondOrderVariable<5>(value, k); };
-  const D2 p = variable(phi, 0);
-  const D2 a[2] = {variable(ta[0], 1), variable(ta[1], 2)};
-  const D2 b[2] = {variable(tb[0], 3), variable(tb[1], 4)};
-  D2 d[3];
-  StepIncrement(h, p, a, b, d);
+  const Jet4 aa[2] = {Jet4::Variable(ta[0] + phi, 0), Jet4::Variable(ta[1] + phi, 1)};
+  const Jet4 ab[2] = {Jet4::Variable(tb[0] + phi, 2), Jet4::Variable(tb[1] + phi, 3)};
+  Jet4 d[3];
+  StepIncrement(h, aa, ab, d);
   for (int r = 0; r < 3; ++r) {
-    out.delta[r] = d[r].v.v;
-    for (int i = 0; i < 5; ++i) {
-      out.jacobian[r][i] = d[r].v.d[i];
-      for (int j = 0; j < 5; ++j) out.hessian[r][i][j] = d[r].d[i].d[j];
+    out.delta[r] = d[r].v;
+    double total = 0.0;
+    for (int m = 0; m < 4; ++m) {
+      out.jacobian[r][1 + m] = d[r].g[m];
+      total += d[r].g[m];
     }
+    out.jacobian[r][0] = total;
+    double all = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      double row = 0.0;
+      for (int j = 0; j < 4; ++j) {
+        out.hessian[r][1 + i][1 + j] = d[r].hessian(i, j);
+        row += d[r].hessian(i, j);
+      }
+      out.hessian[r][1 + i][0] = out.hessian[r][0][1 + i] = row;
+      all += row;
+    }
+    out.hessian[r][0][0] = all;
   }
 }
 

@@ -48,6 +48,9 @@ struct DirectOptions {
   // Impose the leg box 0 ≤ θ1 ≤ π ≤ θ2 ≤ 2π as bounds on the unknown angles (docs/box.md §B8);
   // the QP steps then keep an active set of angles resting on faces.
   bool box = false;
+  // The library's interior point only: the box scaled about its centre (π/2, 3π/2), each leg's
+  // range θ_i ∈ [c_i − s π/2, c_i + s π/2] (the box homotopy of docs/box.md B10 shrinks s to 1).
+  double box_scale = 1.0;
   int max_iterations =
       30;  // SQP iterations (measured 2026-12-18: converging candidates take 38–174)
   // The result only seeds the shooting, whose own tolerances decide; these sit well above
@@ -87,6 +90,10 @@ struct DirectOptions {
   // The guess is a solution on a coarser grid (RefineDirect): the interior point starts with a
   // small barrier parameter and bound push so that it stays in that solution's basin.
   bool refinement = false;
+  // The library's interior point: the monotone barrier update instead of the adaptive one
+  // (docs/interior_point.md IP8). The two take different paths from the same start and end in
+  // different local solutions about as often as not (benchmarks/README.md, "box_quality").
+  bool monotone_barrier = false;
   // The library's interior point: one line per iteration, for studying a solve (may be empty).
   std::function<void(const std::string&)> trace;
   // The interior-point method evaluates its intervals' step derivatives on up to this many

@@ -38,11 +38,8 @@ constexpr int kBatch = 8;
 constexpr double kUsableFit = 0.2;
 // Direct energies closer than this (relative) are taken as the same basin: one is shot.
 constexpr double kSameDirectEnergy = 5e-3;
-// The box stage's interior-point solutions converge tightly (the same local solution from two
-// starts agrees to ~1e-8), and different structures can lie within 0.5 % (measured: 275.53,
-// 276.25, 276.49 on `phi(0)=0, phi(T)=3, theta1(0)=0.5, theta2(0)=4`, whose refinements tend to
-// 270.16 and 269.88): only these are the same.
-constexpr double kSameBoxDirectEnergy = 1e-6;
+// The box stage gets the unconstrained extremals' leg paths on this many intervals.
+constexpr int kBoxPathSamples = 200;
 // Random costate starts for open legs (when automatic), tried after the first batch.
 constexpr int kRandomCostateStarts = 6;
 // A problem this close to the time-shift symmetry (in its φ offset) is started from the
@@ -54,34 +51,19 @@ constexpr int kHomotopySteps = 4;
 constexpr double kFarTarget = 1.0;
 constexpr double kEasyTargetSize = 0.7;
 constexpr double kTargetGrowth = 1.4;
-// The box stage (docs/box.md, eq. B9): interior-point direct solutions on this grid (measured on
-// the rotation row: 60 intervals found a higher structure, 100 the lowest one, 200 the same
-// at 4–10× the time), from loops about the box centre of these lap counts (sense by sign) and
-// radii, strictly inside the box.
-constexpr int kBoxDirectIntervals = 100;
-constexpr int kBoxDirectIterations = 500;
-// The finest grid a direct solution is refined to when no structure read off it converges.
-constexpr int kBoxRefinedIntervals = 400;
-// Shooting iterations before a solve from the finest refined direct solution, still above 1e-3,
-// is abandoned (the candidates' 25 elsewhere). Measured on an open-leg target at N = 400: 50 too
-// few, 100 enough; on coarser grids a stalled multi-arc solve cost up to 1.4 s per iteration.
-constexpr int kBoxFinestAbandonAfter = 100;
-// A converged box extremal counts as the direct solutions' limit when it lies at most this far
-// (relative) above their Richardson extrapolation from N and 2N intervals.
-constexpr double kBoxLimitSlack = 1e-4;
-constexpr double kBoxLoopLaps[] = {2, -2, 1, -1, 3, -3};
-constexpr double kBoxAbandonAboveLowest = 1.25;
+// Loops of these lap counts (sense by sign) and radius about (π/2, 3π/2) start the far-target
+// direct stage.
+constexpr double kFarLoopLaps[] = {2, -2, 1, -1, 3, -3};
+constexpr double kFarLoopRadius = 0.5;
 // The far-target direct stage (docs/methods.md §M6, "Far targets"): the search's 40-interval
 // transcription resolves strokes of a few hundred units of energy too coarsely for a costate
 // fit (measured at |(x, y)(T)| = 2.04: every fit unusable), so far targets also get
-// interior-point solutions on this finer grid from the loops of kBoxLoopLaps, refined once to
+// interior-point solutions on this finer grid from the loops of kFarLoopLaps, refined once to
 // twice the grid, shot with this iteration budget (measured: a direct solution at N = 400 given
 // as a guess converged at K = 60 in 100–300 iterations).
 constexpr int kFarDirectIntervals = 200;
 constexpr int kFarDirectIterations = 1000;
 constexpr int kFarShootingIterations = 300;
-constexpr double kBoxLoopRadius = 0.5;
-constexpr double kBoxDiagonalScale = 0.9;
 
 // The displacement (x, y)(T) − (x, y)(0) the BC fixes, if it fixes both ends of x and y.
 std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc) {
@@ -382,181 +364,78 @@ class GlobalSearch {
     return true;
   }
 
-  // Starts of the box stage, strictly inside the box: loops about its centre (±1, ±2 laps) and,
-  // only when none of those converged, ±3 laps and the two diagonal sweeps (the unconstrained
-  // optimum of pure rotations, pulled inside). Measured on rotations by 2.2, 2.51 and π: the
-  // diagonal starts reached the same or higher direct values at 1–2 s each.
-  struct BoxStart {
-    std::string label;
-    Eigen::MatrixXd theta;
-    bool fallback = false;
-  };
-  std::vector<BoxStart> BoxStarts() const {
-    std::vector<BoxStart> starts;
-    for (double laps : kBoxLoopLaps) {
-      starts.push_back({fmt::format("box loop, {} laps", laps), BoxLoop(laps), std::abs(laps) > 2});
-    }
-    for (double sense : {1.0, -1.0}) {
-      starts.push_back(
-          {fmt::format("box diagonal, {}", sense > 0 ? "up" : "down"), BoxDiagonal(sense), true});
-    }
-    std::stable_partition(starts.begin(), starts.end(),
-                          [](const BoxStart& s) { return !s.fallback; });
-    return starts;
-  }
-
-  DirectOptions BoxDirectOptions() const {
-    DirectOptions direct = direct_options_;
-    direct.method = DirectMethod::kIpopt;
-    direct.box = true;
-    direct.intervals = kBoxDirectIntervals;
-    direct.max_iterations = kBoxDirectIterations;
-    direct.phase_gauge_below = 0.0;
-    direct.threads = options_.threads;  // the box stage solves one start at a time
-    return direct;
-  }
-
-  std::vector<std::pair<std::string, DirectSolution>> BoxDirectSolutions() {
-    DirectOptions direct = BoxDirectOptions();
-    std::vector<std::pair<std::string, DirectSolution>> solved;
-    const std::vector<BoxStart> starts = BoxStarts();
-    for (const BoxStart& start : starts) {
-      if (Stopped() || (start.fallback && !solved.empty())) break;
-      const auto started = Clock::now();
-      direct.abandon_above_energy = AbandonBoxDirectAbove(solved);
-      DirectSolution path = SolveDirect(problem_, start.theta, Eigen::Vector3d::Zero(), direct);
-      result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
-      ++result_.candidates;
-      Trace(fmt::format("box direct {:<24} E {:10.5f} {} ({} iterations)", start.label, path.energy,
-                        DirectTerminationName(path.termination), path.iterations));
-      Report("box", static_cast<int>(starts.size()));
-      if (!path.converged) continue;
-      ++result_.direct_converged;
-      solved.emplace_back(start.label, std::move(path));
-    }
-    return solved;
-  }
-
-  // A start heading for an energy this far above the lowest box solution so far is given up
-  // (DirectOptions::abandon_above_energy): it would not be shot (BoxStage shoots only within
-  // the energy window), and a quarter above leaves room for the energy still falling.
-  double AbandonBoxDirectAbove(
-      const std::vector<std::pair<std::string, DirectSolution>>& solved) const {
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const auto& entry : solved) lowest = std::min(lowest, entry.second.energy);
-    return lowest * std::max(1.0 + options_.energy_window, kBoxAbandonAboveLowest);
-  }
-
+  // The box stage (box_search.h) with what the unconstrained search found: its usable direct
+  // solutions and the extremals that leave the box, lowest first.
   void BoxStage() {
     if (!BoxStageNeeded()) return;
-    auto solved = BoxDirectSolutions();
-    std::stable_sort(solved.begin(), solved.end(), [](const auto& a, const auto& b) {
-      return a.second.energy < b.second.energy;
+    BoxSearchRequest request;
+    request.extremal = extremal_options_;
+    request.energy_window = options_.energy_window;
+    request.seed = options_.seed;
+    request.threads = options_.threads;
+    request.auto_segments = options_.auto_segments;
+    request.stop = stop_;
+    request.unconstrained = UnconstrainedPathsForTheBox();
+    request.trace = [this](const std::string& line) { Trace(line); };
+    request.progress = [this](int, int total) { Report("box", total); };
+    BoxSearchResult box = SearchInsideTheBox(problem_, request, options_.box);
+    result_.candidates += box.starts;
+    result_.direct_converged += box.direct_converged;
+    result_.direct_seconds += box.direct_seconds;
+    for (BoxCandidate& c : box.candidates) result_.box_candidates.push_back(std::move(c));
+    for (std::size_t i = 0; i < box.found.size(); ++i) {
+      BoxFinding& f = box.found[i];
+      Record(std::move(f.extremal), {SearchStage::kBox, int(i), -1, f.label, f.route});
+    }
+  }
+
+  UnconstrainedPaths UnconstrainedPathsForTheBox() const {
+    UnconstrainedPaths paths;
+    std::vector<int> order;
+    for (int i = 0; i < static_cast<int>(direct_.size()); ++i) {
+      if (direct_[i].usable) order.push_back(i);
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](int a, int b) { return direct_[a].energy < direct_[b].energy; });
+    for (int i : order)
+      paths.candidates.emplace_back(motions_[i].label, direct_[i].path.q.bottomRows(2));
+    std::vector<const Extremal*> outside;
+    for (const Extremal& e : result_.outside_box) outside.push_back(&e);
+    std::stable_sort(outside.begin(), outside.end(), [](const Extremal* a, const Extremal* b) {
+      return a->energy() < b->energy();
     });
-    std::vector<double> seen;
-    for (std::size_t i = 0; i < solved.size() && !Stopped(); ++i) {
-      const auto& [label, path] = solved[i];
-      const double e = path.energy;
-      if (e > (1.0 + options_.energy_window) * solved.front().second.energy) break;
-      if (std::any_of(seen.begin(), seen.end(),
-                      [&](double s) { return std::abs(s - e) <= kSameBoxDirectEnergy * s; })) {
-        continue;
-      }
-      seen.push_back(e);
-      Record(ShootFromDirect(path, label), {SearchStage::kBox, int(i), -1, label});
+    for (const Extremal* e : outside) {
+      paths.extremals.emplace_back(fmt::format("E {:.6g}", e->energy()),
+                                   EqualGridAngles(*e, kBoxPathSamples));
+      paths.extremal_phi0.push_back(e->verification.states.front()[2]);
     }
+    return paths;
   }
 
-  // The multi-arc extremal from one direct solution (docs/box.md B9). The structure read off
-  // it first; then off the direct solution refined to 2N, 4N, … intervals (up to
-  // kBoxRefinedIntervals; repairs only on the finest) while no extremal has converged or the
-  // lowest lies above the direct solutions' Richardson limit (order 2) — so a structure that
-  // converged to a higher extremal nearby is not the last word; last, without any converged
-  // extremal, the repairs on the first grid. Measured: `x(T)=0, y(T)=0.5, stroke,
-  // phi(T)=phi(0)+2.4` converges unrepaired from N = 200, an open-leg target from N = 400
-  // (repairs on N = 100 failed for both, at 4–25 s each); `phi(0)=0, phi(T)=3, theta1(0)=0.5,
-  // theta2(0)=4` converged from N = 100 to 270.164 while the direct solutions tend to 269.88.
-  Extremal ShootFromDirect(const DirectSolution& first, const std::string& label) {
-    const int segments = options_.auto_segments
-                             ? SegmentsForEnergy(first.energy, problem_.horizon, problem_.segments)
-                             : problem_.segments;
-    BoxCandidate candidate{label};
-    auto shoot = [&](const DirectSolution& path, int repairs, int abandon_after) {
-      ExtremalOptions options = extremal_options_;
-      options.shooting.abandon_after = abandon_after;
-      BoxExtremal found = SolveBoxExtremal(problem_, path, segments, options, repairs);
-      TraceAttempts(found);
-      candidate.attempts.insert(candidate.attempts.end(), found.attempts.begin(),
-                                found.attempts.end());
-      return found;
-    };
-    auto chain = [&](const DirectSolution& path) {
-      candidate.intervals.push_back(int(path.q.cols()) - 1);
-      candidate.direct_energies.push_back(path.energy);
-    };
-    chain(first);
-    const int abandon_after = extremal_options_.shooting.abandon_after;
-    BoxExtremal best = shoot(first, 0, abandon_after);
-    DirectSolution path = first;
-    while (!Stopped() && 2 * (path.q.cols() - 1) <= kBoxRefinedIntervals) {
-      DirectSolution finer = RefinedBoxDirect(path);
-      if (!finer.converged || Stopped()) break;
-      chain(finer);
-      const double limit = finer.energy - (path.energy - finer.energy) / 3;
-      if (best.converged() && best.extremal.energy() <= limit * (1 + kBoxLimitSlack)) break;
-      const bool finest = 2 * (finer.q.cols() - 1) > kBoxRefinedIntervals;
-      BoxExtremal next = finest ? shoot(finer, kMaxBoxRepairs, kBoxFinestAbandonAfter)
-                                : shoot(finer, 0, abandon_after);
-      if (next.converged() &&
-          (!best.converged() || next.extremal.energy() < best.extremal.energy())) {
-        best = std::move(next);
-      }
-      path = std::move(finer);
-    }
-    if (!best.converged() && !Stopped()) best = shoot(first, kMaxBoxRepairs, abandon_after);
-    candidate.converged = best.converged();
-    candidate.energy = best.extremal.energy();
-    result_.box_candidates.push_back(std::move(candidate));
-    return std::move(best.extremal);
-  }
-
-  DirectSolution RefinedBoxDirect(const DirectSolution& path) {
-    const auto started = Clock::now();
-    DirectSolution finer = RefineDirect(problem_, path, BoxDirectOptions());
-    result_.direct_seconds += std::chrono::duration<double>(Clock::now() - started).count();
-    Trace(fmt::format("box direct refined to N = {:<9} E {:10.5f} {} ({} iterations)",
-                      finer.q.cols() - 1, finer.energy, DirectTerminationName(finer.termination),
-                      finer.iterations));
-    return finer;
-  }
-
-  void TraceAttempts(const BoxExtremal& found) {
-    for (const BoxSolveAttempt& a : found.attempts)
-      Trace("box shoot " + a.structure + " -> " + a.outcome);
-  }
-
-  // A loop about the box centre (θ1, θ2) = (π/2, 3π/2), `laps` turns (clockwise when negative),
-  // at the nodes of `intervals` equal intervals.
-  static Eigen::MatrixXd BoxLoop(double laps, int intervals = kBoxDirectIntervals) {
-    constexpr double kPi = std::numbers::pi;
-    Eigen::MatrixXd theta(2, intervals + 1);
-    for (int k = 0; k <= intervals; ++k) {
-      const double s = 2 * kPi * laps * k / intervals;
-      theta(0, k) = kPi / 2 + kBoxLoopRadius * std::cos(s);
-      theta(1, k) = 3 * kPi / 2 + kBoxLoopRadius * std::sin(s);
+  // An extremal's leg angles at `n` + 1 equal times, interpolated linearly between the
+  // verification's samples.
+  Eigen::MatrixXd EqualGridAngles(const Extremal& e, int n) const {
+    const std::vector<double>& t = e.verification.times;
+    const auto& z = e.verification.states;
+    Eigen::MatrixXd theta(2, n + 1);
+    std::size_t j = 0;
+    for (int k = 0; k <= n; ++k) {
+      const double tk = problem_.horizon * k / n;
+      while (j + 2 < t.size() && t[j + 1] < tk) ++j;
+      const double w =
+          t[j + 1] > t[j] ? std::clamp((tk - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0) : 0.0;
+      theta.col(k) = (1 - w) * z[j].segment<2>(3) + w * z[j + 1].segment<2>(3);
     }
     return theta;
   }
 
-  // The diagonal θ2 = θ1 + π from corner to corner (sense −1: backwards), scaled by
-  // kBoxDiagonalScale about the box centre so that it starts strictly inside.
-  Eigen::MatrixXd BoxDiagonal(double sense) const {
+  static Eigen::MatrixXd FarLoop(double laps, int intervals) {
     constexpr double kPi = std::numbers::pi;
-    Eigen::MatrixXd theta(2, kBoxDirectIntervals + 1);
-    for (int k = 0; k <= kBoxDirectIntervals; ++k) {
-      const double s = sense * kBoxDiagonalScale * (double(k) / kBoxDirectIntervals - 0.5) * kPi;
-      theta(0, k) = kPi / 2 + s;
-      theta(1, k) = 3 * kPi / 2 + s;
+    Eigen::MatrixXd theta(2, intervals + 1);
+    for (int k = 0; k <= intervals; ++k) {
+      const double s = 2 * kPi * laps * k / intervals;
+      theta(0, k) = kPi / 2 + kFarLoopRadius * std::cos(s);
+      theta(1, k) = 3 * kPi / 2 + kFarLoopRadius * std::sin(s);
     }
     return theta;
   }
@@ -663,13 +542,13 @@ class GlobalSearch {
   void FarTargetDirectStage() {
     if (!FarTarget()) return;
     const DirectOptions direct = FarDirectOptions();
-    const int count = static_cast<int>(std::size(kBoxLoopLaps));
+    const int count = static_cast<int>(std::size(kFarLoopLaps));
     std::vector<DirectSolution> solved(count);
     const auto started = Clock::now();
     core::ParallelFor(
         count, options_.threads,
         [&](int i) {
-          solved[i] = SolveDirect(problem_, BoxLoop(kBoxLoopLaps[i], kFarDirectIntervals),
+          solved[i] = SolveDirect(problem_, FarLoop(kFarLoopLaps[i], kFarDirectIntervals),
                                   Eigen::Vector3d::Zero(), direct);
           Report("far direct", count);
         },
@@ -679,7 +558,7 @@ class GlobalSearch {
     for (int i = 0; i < count; ++i) {
       result_.candidates += solved[i].iterations > 0;
       Trace(fmt::format("far direct {} laps: E {:10.5f} {} ({} iterations, violation {:.1e})",
-                        kBoxLoopLaps[i], solved[i].energy,
+                        kFarLoopLaps[i], solved[i].energy,
                         DirectTerminationName(solved[i].termination), solved[i].iterations,
                         solved[i].constraint_violation));
       if (UsableFarSolution(solved[i])) order.push_back(i);
@@ -698,7 +577,7 @@ class GlobalSearch {
                       [&](double s) { return std::abs(s - e) <= kSameDirectEnergy * s; }))
         continue;
       seen.push_back(e);
-      if (std::optional<Start> start = FarStart(solved[i], kBoxLoopLaps[i]))
+      if (std::optional<Start> start = FarStart(solved[i], kFarLoopLaps[i]))
         starts.push_back(std::move(*start));
     }
     ExtremalOptions extremal = extremal_options_;
@@ -1150,13 +1029,6 @@ const char* SearchStopName(SearchStop stop) {
 bool SameExtremal(const Extremal& a, const Extremal& b) {
   const double scale = std::max({std::abs(a.energy()), std::abs(b.energy()), 1e-12});
   return std::abs(a.energy() - b.energy()) <= kSameEnergy * scale;
-}
-
-int SegmentsForEnergy(double energy, double horizon, int minimum) {
-  // The path length in (θ, u) grows like √(E·T); 1.2 segments per unit kept the elastica
-  // (E ≈ 45, 20 segments) and far strokes (E ≈ 145: 36; E ≈ 300: 52) well conditioned.
-  const int wanted = static_cast<int>(std::ceil(1.2 * std::sqrt(std::max(energy, 0.0) * horizon)));
-  return std::clamp(wanted, minimum, std::max(minimum, kMaxAutoSegments));
 }
 
 namespace {

@@ -11,11 +11,14 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "nauplius/core/stop_token.h"
+#include "nauplius/shooting/search/box_search.h"
 #include "nauplius/shooting/search/box_structure.h"
+#include "nauplius/shooting/search/segments_for_energy.h"
 #include "nauplius/shooting/solver/extremal.h"
 
 namespace nauplius::shooting {
@@ -68,6 +71,7 @@ struct GlobalSearchOptions {
   // Near-symmetric starts reach the actual φ offset in steps (slower, for hard cases).
   bool near_symmetric_homotopy = false;
   ExtremalOptions extremal;
+  BoxSearchSettings box;  // the box stage's tuning (box_search.h)
   std::function<void(const SearchProgress&)> progress;
   // A line per direct solution and shooting run, for studying the search (may be empty).
   std::function<void(const std::string&)> trace;
@@ -104,18 +108,7 @@ struct SearchOrigin {
   int candidate = -1;  // index in candidate order (direct) or of the random start
   int tier = -1;
   std::string label;
-};
-
-// What the box stage (docs/box.md eq. B9) made of one of the direct solutions it shot: the
-// interior-point energies along its refinement chain and every multi-arc structure tried, so
-// that a box stage which verified nothing still says how close it came.
-struct BoxCandidate {
-  std::string label;                      // its start ("box loop, 2 laps")
-  std::vector<int> intervals;             // N of each direct solution of the chain, in order
-  std::vector<double> direct_energies;    // their energies
-  std::vector<BoxSolveAttempt> attempts;  // every structure shot, in order
-  bool converged = false;                 // a multi-arc extremal was verified from it
-  double energy = 0.0;                    // that extremal's energy
+  std::optional<BoxRoute> box_route;  // the box stage's route (box_search.h)
 };
 
 struct GlobalSearchResult {
@@ -143,10 +136,5 @@ GlobalSearchResult FindExtremals(const ShootingProblem& problem,
 // mirror images) have the same energy; so do the members of a degenerate family (a leg
 // angle the problem leaves undetermined), which are listed once.
 bool SameExtremal(const Extremal& a, const Extremal& b);
-
-// The number of shooting segments for a start of energy E: more for faster extremals (the
-// flow over one segment must stay well conditioned), at least `minimum`.
-inline constexpr int kMaxAutoSegments = 200;
-int SegmentsForEnergy(double energy, double horizon, int minimum);
 
 }  // namespace nauplius::shooting

@@ -183,8 +183,9 @@ class Transcription : public core::StagewiseProblem {
         Eigen::MatrixXd::Constant(kStates, N() + 1, upper ? kInfinity : -kInfinity),
         Eigen::MatrixXd::Constant(kControls, N(), upper ? kInfinity : -kInfinity)};
     if (options_.box) {
-      b.X.row(3).setConstant(upper ? kPi : 0.0);
-      b.X.row(4).setConstant(upper ? 2 * kPi : kPi);
+      const double half = options_.box_scale * kPi / 2;
+      b.X.row(3).setConstant(kPi / 2 + (upper ? half : -half));
+      b.X.row(4).setConstant(3 * kPi / 2 + (upper ? half : -half));
     }
     return b;
   }
@@ -218,16 +219,18 @@ DirectTermination TerminationOf(core::InteriorPointStatus status, bool abandoned
 
 // The angles resting on a face and their bound multipliers z_L − z_U (as ReadFaces of
 // interior_point_direct.cc).
-void ReadFaces(const core::InteriorPointResult& r, bool box, DirectSolution& result) {
+void ReadFaces(const core::InteriorPointResult& r, const DirectOptions& options,
+               DirectSolution& result) {
   const int nodes = static_cast<int>(r.y.X.cols());
   result.on_face = Eigen::MatrixXi::Zero(2, nodes);
   result.bound_multipliers = Eigen::MatrixXd::Zero(2, nodes);
-  if (!box) return;
+  if (!options.box) return;
   constexpr double kPi = std::numbers::pi;
+  const double half = options.box_scale * kPi / 2;
   for (int k = 0; k < nodes; ++k) {
     for (int leg = 0; leg < 2; ++leg) {
       const double theta = r.y.X(3 + leg, k);
-      const double lower = leg == 0 ? 0.0 : kPi, upper = lower + kPi;
+      const double lower = kPi / 2 + leg * kPi - half, upper = lower + 2 * half;
       result.on_face(leg, k) = theta <= lower + kOnFace || theta >= upper - kOnFace;
       result.bound_multipliers(leg, k) = r.z_lower.X(3 + leg, k) - r.z_upper.X(3 + leg, k);
     }
@@ -251,6 +254,7 @@ DirectSolution SolveStagewiseInteriorPoint(const ShootingProblem& problem,
     ip.mu_based_bound_multipliers = true;
   }
   ip.trace = options.trace;
+  ip.adaptive_barrier = !options.monotone_barrier;
   double start_violation = 0.0;
   bool abandoned = false;
   ip.callback = [&](const core::InteriorPointOptions::Iteration& it) {
@@ -275,7 +279,7 @@ DirectSolution SolveStagewiseInteriorPoint(const ShootingProblem& problem,
   result.converged = result.feasible && r.converged();
   result.termination = result.converged ? DirectTermination::kConverged
                                         : TerminationOf(r.status, abandoned, options.stop);
-  ReadFaces(r, options.box, result);
+  ReadFaces(r, options, result);
   return result;
 }
 

@@ -402,8 +402,8 @@ ShootingSummary SolveShooting(const ShootingProblem& problem, ArcStructure& stru
   ceres::Solve(solver, setup.problem.get(), &ceres_summary);
   summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
   double worst = EvaluateWorst(*setup.problem);
-  if (worst > options.target_residual && worst < kGaussNewtonBelow && !callback.abandoned() &&
-      equations.segments() <= kMaxDenseSegments) {
+  if (options.dense_fallback && worst > options.target_residual && worst < kGaussNewtonBelow &&
+      !callback.abandoned() && equations.segments() <= kMaxDenseSegments) {
     summary.iterations += DenseGaussNewton(equations, nodes, structure.junctions, options);
     equations.set_consistent_map(false);
     worst = EvaluateWorst(*setup.problem);

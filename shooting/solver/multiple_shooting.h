@@ -45,6 +45,10 @@ struct ShootingOptions {
   // `abandon_after` iterations if the residual is still above `abandon_above`. 0 = never.
   int abandon_after = 0;
   double abandon_above = 1e-3;
+  // When LM stalls between the target and 1e-2, dense Gauss–Newton on the consistent map (up to
+  // 30 factorizations of the whole system: seconds for 60 segments, a minute for 120). The box
+  // search turns it off once it has a verified extremal.
+  bool dense_fallback = true;
   // Called after each LM iteration with (iteration, max scaled residual); may be empty.
   std::function<void(int, double)> progress;
 

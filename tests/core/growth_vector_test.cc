@@ -51,9 +51,9 @@ TEST(GrowthVectorTest, DeterminantOverPaperFactorDependsOnPsiAloneAndIsNonzero) 
     EXPECT_GT(std::abs(first), 1e-6);
     kappa.push_back(first * std::pow(std::cos(psi) - 3.0, 3));
   }
-  // Finding reported in the README: the nonzero factor is κ/(cos ψ − 3)³ with κ constant.
+  // Finding reported in docs/results.md: the nonzero factor is κ/(cos ψ − 3)³ with κ constant.
   for (double k : kappa) EXPECT_NEAR(k, kappa.front(), 1e-10 * std::abs(kappa.front()));
-  // … and κ = −1/648 exactly (docs/model.md (4.3); the README's corrected statement).
+  // … and κ = −1/648 exactly (docs/model.md (4.3); docs/results.md).
   EXPECT_NEAR(kappa.front(), -1.0 / 648.0, 1e-12);
 }
 

@@ -68,7 +68,7 @@ TEST(PrescribedStrokeTest, TriangleStrokeMatchesClosedFormsAndQuadrature) {
   // Independent (x, y)(2π): ∫ Σ u_i F_i,xy along the closed-form angles, 40-point
   // Gauss–Legendre on 8 subintervals of each smooth piece (analytic integrand: exponential
   // convergence, error far below 1e-13). The issue asks 1e-9; at rtol 1e-13 both agree to
-  // 1e-12, which is what makes the ten digits quoted in the README trustworthy.
+  // 1e-12, which is what makes the ten digits quoted in docs/results.md trustworthy.
   std::vector<double> nodes, weights;
   GaussLegendre(40, nodes, weights);
   const double breaks[] = {0.0, kPi, 1.5 * kPi, 2 * kPi};
@@ -89,7 +89,7 @@ TEST(PrescribedStrokeTest, TriangleStrokeMatchesClosedFormsAndQuadrature) {
   }
   EXPECT_LE((result.net_displacement - xy).cwiseAbs().maxCoeff(), 1e-12)
       << "integrated " << result.net_displacement.transpose() << " quadrature " << xy.transpose();
-  // The paper prints (0.0071, 0.0019); see README for the ten-digit value.
+  // The paper prints (0.0071, 0.0019); see docs/results.md for the ten-digit value.
 }
 
 TEST(PrescribedStrokeTest, OneLegPeriodicStrokeHasNoNetMotion) {

@@ -210,15 +210,15 @@ def test_sweep_locates_the_verdict_change_at_a_fold():
 
 
 def test_box_sweep_reaches_the_values_next_to_the_loop_branchs_end():
-    # docs/box.md, "Gaps filled along the branch": just past 2π/3 no start converges at fixed
-    # Δφ; the sweep reaches 2.10 along the branch from 2.11. Independent value: the
+    # docs/box.md, "Gaps filled along the branch": just past 2π/3 the shooting at fixed Δφ is
+    # nearly singular; the sweep reaches 2.10, by the box search or along the branch from 2.11
+    # where the search fails. Independent value: the
     # interior-point transcription's Richardson limit at 2.10 from N = 200 and 400 (4.82892,
     # 4.82767; docs/box.md), 4.82725, to its 5-digit inputs' 1e-5 relative.
     bc = "phi(0)=0, phi(T)=2.12"
     result = nauplius.sweep(bc, vary="phi(T)", from_=2.12, to=2.10, steps=2, box=True,
                             second_order=False)
     assert result.completed, result.reason
-    assert "reached along a neighbouring point's branch" in result.reason
     limit = 4.82767 - (4.82892 - 4.82767) / 3
     assert abs(result.energies[-1] - limit) <= 1e-5 * limit
     doc, _ = cli_json("sweep", "--bc", bc, "--vary", "phi(T)", "--from", "2.12", "--to", "2.10",

@@ -23,6 +23,7 @@ import numpy as _np
 from . import _nauplius
 
 __version__ = _nauplius.__version__
+__license__ = "BSD-3-Clause"  # LICENSE at the repository's root
 from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
 from ._plot import figure_spec, plot, plot_sweep  # noqa: F401
 

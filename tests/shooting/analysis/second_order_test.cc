@@ -129,7 +129,7 @@ double DescentEnergy(const ShootingProblem& problem, const Extremal& extremal, b
   options.intervals = 200;
   options.max_iterations = box ? 500 : 200;
   options.box = box;
-  if (box) options.method = DirectMethod::kInteriorPoint;
+  if (box) options.method = DirectMethod::kIpopt;
   double lowest = std::numeric_limits<double>::infinity();
   for (unsigned seed : {1u, 2u, 3u}) {
     Eigen::MatrixXd theta = PerturbedLegPath(extremal, problem.horizon, options.intervals, seed);
@@ -206,7 +206,7 @@ std::vector<HeldNode> DiscreteActiveSet(const ShootingProblem& problem, int inte
   DirectOptions options;
   options.intervals = intervals;
   options.box = true;
-  options.method = DirectMethod::kInteriorPoint;
+  options.method = DirectMethod::kIpopt;
   options.max_iterations = 500;
   const DirectSolution direct = SolveDirect(problem, theta, v.tail<3>(), options);
   EXPECT_TRUE(direct.converged) << "the box transcription at N = " << intervals;
@@ -861,6 +861,7 @@ TEST(BoxSecondOrderTest, HeldEndsGiveTheVerdictOfTheSameEndsFixedByTheBoundaryCo
                         end.face.bound());
   }
   ShootingProblem pinned{BoundaryConditions::Parse(text)};
+  pinned.segments = b.extremal.structure.total_segments();  // the nodes the search verified
   ExtremalOptions options;
   const Extremal same = VerifyNodes(pinned, b.extremal.nodes, options);
   ASSERT_TRUE(same.converged()) << text;
@@ -878,7 +879,7 @@ TEST(BoxSecondOrderTest, VerdictsAgreeWithTheTranscriptionOnItsActiveSet) {
   // transcription from the extremal perturbed by 1e-2 (it never leaves the box).
   int analyzed = 0;
   for (const char* bc :
-       {"phi(0)=0, phi(T)=pi", "phi(0)=0, phi(T)=2.5", "x(T)=0.5, y(T)=-0.5, phi(T)=1.5"}) {
+       {"phi(0)=0, phi(T)=pi", "phi(0)=0, phi(T)=2.5", "x(T)=0.3, y(T)=0, phi(0)=0, phi(T)=2.6"}) {
     const BoxProblem b = SolveWithTheBox(bc);
     if (!b.extremal.converged()) continue;
     const SecondOrder so = AnalyzeSecondOrder(b.problem, b.extremal);
