@@ -94,16 +94,16 @@ Jet<N> operator-(Jet<N> a) {
   return a;
 }
 
-#define NAUPLIUS_JET_BINARY(op)                      \
-  template <int N>                                   \
-  Jet<N> operator op(Jet<N> a, const Jet<N>& b) {    \
-    a op## = b;                                      \
-    return a;                                        \
-  }                                                  \
-  template <int N>                                   \
-  Jet<N> operator op(Jet<N> a, double b) {           \
-    a op## = b;                                      \
-    return a;                                        \
+#define NAUPLIUS_JET_BINARY(op)                   \
+  template <int N>                                \
+  Jet<N> operator op(Jet<N> a, const Jet<N>& b) { \
+    a op## = b;                                   \
+    return a;                                     \
+  }                                               \
+  template <int N>                                \
+  Jet<N> operator op(Jet<N> a, double b) {        \
+    a op## = b;                                   \
+    return a;                                     \
   }
 NAUPLIUS_JET_BINARY(+)
 NAUPLIUS_JET_BINARY(-)

@@ -2,13 +2,16 @@
 # clang-format (Debian's clang-format 14, .clang-format: Google style, 100 columns) over every
 # tracked C++ source and header.
 #
-#   ./scripts/format.sh           rewrite the files in place
+#   ./scripts/format.sh           rewrite the files that differ in place
 #   ./scripts/format.sh --check   change nothing; list the files that differ, exit 1 if any (CI)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mapfile -t files < <(git ls-files '*.cc' '*.h')
 case "${1:-}" in
-  "") clang-format -i "${files[@]}" ;;
+  "")  # only the files that differ, so that the others keep their times (no rebuild)
+    for f in "${files[@]}"; do
+      clang-format --dry-run -Werror "$f" > /dev/null 2>&1 || clang-format -i "$f"
+    done ;;
   --check)
     bad=()
     for f in "${files[@]}"; do

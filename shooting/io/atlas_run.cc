@@ -284,7 +284,14 @@ struct LogContents {
   int dropped = 0;
 };
 
-// The records of DIR/atlas.log for this identity; a log of another atlas is an InputError.
+[[noreturn]] void RefuseNotALog(const std::string& path) {
+  throw core::InputError("'" + path +
+                         "' is not an atlas log (its first line is no atlas settings line); use "
+                         "another --out folder or move the file");
+}
+
+// The records of DIR/atlas.log for this identity; a log of another atlas, or a file that is
+// not an atlas log, is an InputError.
 LogContents ReadLog(const std::string& path, const nlohmann::json& identity, double horizon) {
   LogContents log;
   log.kept = LogLine(identity);
@@ -295,6 +302,8 @@ LogContents ReadLog(const std::string& path, const nlohmann::json& identity, dou
   while (start < text.size()) {
     const auto end = text.find('\n', start);
     if (end == std::string::npos) {  // a torn last line
+      // A torn first line is the start of this atlas's settings line, or the file is not ours.
+      if (first && log.kept.compare(0, text.size() - start, text, start) != 0) RefuseNotALog(path);
       ++log.dropped;
       break;
     }
@@ -303,10 +312,9 @@ LogContents ReadLog(const std::string& path, const nlohmann::json& identity, dou
     const std::optional<nlohmann::json> doc = CheckedLine(line);
     if (first) {
       first = false;
-      if (!doc) {
-        ++log.dropped;
-        return log;  // no readable identity: start over
-      }
+      // The settings line is written whole before anything else (O_APPEND): a file whose first
+      // line is not one is somebody else's, and is never overwritten.
+      if (!doc || !doc->is_object() || !doc->contains("atlas_log")) RefuseNotALog(path);
       if (*doc != identity) {
         throw core::InputError("'" + path + "' belongs to another atlas (its settings: " +
                                doc->dump() + "); use another --out folder or delete it");
@@ -353,7 +361,12 @@ class LogWriter {
 
 void MakeFolder(const std::string& dir) {
   if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
-    throw core::IoError("cannot create the folder '" + dir + "': " + std::strerror(errno));
+    // A path that cannot name a folder is bad input (exit 2, as every subcommand's unusable
+    // output path); a full disk or an I/O fault is a failure of the run.
+    const int e = errno;
+    const std::string message = "cannot create the folder '" + dir + "': " + std::strerror(e);
+    if (e == ENOSPC || e == EIO || e == EDQUOT) throw core::IoError(message);
+    throw core::InputError("--out: " + message);
   }
   struct stat st {};
   if (stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {

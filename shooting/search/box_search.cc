@@ -127,7 +127,8 @@ class BoxSearch {
   // lowest first, while they can still lead below the lowest verified extremal, shot (B9).
   void ShootDistinct() {
     std::vector<std::pair<std::string, DirectSolution>> refined;
-    for (const auto* screened : Distinct(screened_, settings_.refine_window, settings_.max_refined)) {
+    for (const auto* screened :
+         Distinct(screened_, settings_.refine_window, settings_.max_refined)) {
       if (Stopped()) return;
       DirectSolution finer = Refined(screened->second);
       if (finer.converged) refined.emplace_back(screened->first, std::move(finer));
@@ -213,16 +214,16 @@ class BoxSearch {
       if (!finer.converged || Stopped()) break;
       chain(finer);
       const double limit = finer.energy - (path.energy - finer.energy) / 3;
-      if (out.best.converged() && out.best.extremal.energy() <= limit * (1 + settings_.limit_slack)) {
+      if (out.best.converged() &&
+          out.best.extremal.energy() <= limit * (1 + settings_.limit_slack)) {
         break;
       }
       if (best_energy_ < limit * (1 - settings_.limit_slack)) break;
       const bool finest = 2 * (finer.q.cols() - 1) > settings_.refined_intervals;
       const bool verified = std::isfinite(best_energy_);
-      BoxExtremal next =
-          finest ? shoot(finer, verified ? 0 : kMaxBoxRepairs,
-                         verified ? abandon_after : settings_.finest_abandon_after)
-                 : shoot(finer, 0, abandon_after);
+      BoxExtremal next = finest ? shoot(finer, verified ? 0 : kMaxBoxRepairs,
+                                        verified ? abandon_after : settings_.finest_abandon_after)
+                                : shoot(finer, 0, abandon_after);
       if (next.converged() &&
           (!out.best.converged() || next.extremal.energy() < out.best.extremal.energy())) {
         out.best = std::move(next);
@@ -341,9 +342,10 @@ class BoxSearch {
       current = SolveDirect(problem_, theta, Eigen::Vector3d(0, 0, step ? current.q(2, 0) : phi0),
                             options);
       result_.direct_seconds += SecondsSince(started);
-      Trace(fmt::format("box homotopy scale {:.4f}: E {:10.5f} {} ({} iterations, {} nodes on faces)",
-                        scale, current.energy, DirectTerminationName(current.termination),
-                        current.iterations, current.on_face.sum()));
+      Trace(
+          fmt::format("box homotopy scale {:.4f}: E {:10.5f} {} ({} iterations, {} nodes on faces)",
+                      scale, current.energy, DirectTerminationName(current.termination),
+                      current.iterations, current.on_face.sum()));
       if (!current.converged) return;
     }
     const double lowest = screened_.empty() ? kInfinity : screened_.front().second.energy;

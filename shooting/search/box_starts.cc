@@ -120,7 +120,8 @@ double Phi0For(const Setting& s, const Eigen::MatrixXd& theta, bool aimed) {
 std::string LoopLabel(const std::string& kind, const Loop& l) {
   return fmt::format("{} {:.0f} lap{} {}, ({:.2f}, {:.2f}), {:.2g} x {:.2g}{}", kind,
                      std::abs(l.laps), std::abs(l.laps) == 1 ? "" : "s", l.laps > 0 ? "+" : "-",
-                     l.centre[0], l.centre[1], l.a, l.b, l.phase != 0.0 ? ", from the far side" : "");
+                     l.centre[0], l.centre[1], l.a, l.b,
+                     l.phase != 0.0 ? ", from the far side" : "");
 }
 
 // How a shape becomes a start: where on the loop it begins (the stroke's phase, which matters
@@ -146,8 +147,8 @@ class StartList {
     // Alternating within the tier, the other way round in odd tiers.
     if (starts_.empty() || starts_.back().tier != tier) in_tier_ = 0;
     const bool monotone = (in_tier_++ + tier) % 2 == 1;
-    starts_.push_back({label + (monotone ? ", monotone barrier" : ""), tier, std::move(theta), phi0,
-                       monotone});
+    starts_.push_back(
+        {label + (monotone ? ", monotone barrier" : ""), tier, std::move(theta), phi0, monotone});
   }
   std::vector<BoxStart> Take() { return std::move(starts_); }
 
@@ -203,8 +204,8 @@ std::vector<Shape> OffCentreLoops() {
       }
     }
   }
-  for (const Eigen::Vector2d& c : {Eigen::Vector2d(kPi / 3, 5 * kPi / 3),
-                                   Eigen::Vector2d(2 * kPi / 3, 4 * kPi / 3)}) {
+  for (const Eigen::Vector2d& c :
+       {Eigen::Vector2d(kPi / 3, 5 * kPi / 3), Eigen::Vector2d(2 * kPi / 3, 4 * kPi / 3)}) {
     for (double laps : {1.0, 2.0}) {
       for (double sense : {1.0, -1.0}) {
         Loop l;
@@ -234,7 +235,8 @@ std::vector<Shape> FaceLoops() {
       Loop l;
       const bool across_theta1 = face < 2;  // faces θ1 = 0, π: the loop runs along θ2
       const double side = face % 2 == 0 ? -1.0 : 1.0;
-      l.centre = kCentre + 0.9 * side * (across_theta1 ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
+      l.centre =
+          kCentre + 0.9 * side * (across_theta1 ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1));
       l.a = 1.0, l.b = 0.35, l.tilt = across_theta1 ? kPi / 2 : 0.0, l.laps = sense;
       shapes.push_back({"face loop", l});
     }
@@ -296,8 +298,7 @@ void AddRandom(StartList& list, unsigned seed) {
 }  // namespace
 
 std::vector<BoxStart> BoxStarts(const ShootingProblem& problem, int intervals,
-                                const UnconstrainedPaths& unconstrained, unsigned seed,
-                                int count) {
+                                const UnconstrainedPaths& unconstrained, unsigned seed, int count) {
   const Setting setting = SettingOf(problem, intervals);
   StartList list(setting, count);
   const Variant plain, aimed{0.0, true}, far_side{kPi, false};

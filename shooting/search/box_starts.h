@@ -38,13 +38,12 @@ struct BoxStart {
 struct UnconstrainedPaths {
   std::vector<std::pair<std::string, Eigen::MatrixXd>> candidates;  // direct solutions
   std::vector<std::pair<std::string, Eigen::MatrixXd>> extremals;   // verified, outside the box
-  std::vector<double> extremal_phi0;                                 // their φ(0)
+  std::vector<double> extremal_phi0;                                // their φ(0)
 };
 
 // At most `count` starts on `intervals` intervals, the same for the same seed (tiers 0–2 do not
 // depend on it).
 std::vector<BoxStart> BoxStarts(const ShootingProblem& problem, int intervals,
-                                const UnconstrainedPaths& unconstrained, unsigned seed,
-                                int count);
+                                const UnconstrainedPaths& unconstrained, unsigned seed, int count);
 
 }  // namespace nauplius::shooting

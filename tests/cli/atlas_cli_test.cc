@@ -3,6 +3,7 @@
 // run that reads its log back, and bad input with one-line messages.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -64,6 +65,22 @@ TEST(AtlasCliTest, SmallMapWritesItsFilesAndEachExtremalSolvesAgain) {
   EXPECT_EQ(LineCount(other.err), 1);
 }
 
+TEST(AtlasCliTest, AFileInTheFolderThatIsNotAnAtlasLogIsRefusedAndKept) {
+  // docs/guarantees.md, files: an atlas.log the atlas did not write (any text, with or without
+  // a final newline) is never taken as a torn log and overwritten.
+  for (const std::string& content : {std::string("my notes\nsecond line\n"), std::string("x")}) {
+    const std::string out = TempPath("atlas_foreign");
+    std::filesystem::create_directories(out);
+    { std::ofstream(out + "/atlas.log") << content; }
+    const CommandResult r = RunNauplius(std::string("atlas ") + kFamily +
+                                        "--grid 'X=0.1:0.3:2, Y=0.2:0.3:2' --out " + out);
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_NE(r.err.find("is not an atlas log"), std::string::npos) << r.err;
+    EXPECT_EQ(LineCount(r.err), 1) << r.err;
+    EXPECT_EQ(ReadText(out + "/atlas.log"), content);
+  }
+}
+
 TEST(AtlasCliTest, BadInputIsOneLineAndExitTwo) {
   for (const std::string& args : {
            std::string("atlas ") + kFamily,                                    // no --grid
@@ -80,6 +97,7 @@ TEST(AtlasCliTest, BadInputIsOneLineAndExitTwo) {
            std::string("atlas --bc 'x(T)=T, y(T)=Y, stroke' --grid 'T=0:1:3, Y=0:1:3'"),
            std::string("atlas --case elastica --grid 'X=0:1:3, Y=0:1:3'"),
            std::string("atlas ") + kFamily + "--grid 'X=0:1:3, Y=0:1:3' --tile 0",
+           std::string("atlas ") + kFamily + "--grid 'X=0:1:3, Y=0:1:3' --out /dev/null/sub",
        }) {
     const CommandResult r = RunNauplius(args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.err;

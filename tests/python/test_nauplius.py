@@ -175,6 +175,35 @@ def test_bad_options_raise_value_error():
         nauplius.flow([0, 0, 0], [0, 0, 0, 0, 0])
 
 
+def test_wrong_argument_types_name_the_keyword_and_the_type():
+    # Never pybind11's signature dump with internal names.
+    for call, keyword in [(lambda: nauplius.shoot(ROW_A, nodes=2.5), "nodes"),
+                          (lambda: nauplius.shoot(5), "bc"),
+                          (lambda: nauplius.shoot(ROW_A, seed="1"), "seed"),
+                          (lambda: nauplius.shoot(ROW_A, rtol="tight"), "rtol"),
+                          (lambda: nauplius.shoot(ROW_A, box="yes"), "box"),
+                          (lambda: nauplius.sweep(ROW_A, vary="x(T)", from_=0.1, to=0.2,
+                                                  steps=2.0), "steps"),
+                          (lambda: nauplius.atlas("x(T)=X, y(T)=Y, stroke",
+                                                  grid="X=0:1:2, Y=0:1:2", max_seconds="1"),
+                           "max_seconds")]:
+        with pytest.raises(TypeError) as error:
+            call()
+        message = str(error.value)
+        assert message.startswith(keyword + ":"), message
+        assert "expected" in message and "case_name" not in message and "Optional" not in message
+
+
+def test_results_save_and_load_back(row_a, tmp_path):
+    path = tmp_path / "row_a.json"
+    row_a.save(path)
+    again = nauplius.load(path)
+    assert again.energy == row_a.energy and again.bc == row_a.bc
+    with pytest.raises(ValueError, match="cannot write"):
+        row_a.save(tmp_path / "no-such-folder" / "x.json")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["row_a.json"]
+
+
 def test_no_convergence_is_a_value_not_an_exception(row_a):
     # A far target (its far-target stages need seconds) cut at 0.5 s: no verified extremal yet.
     stopped = nauplius.shoot("x(T)=0.4, y(T)=2.0, stroke, phi(T)=phi(0)", max_seconds=0.5)

@@ -57,11 +57,63 @@ def _count(value, name, low, high):
     return int(value)
 
 
+def _whole(value, name):
+    # A whole number (Python or NumPy) of any size; the core checks its range with the CLI's
+    # message.
+    if isinstance(value, (bool, _np.bool_)) or not isinstance(value, _numbers.Integral):
+        raise TypeError(f"{name}: expected a whole number, got {value!r}")
+    return int(value)
+
+
+def _optional_whole(value, name):
+    return None if value is None else _whole(value, name)
+
+
+def _real(value, name):
+    if isinstance(value, (bool, _np.bool_)) or not isinstance(value, _numbers.Real):
+        raise TypeError(f"{name}: expected a number, got {value!r}")
+    return float(value)
+
+
+def _optional_flag(value, name):
+    if value is None or isinstance(value, (bool, _np.bool_)):
+        return None if value is None else bool(value)
+    raise TypeError(f"{name}: expected True, False or None, got {value!r}")
+
+
+def _optional_text(value, name):
+    if value is None or isinstance(value, str):
+        return value
+    raise TypeError(f"{name}: expected a string, got {value!r}")
+
+
+def _text(value, name):
+    if isinstance(value, str):
+        return value
+    raise TypeError(f"{name}: expected a string, got {value!r}")
+
+
+def _save_whole(text, path):
+    # Written whole or not at all: a temporary file beside `path`, then renamed over it.
+    path = _os.fspath(path)
+    folder = _os.path.dirname(_os.path.abspath(path))
+    temporary = _os.path.join(folder, f".{_os.path.basename(path)}.{_os.getpid()}.tmp")
+    try:
+        with open(temporary, "w", encoding="utf-8") as out:
+            out.write(text)
+            out.write("\n")
+        _os.replace(temporary, path)
+    except OSError as error:
+        if _os.path.exists(temporary):
+            _os.unlink(temporary)
+        raise ValueError(f"cannot write '{path}': {error.strerror}") from None
+
+
 def bc_text(bc=None, targets=None):
     """Boundary-condition text from `bc` and keyword data, e.g.
     bc_text("stroke", {"x(T)": 0.1, "y(T)": 0.5, "phi(T)": "phi(0)"})
     == "stroke, x(T)=0.1, y(T)=0.5, phi(T)=phi(0)"."""
-    parts = [bc] if bc else []
+    parts = [bc] if _optional_text(bc, "bc") else []
     if targets is not None and not isinstance(targets, _collections_abc.Mapping):
         raise ValueError(f"targets: expected a dict such as {{'x(T)': 0.1}}, got {targets!r}")
     for lhs, value in (targets or {}).items():
@@ -115,6 +167,11 @@ class Extremal:
         """The JSON text `nauplius shoot --json` writes for the same run."""
         return _json.dumps(self.json, indent=indent)
 
+    def save(self, path):
+        """Writes the JSON of to_json() to `path` (whole or not at all); nauplius.load and
+        `nauplius analyze` read it back."""
+        _save_whole(self.to_json(), path)
+
     def __repr__(self):
         return (f"Extremal(status={self.status!r}, energy={self.energy!r}, "
                 f"residual={self.residual!r}, bc={self.bc!r})")
@@ -152,6 +209,10 @@ class SweepResult:
 
     def to_json(self, indent=2):
         return _json.dumps(self.json, indent=indent)
+
+    def save(self, path):
+        """Writes the JSON of to_json() to `path` (whole or not at all)."""
+        _save_whole(self.to_json(), path)
 
     def __repr__(self):
         return f"SweepResult(vary={self.vary!r}, status={self.status!r}, points={len(self.grid)})"
@@ -193,10 +254,15 @@ def shoot(bc=None, *, case=None, targets=None, T=None, box=None, nodes=None, gue
     horizon = None if T is None else _value_text(T, "T")
     with _progress_reporter(progress) as report:
         document, trajectory, columns = _nauplius.shoot(
-            text, case, horizon, box, nodes, _guess_text(guess), starts, seed, threads,
-            shoot_best, energy_window, random_starts, max_seconds, max_iterations, rtol, atol,
-            method, max_steps, examples, bool(second_order), bool(require_local_min),
-            float(conjugate_horizon), report)
+            text, _optional_text(case, "case"), horizon, _optional_flag(box, "box"),
+            _optional_whole(nodes, "nodes"), _guess_text(guess), _whole(starts, "starts"),
+            _whole(seed, "seed"), _whole(threads, "threads"), _whole(shoot_best, "shoot_best"),
+            _real(energy_window, "energy_window"), _whole(random_starts, "random_starts"),
+            _real(max_seconds, "max_seconds"), _whole(max_iterations, "max_iterations"),
+            _real(rtol, "rtol"), _real(atol, "atol"), _text(method, "method"),
+            _whole(max_steps, "max_steps"), _text(examples, "examples"),
+            bool(second_order), bool(require_local_min),
+            _real(conjugate_horizon, "conjugate_horizon"), report)
     return Extremal(_json.loads(document), trajectory, columns)
 
 
@@ -324,10 +390,14 @@ def sweep(bc=None, *, vary, from_, to, case=None, targets=None, steps=20, T=None
     horizon = None if T is None else _value_text(T, "T")
     with _progress_reporter(progress) as report:
         document = _nauplius.sweep(
-            text, case, horizon, box, nodes, vary, _value_text(from_, "from_"),
-            _value_text(to, "to"), steps, probe_every, continuation, max_points,
-            bool(second_order), seed, threads, max_seconds, rtol, atol, _guess_text(start),
-            examples, report)
+            text, _optional_text(case, "case"), horizon, _optional_flag(box, "box"),
+            _optional_whole(nodes, "nodes"), _text(vary, "vary"),
+            _value_text(from_, "from_"), _value_text(to, "to"), _whole(steps, "steps"),
+            _whole(probe_every, "probe_every"), _text(continuation, "continuation"),
+            _whole(max_points, "max_points"), bool(second_order), _whole(seed, "seed"),
+            _whole(threads, "threads"), _real(max_seconds, "max_seconds"), _real(rtol, "rtol"),
+            _real(atol, "atol"), _guess_text(start), _text(examples, "examples"),
+            report)
     return SweepResult(_json.loads(document))
 
 
@@ -362,6 +432,10 @@ class AtlasResult:
 
     def to_json(self, indent=2):
         return _json.dumps(self.json, indent=indent)
+
+    def save(self, path):
+        """Writes the JSON of to_json() to `path` (whole or not at all)."""
+        _save_whole(self.to_json(), path)
 
     def __repr__(self):
         return (f"AtlasResult(axes={self.axes!r}, shape={self.energy.shape}, "
@@ -401,12 +475,13 @@ def atlas(bc, *, grid, T=None, box=None, nodes=None, out=None, tile=8, max_round
     folder = "" if out is None else _os.fspath(out)
     with _progress_reporter(progress) as report:
         document = _nauplius.atlas(
-            bc, _grid_text(grid), horizon, box,
+            bc, _grid_text(grid), horizon, _optional_flag(box, "box"),
             None if nodes is None else _count(nodes, "nodes", 1, 10000), folder,
             _count(tile, "tile", 1, 1001), _count(max_rounds, "max_rounds", 0, 1000),
             bool(rotation), bool(second_order), _count(starts, "starts", 1, 100000),
             _count(seed, "seed", 0, 2**32 - 1), _count(threads, "threads", 1, 64),
-            float(max_seconds), float(rtol), float(atol), _EXAMPLES, report)
+            _real(max_seconds, "max_seconds"), _real(rtol, "rtol"), _real(atol, "atol"),
+            _EXAMPLES, report)
     return AtlasResult(_json.loads(document), out)
 
 
