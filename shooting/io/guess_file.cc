@@ -88,6 +88,24 @@ bool OnEqualGrid(const std::vector<double>& times, double horizon) {
   return true;
 }
 
+// A file with nodes and a top-level q0/p0 (every shoot JSON: the first node's state) that
+// disagree was edited or is corrupt: which of the two is meant cannot be known, so neither is
+// used (docs/guarantees.md, "Files").
+void CheckStartAgreesWithNodes(const nlohmann::json& doc, const Vector10& first,
+                               const std::string& where) {
+  for (const auto& [key, offset] : {std::pair{"q0", 0}, std::pair{"p0", 5}}) {
+    if (!doc.contains(key) || doc[key].is_null()) continue;
+    const Eigen::VectorXd given = Numbers(doc[key], 5, where + ": " + key);
+    const Eigen::VectorXd node = first.segment(offset, 5);
+    const double scale = std::max(1.0, node.cwiseAbs().maxCoeff());
+    if (!((given - node).cwiseAbs().maxCoeff() <= 1e-12 * scale)) {
+      throw core::InputError(fmt::format(
+          "{}: '{}' disagrees with the first node (by {:.3g}); the file was edited or is corrupt",
+          where, key, (given - node).cwiseAbs().maxCoeff()));
+    }
+  }
+}
+
 Guess FromJson(const std::string& text, const std::string& where, const ShootingProblem& problem,
                GuessGrid grid) {
   const nlohmann::json doc = ParseJsonInput(text, where);
@@ -104,6 +122,7 @@ Guess FromJson(const std::string& text, const std::string& where, const Shooting
         times.push_back(v[0]);
         states.push_back(v.tail(10));
       }
+      CheckStartAgreesWithNodes(doc, states.front(), where);
       const bool keep =
           has_arcs || (grid == GuessGrid::kSavedWhenEqual && OnEqualGrid(times, problem.horizon));
       if (keep) {

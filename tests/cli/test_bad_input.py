@@ -163,6 +163,24 @@ def test_analyze_rejects_files_that_are_not_shoot_results(tmp_path):
         assert len(lines) == 1 and message in lines[0], result.stderr
 
 
+def test_analyze_refuses_a_start_that_disagrees_with_the_nodes(tmp_path):
+    # A shoot JSON whose top-level q0 or p0 was changed (even to 1e308) no longer matches its
+    # first node: bad input, one line naming the key, never analyzed from the nodes alone.
+    with open(SHOOT_JSON) as f:
+        document = json.load(f)
+    for key, index, value in [("q0", 2, 1e308), ("p0", 0, document["p0"][0] + 1e-6)]:
+        edited = json.loads(json.dumps(document))
+        edited[key][index] = value
+        path = tmp_path / f"edited_{key}.json"
+        path.write_text(json.dumps(edited))
+        result, _ = run(["analyze", str(path)], tmp_path)
+        assert result.returncode == 2, result.stderr
+        lines = result.stderr.strip().split("\n")
+        assert len(lines) == 1 and f"'{key}' disagrees with the first node" in lines[0], lines
+    result, _ = run(["analyze", SHOOT_JSON], tmp_path)  # the file as written
+    assert result.returncode == 0, result.stderr
+
+
 def test_analyze_of_a_shoot_json_names_its_verdict(tmp_path):
     result, _ = run(["analyze", SHOOT_JSON, "--json", "-"], tmp_path)
     assert result.returncode == 0, result.stderr
