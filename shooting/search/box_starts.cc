@@ -55,30 +55,13 @@ struct Setting {
   int intervals = 100;
 };
 
-std::optional<Eigen::Vector2d> TargetOf(const BoundaryConditions& bc) {
-  Eigen::Vector2d start = Eigen::Vector2d::Zero(), end = Eigen::Vector2d::Zero();
-  int fixed = 0;
-  for (const auto& e : bc.equations()) {
-    if (e.component > 1) continue;
-    if (e.at_start != 0.0 && e.at_end == 0.0) {
-      start[e.component] = e.value / e.at_start;
-      ++fixed;
-    } else if (e.at_end != 0.0 && e.at_start == 0.0) {
-      end[e.component] = e.value / e.at_end;
-      ++fixed;
-    }
-  }
-  if (fixed != 4) return std::nullopt;
-  return Eigen::Vector2d(end - start);
-}
-
 Setting SettingOf(const ShootingProblem& problem, int intervals) {
   Setting s;
   for (int leg = 0; leg < 2; ++leg) s.legs[leg] = ConditionsOf(problem.bc, leg);
   for (const auto& e : problem.bc.equations()) {
     if (e.component == 2 && e.at_start != 0.0 && e.at_end == 0.0) s.phi0 = e.value / e.at_start;
   }
-  s.target = TargetOf(problem.bc);
+  s.target = TargetDisplacementOf(problem.bc);
   s.horizon = problem.horizon;
   s.intervals = intervals;
   return s;

@@ -21,6 +21,7 @@
 #include "nauplius/shooting/search/candidates.h"
 #include "nauplius/shooting/search/canonical_frame.h"
 #include "nauplius/shooting/search/direct_transcription.h"
+#include "nauplius/shooting/search/leg_conditions.h"
 
 namespace nauplius::shooting {
 
@@ -64,24 +65,6 @@ constexpr double kFarLoopRadius = 0.5;
 constexpr int kFarDirectIntervals = 200;
 constexpr int kFarDirectIterations = 1000;
 constexpr int kFarShootingIterations = 300;
-
-// The displacement (x, y)(T) − (x, y)(0) the BC fixes, if it fixes both ends of x and y.
-std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc) {
-  Eigen::Vector2d start = Eigen::Vector2d::Zero(), end = Eigen::Vector2d::Zero();
-  int fixed = 0;
-  for (const auto& e : bc.equations()) {
-    if (e.component > 1) continue;
-    if (e.at_start != 0.0 && e.at_end == 0.0) {
-      start[e.component] = e.value / e.at_start;
-      ++fixed;
-    } else if (e.at_end != 0.0 && e.at_start == 0.0) {
-      end[e.component] = e.value / e.at_end;
-      ++fixed;
-    }
-  }
-  if (fixed != 4) return std::nullopt;
-  return Eigen::Vector2d(end - start);
-}
 
 struct DirectCandidate {
   bool solved = false, usable = false, shot = false;

@@ -31,4 +31,21 @@ bool LegsPeriodic(const LegConditions legs[2]) {
   return true;
 }
 
+std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc) {
+  Eigen::Vector2d start = Eigen::Vector2d::Zero(), end = Eigen::Vector2d::Zero();
+  int fixed = 0;
+  for (const auto& e : bc.equations()) {
+    if (e.component > 1) continue;
+    if (e.at_start != 0.0 && e.at_end == 0.0) {
+      start[e.component] = e.value / e.at_start;
+      ++fixed;
+    } else if (e.at_end != 0.0 && e.at_start == 0.0) {
+      end[e.component] = e.value / e.at_end;
+      ++fixed;
+    }
+  }
+  if (fixed != 4) return std::nullopt;
+  return Eigen::Vector2d(end - start);
+}
+
 }  // namespace nauplius::shooting

@@ -3,6 +3,9 @@
 // box_starts.h) are built to satisfy these exactly.
 #pragma once
 
+#include <Eigen/Core>
+#include <optional>
+
 #include "nauplius/shooting/problem/boundary_conditions.h"
 
 namespace nauplius::shooting {
@@ -17,5 +20,8 @@ LegConditions ConditionsOf(const BoundaryConditions& bc, int leg);
 
 // Both legs coupled with a whole number of turns: a stroke.
 bool LegsPeriodic(const LegConditions legs[2]);
+
+// The displacement (x, y)(T) − (x, y)(0) the BC fixes, if it fixes both ends of x and y.
+std::optional<Eigen::Vector2d> TargetDisplacementOf(const BoundaryConditions& bc);
 
 }  // namespace nauplius::shooting
