@@ -51,8 +51,7 @@ struct DirectOptions {
   // The library's interior point only: the box scaled about its centre (π/2, 3π/2), each leg's
   // range θ_i ∈ [c_i − s π/2, c_i + s π/2] (the box homotopy of docs/box.md B10 shrinks s to 1).
   double box_scale = 1.0;
-  int max_iterations =
-      30;  // SQP iterations (measured 2026-12-18: converging candidates take 38–174)
+  int max_iterations = 30;  // SQP iterations (measured: converging candidates take 38–174)
   // The result only seeds the shooting, whose own tolerances decide; these sit well above
   // the rounding level of the merit function (where the line search stalls, ~1e-9).
   double constraint_tolerance = 1e-8;  // max |boundary equation| to call it feasible
