@@ -312,15 +312,8 @@ class BoxSearch {
     if (from.extremals.empty()) return;
     const int n = settings_.screening_intervals;
     Eigen::MatrixXd theta = ResampleLegPath(from.extremals.front().second, n);
-    double reach = 0.0;
-    for (int leg = 0; leg < 2; ++leg) {
-      const LegConditions c = ConditionsOf(problem_.bc, leg);
-      if (!c.start_fixed && !c.end_fixed) {
-        theta.row(leg).array() -=
-            2 * kPi * std::round((theta.row(leg).mean() - kCentre[leg]) / (2 * kPi));
-      }
-      reach = std::max(reach, (theta.row(leg).array() - kCentre[leg]).abs().maxCoeff());
-    }
+    const LegConditions legs[2] = {ConditionsOf(problem_.bc, 0), ConditionsOf(problem_.bc, 1)};
+    const double reach = CentreOnTheBox(legs, theta);
     constexpr double kInside = 0.02;  // radians inside the scaled faces
     const double first_scale = (reach + kInside) / (kPi / 2);
     if (!(first_scale > 1.0)) return;

@@ -236,15 +236,8 @@ void AddUnconstrained(StartList& list, const Setting& s, const UnconstrainedPath
   }
   for (int i = 0; i < std::min<int>(kExtremals, int(from.extremals.size())); ++i) {
     Eigen::MatrixXd theta = ResampleLegPath(from.extremals[i].second, s.intervals);
-    double scale = 1.0;
-    for (int leg = 0; leg < 2; ++leg) {
-      if (!s.legs[leg].start_fixed && !s.legs[leg].end_fixed) {
-        const double turns = std::round((theta.row(leg).mean() - kCentre[leg]) / (2 * kPi));
-        theta.row(leg).array() -= 2 * kPi * turns;
-      }
-      const double reach = (theta.row(leg).array() - kCentre[leg]).abs().maxCoeff();
-      if (reach > 0.0) scale = std::min(scale, (kPi / 2 - 2 * kMargin) / reach);
-    }
+    const double reach = CentreOnTheBox(s.legs, theta);
+    const double scale = reach > 0.0 ? std::min(1.0, (kPi / 2 - 2 * kMargin) / reach) : 1.0;
     for (Eigen::Index k = 0; k < theta.cols(); ++k) {
       theta.col(k) = Inside(kCentre + scale * (theta.col(k) - kCentre));
     }
@@ -279,6 +272,18 @@ void AddRandom(StartList& list, unsigned seed) {
 }
 
 }  // namespace
+
+double CentreOnTheBox(const LegConditions legs[2], Eigen::MatrixXd& theta) {
+  double reach = 0.0;
+  for (int leg = 0; leg < 2; ++leg) {
+    if (!legs[leg].start_fixed && !legs[leg].end_fixed) {
+      const double turns = std::round((theta.row(leg).mean() - kCentre[leg]) / (2 * kPi));
+      theta.row(leg).array() -= 2 * kPi * turns;
+    }
+    reach = std::max(reach, (theta.row(leg).array() - kCentre[leg]).abs().maxCoeff());
+  }
+  return reach;
+}
 
 std::vector<BoxStart> BoxStarts(const ShootingProblem& problem, int intervals,
                                 const UnconstrainedPaths& unconstrained, unsigned seed, int count) {

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "nauplius/shooting/problem/shooting_problem.h"
+#include "nauplius/shooting/search/leg_conditions.h"
 
 namespace nauplius::shooting {
 
@@ -40,6 +41,10 @@ struct UnconstrainedPaths {
   std::vector<std::pair<std::string, Eigen::MatrixXd>> extremals;   // verified, outside the box
   std::vector<double> extremal_phi0;                                // their φ(0)
 };
+
+// Each leg that `legs` leave free at both ends moved by whole turns so that its mean lies
+// nearest the box centre (π/2, 3π/2); returns the largest distance of a leg angle from it.
+double CentreOnTheBox(const LegConditions legs[2], Eigen::MatrixXd& theta);
 
 // At most `count` starts on `intervals` intervals, the same for the same seed (tiers 0–2 do not
 // depend on it).
