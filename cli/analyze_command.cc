@@ -37,6 +37,8 @@ void PrintText(const nlohmann::json& doc) {
         fit["is_elastica"].get<bool>() ? "yes" : "no", fit["curvature"]["x"].get<double>(),
         fit["curvature"]["y"].get<double>(), fit["curvature"]["constant"].get<double>(),
         fit["relative_residual"].get<double>());
+  } else {
+    std::cout << "Euler elastica: not fitted (" << fit["message"].get<std::string>() << ")\n";
   }
 }
 

@@ -44,7 +44,7 @@ std::string AxisTics(const char* axis, double span, double longer_span) {
 // The heat map of E with contour lines, and the θ-plane paths of four points from the centre
 // of the grid towards its right edge.
 void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
-               const shooting::AtlasResult& r) {
+               const shooting::AtlasSettings& settings, const shooting::AtlasResult& r) {
   std::string map;
   for (int j = 0; j < r.ny; ++j) {
     for (int i = 0; i < r.nx; ++i) {
@@ -66,7 +66,7 @@ void PlotAtlas(const std::string& path, const shooting::AtlasProblem& p,
         fmt::format(", @DATA1@ index {} with lines lw 2 lc rgb '{}' title '({:.3g}, {:.3g})'",
                     shown, shooting::kSampleColors[shown], a.x, a.y);
     ++shown;
-    legs.Add(a.extremal);
+    legs.Add(shooting::AtlasPointWithTrajectory(p, settings, a));
   }
   std::string s = "set terminal " + GnuplotTerminal(path, 1400, 620) +
                   "\nset output @OUTPUT@\nset encoding utf8\n";
@@ -162,6 +162,7 @@ int RunAtlasCommand(const AtlasCommandOptions& options, shooting::AtlasCluster* 
   settings.shoot.segments_given = options.problem.segments_given;
   settings.shoot.stop = stop;
   settings.atlas.tile = options.tile;
+  settings.atlas.check_spacing = options.check_every;
   settings.atlas.threads = options.search.threads;
   settings.atlas.max_rounds = options.max_rounds;
   settings.atlas.use_rotation = !options.no_rotation;
@@ -173,7 +174,7 @@ int RunAtlasCommand(const AtlasCommandOptions& options, shooting::AtlasCluster* 
   if (settings.atlas.progress) std::cerr << '\n';
   if (!lead) return Interrupted() ? kExitInterrupted : kExitSuccess;  // rank 0 reports
   const bool interrupted = Interrupted();
-  if (options.plot && !interrupted) PlotAtlas(*options.plot, problem, run->result);
+  if (options.plot && !interrupted) PlotAtlas(*options.plot, problem, settings, run->result);
   if (!options.output.text()) {
     EmitJson(options.output, shooting::AtlasJson(problem, *run, settings.out_dir));
   } else {
@@ -207,6 +208,12 @@ void AddAtlasOptions(CLI::App& command_app, AtlasCommandOptions& atlas_options) 
   command
       ->add_option("--tile", options->tile, "Tile edge in grid points (one global search per tile)")
       ->default_val(shooting::kDefaultAtlasTile);
+  command
+      ->add_option("--check-every", options->check_every,
+                   "The global search also checks every K-th site of a tile along each axis "
+                   "(default: every distance of a rotation-reduced map, every 2nd point of a "
+                   "grid; 0: only each tile's seed)")
+      ->type_name("K");
   command
       ->add_option("--max-rounds", options->max_rounds,
                    "Rounds that pass lower branches across tiles (0: none)")

@@ -51,16 +51,33 @@ class FigureColumns {
   std::vector<std::string> header_;
 };
 
+// Whether the panel's boundary-arc overlay has samples: resting_legs has bit i set when leg
+// i + 1 rests on some boundary arc.
+bool ShowsBoundaryArcs(shooting::FigureArcs arcs, unsigned resting_legs) {
+  switch (arcs) {
+    case shooting::FigureArcs::kNone:
+      return false;
+    case shooting::FigureArcs::kLeg1:
+      return (resting_legs & 1u) != 0;
+    case shooting::FigureArcs::kLeg2:
+      return (resting_legs & 2u) != 0;
+    case shooting::FigureArcs::kEitherLeg:
+      return resting_legs != 0;
+  }
+  return false;
+}
+
 // Each overlay of a panel that has one: the samples on boundary arcs (thick, under the
-// curves), the box and singular lines, the box's faces as levels.
+// curves; only when there are some, so that the key names no arc that is not drawn), the box
+// and singular lines, the box's faces as levels.
 void AddOverlays(const shooting::FigurePanel& panel, const FigureColumns& columns, int x,
-                 std::vector<std::string>& elements) {
+                 unsigned resting_legs, std::vector<std::string>& elements) {
   bool named = false;
   const char* on_arc = panel.boundary_arcs == shooting::FigureArcs::kLeg1   ? "== 1"
                        : panel.boundary_arcs == shooting::FigureArcs::kLeg2 ? "== 2"
                                                                             : "> 0";
   for (const shooting::FigureCurve& c : panel.curves) {
-    if (panel.boundary_arcs == shooting::FigureArcs::kNone || c.right_axis) continue;
+    if (!ShowsBoundaryArcs(panel.boundary_arcs, resting_legs) || c.right_axis) continue;
     elements.push_back(fmt::format(
         "@DATA0@ using {}:(${} {} ? ${} : 1/0) with lines lw {:g} lc rgb '{}' title {}", x,
         columns.boundary_flag(), on_arc, columns[c.column], shooting::kBoundaryArcWidth,
@@ -78,11 +95,12 @@ void AddOverlays(const shooting::FigurePanel& panel, const FigureColumns& column
 // The set-up and `plot` command of one panel of figure_spec.h over FigureData (`rows`
 // samples): overlays, the curves, start and end on the first curve, conjugate times.
 std::string PanelPlot(const shooting::FigurePanel& panel, const FigureColumns& columns,
-                      std::size_t rows, const std::vector<double>& conjugate_times) {
+                      std::size_t rows, unsigned resting_legs,
+                      const std::vector<double>& conjugate_times) {
   const int x = columns[panel.x_column];
   std::string s = PanelSetup(panel);
   std::vector<std::string> elements;
-  AddOverlays(panel, columns, x, elements);
+  AddOverlays(panel, columns, x, resting_legs, elements);
   for (const shooting::FigureCurve& c : panel.curves) {
     elements.push_back(
         fmt::format("@DATA0@ using {}:{} with lines lw 2 lc rgb '{}' dt {} axes "
@@ -179,6 +197,10 @@ void PlotExtremal(const std::string& path, const shooting::ProblemSpec& spec,
   }
   const shooting::TrajectoryTable table = shooting::Trajectory(extremal);
   const FigureColumns columns(table.header);
+  unsigned resting_legs = 0;
+  for (const shooting::Arc& arc : extremal.structure.arcs) {
+    if (arc.kind == shooting::ArcKind::kBoundary) resting_legs |= 1u << arc.face.leg;
+  }
   std::string script = "set terminal " + terminal + "\nset output @OUTPUT@\nset encoding utf8\n";
   script += "set datafile separator ','\nset grid\n";
   // The title is user text: quoted like a path.
@@ -191,7 +213,7 @@ void PlotExtremal(const std::string& path, const shooting::ProblemSpec& spec,
       script += fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", t1_low - 0.3, t1_high + 0.3,
                             t2_low - 0.3, t2_high + 0.3);
     }
-    script += PanelPlot(panel, columns, table.rows.size(), shown);
+    script += PanelPlot(panel, columns, table.rows.size(), resting_legs, shown);
   }
   script += "unset multiplot\n";
   RenderGnuplot(path, script, {FigureData(table, extremal)});

@@ -202,8 +202,9 @@ std::string PanelSetup(const shooting::FigurePanel& panel, const std::string& x_
     s += "set y2label " + GnuplotQuoted(panel.y2_label) +
          " noenhanced\nset y2tics\nset ytics nomirror\n";
   }
-  // The key below the data, never over a curve.
-  s += "set key outside below center horizontal noenhanced\n";
+  // The key outside the data, never over a curve; above it, where no axis label is (below,
+  // gnuplot puts it on the x label).
+  s += "set key outside top center horizontal noenhanced\n";
   if (panel.leg_box) {
     s += fmt::format("set object 1 rect from 0,pi to pi,2*pi fs empty border lc rgb '{}' lw 2\n",
                      shooting::kBoxColor);

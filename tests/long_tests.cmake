@@ -27,7 +27,8 @@ foreach(name
     AtlasTest.RotationReducedMapEqualsTheUnreducedGridAndColdStarts
     AtlasTest.FixedHeadingMapIsMirrorSymmetricAndNotAboveColdStarts
     AtlasTest.ResumedRunEqualsAnUninterruptedOne
-    AtlasTest.TwoThreadsGiveTheMapOfOne)
+    AtlasTest.TwoThreadsGiveTheMapOfOne
+    AtlasTest.BoxMapIsNotAboveColdBoxSearches)
   set_tests_properties(${name} PROPERTIES LABELS long)
 endforeach()
 

@@ -375,10 +375,10 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
 // The atlas's JSON (shooting/io/atlas_run.h); out: "" for no folder.
 std::string Atlas(const std::string& bc, const std::string& grid,
                   const std::optional<std::string>& horizon, std::optional<bool> box,
-                  std::optional<int> nodes, const std::string& out, int tile, int max_rounds,
-                  bool rotation, bool second_order, int starts, unsigned seed, int threads,
-                  double max_seconds, double rtol, double atol, const std::string& examples,
-                  const py::object& progress) {
+                  std::optional<int> nodes, const std::string& out, int tile,
+                  std::optional<int> check_every, int max_rounds, bool rotation, bool second_order,
+                  int starts, unsigned seed, int threads, double max_seconds, double rtol,
+                  double atol, const std::string& examples, const py::object& progress) {
   if (bc.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw core::InputError("bc: empty boundary conditions (give at least one equation)");
   }
@@ -396,6 +396,7 @@ std::string Atlas(const std::string& bc, const std::string& grid,
   settings.shoot.search.threads = threads;
   settings.shoot.segments_given = nodes.has_value();
   settings.atlas.tile = tile;
+  settings.atlas.check_spacing = check_every;
   settings.atlas.threads = threads;
   settings.atlas.max_rounds = max_rounds;
   settings.atlas.use_rotation = rotation;
@@ -527,10 +528,10 @@ PYBIND11_MODULE(_nauplius, m) {
         py::arg("seed"), py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"),
         py::arg("atol"), py::arg("start"), py::arg("examples"), py::arg("progress"));
   m.def("atlas", &Atlas, py::arg("bc"), py::arg("grid"), py::arg("T"), py::arg("box"),
-        py::arg("nodes"), py::arg("out"), py::arg("tile"), py::arg("max_rounds"),
-        py::arg("rotation"), py::arg("second_order"), py::arg("starts"), py::arg("seed"),
-        py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"), py::arg("atol"),
-        py::arg("examples"), py::arg("progress"));
+        py::arg("nodes"), py::arg("out"), py::arg("tile"), py::arg("check_every"),
+        py::arg("max_rounds"), py::arg("rotation"), py::arg("second_order"), py::arg("starts"),
+        py::arg("seed"), py::arg("threads"), py::arg("max_seconds"), py::arg("rtol"),
+        py::arg("atol"), py::arg("examples"), py::arg("progress"));
   m.def("figure_spec", [] { return shooting::FigureSpecJson().dump(); });
   m.def("flow", &Flow, py::arg("q0"), py::arg("p0"), py::arg("T"), py::arg("sensitivities"),
         py::arg("samples"), py::arg("rtol"), py::arg("atol"), py::arg("method"));

@@ -46,6 +46,13 @@ std::vector<PathPoint> ExtremalPath(const std::vector<double>& times,
 
 EulerElasticaFit FitCurvature(const std::vector<PathPoint>& path) {
   EulerElasticaFit fit;
+  for (const PathPoint& p : path) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.speed) ||
+        !std::isfinite(p.curvature) || !std::isfinite(p.ds)) {
+      fit.message = "the path is not finite";
+      return fit;
+    }
+  }
   double max_speed = 0.0;
   for (const PathPoint& p : path) max_speed = std::max(max_speed, p.speed);
   if (path.size() < 8 || max_speed <= 0.0) {
@@ -77,6 +84,10 @@ EulerElasticaFit FitCurvature(const std::vector<PathPoint>& path) {
   fit.b = coefficients(1);
   fit.c = coefficients(2);
   fit.relative_residual = (design * coefficients - target).norm() / std::max(target.norm(), 1e-300);
+  if (!coefficients.allFinite() || !std::isfinite(fit.relative_residual)) {
+    fit.message = "the least-squares fit is not finite (the path's scale overflows)";
+    return fit;
+  }
   fit.fitted = true;
   return fit;
 }

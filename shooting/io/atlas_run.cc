@@ -205,6 +205,8 @@ nlohmann::json Identity(const AtlasProblem& p, const AtlasSettings& s) {
       {"atol", integrator.atol},
       {"max_iterations", s.shoot.max_iterations},
       {"tile", s.atlas.tile},
+      {"check_every",
+       s.atlas.check_spacing ? nlohmann::json(*s.atlas.check_spacing) : nlohmann::json("default")},
       {"rotation", s.atlas.use_rotation},
       {"max_rounds", s.atlas.max_rounds}};
 }
@@ -422,7 +424,8 @@ std::string CsvText(const AtlasProblem& p, const AtlasRun& run) {
   return text;
 }
 
-void WriteOutputs(const AtlasProblem& p, const AtlasRun& run, const std::string& dir) {
+void WriteOutputs(const AtlasProblem& p, const AtlasSettings& settings, const AtlasRun& run,
+                  const std::string& dir) {
   MakeFolder(dir + "/extremals");
   std::mutex failure;
   std::string error;
@@ -434,8 +437,9 @@ void WriteOutputs(const AtlasProblem& p, const AtlasRun& run, const std::string&
     spec.bc_text = spec.problem.bc.ToText();
     const SecondOrder* so =
         run.second_order[std::size_t(k)] ? &*run.second_order[std::size_t(k)] : nullptr;
-    WriteFileAtomically(dir + "/" + AtlasExtremalFile(a.i, a.j),
-                        ExtremalJson(spec, a.extremal, true, so).dump(1) + "\n");
+    WriteFileAtomically(
+        dir + "/" + AtlasExtremalFile(a.i, a.j),
+        ExtremalJson(spec, AtlasPointWithTrajectory(p, settings, a), true, so).dump(1) + "\n");
   });
   WriteFileAtomically(dir + "/atlas.csv", CsvText(p, run));
   WriteFileAtomically(dir + "/atlas.json", AtlasJson(p, run, dir).dump(1) + "\n");
@@ -466,6 +470,17 @@ AtlasProblem ResolveAtlasProblem(const ProblemRequest& request, const std::strin
   return p;
 }
 
+Extremal AtlasPointWithTrajectory(const AtlasProblem& problem, const AtlasSettings& settings,
+                                  const AtlasPoint& point) {
+  // Without the run's deadline: a known solution's verification is bounded work, and a
+  // stopped run still writes whole files for the points it has.
+  VerificationOptions verification =
+      ShootExtremalOptions(settings.shoot, problem.spec.box).verification;
+  verification.stop = core::StopToken();
+  verification.threads = 1;
+  return AtlasPointTrajectory(problem.spec.problem, problem.x, problem.y, point, verification);
+}
+
 std::string AtlasExtremalFile(int i, int j) {
   return fmt::format("extremals/i{:03d}_j{:03d}.json", i, j);
 }
@@ -489,6 +504,7 @@ std::unique_ptr<AtlasRun> RunAtlasInFolder(const AtlasProblem& problem,
   options.search.extremal = ShootExtremalOptions(settings.shoot, problem.spec.box);
   options.search.stop = settings.shoot.stop;
   options.stop = settings.shoot.stop;
+  options.keep_trajectories = false;
   const double horizon = problem.spec.problem.horizon;
   options.encode = [horizon](const AtlasRecord& r) { return AtlasRecordText(r, horizon); };
   options.decode = [horizon](const std::string& t) { return AtlasRecordFromText(t, horizon); };
@@ -519,7 +535,7 @@ std::unique_ptr<AtlasRun> RunAtlasInFolder(const AtlasProblem& problem,
   run->result = RunAtlas(problem.spec.problem, problem.x, problem.y, options);
   if (!lead) return run;
   AddSecondOrder(problem, settings, *run);
-  if (!settings.out_dir.empty()) WriteOutputs(problem, *run, settings.out_dir);
+  if (!settings.out_dir.empty()) WriteOutputs(problem, settings, *run, settings.out_dir);
   return run;
 }
 

@@ -63,6 +63,11 @@ nlohmann::json AtlasJson(const AtlasProblem& problem, const AtlasRun& run,
 std::string AtlasRecordText(const AtlasRecord& record, double horizon);
 std::optional<AtlasRecord> AtlasRecordFromText(const std::string& text, double horizon);
 
+// A point of the run with its dense trajectory, which the run does not keep (its memory would
+// grow with the map): verified again on the point's problem as the run verified it.
+Extremal AtlasPointWithTrajectory(const AtlasProblem& problem, const AtlasSettings& settings,
+                                  const AtlasPoint& point);
+
 // The file of point (i, j) inside DIR ("extremals/i003_j017.json").
 std::string AtlasExtremalFile(int i, int j);
 

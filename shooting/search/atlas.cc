@@ -64,6 +64,10 @@ void AtlasOptions::Validate() const {
     throw core::InputError(
         fmt::format("--max-rounds must be 0 to {}, got {}", kMaxAtlasRounds, max_rounds));
   }
+  if (check_spacing && (*check_spacing < 0 || *check_spacing > kMaxAtlasAxisPoints)) {
+    throw core::InputError(
+        fmt::format("--check-every must be 0 to {}, got {}", kMaxAtlasAxisPoints, *check_spacing));
+  }
 }
 
 ShootingProblem AtlasPointProblem(const ShootingProblem& problem, const AtlasAxis& x,
@@ -125,7 +129,11 @@ struct Site {
   ShootingProblem problem;
   Eigen::Vector2d coordinate = Eigen::Vector2d::Zero();
   std::vector<int> neighbours;
+  bool check = false;  // on the tile's check lattice: the global search checks it too
 };
+
+// Whether a site at tile-local index `local` (along one axis) is on the check lattice.
+bool OnCheckLattice(int local, int spacing) { return spacing > 0 && local % spacing == 0; }
 
 struct SiteState {
   std::optional<Extremal> extremal;  // converged and verified
@@ -146,7 +154,8 @@ struct Layout {
   bool rotation = false;
 };
 
-Layout GridLayout(const ShootingProblem& base, const AtlasAxis& x, const AtlasAxis& y, int tile) {
+Layout GridLayout(const ShootingProblem& base, const AtlasAxis& x, const AtlasAxis& y, int tile,
+                  int check_spacing) {
   Layout layout;
   const int nx = x.count, ny = y.count, tiles_x = (nx + tile - 1) / tile;
   layout.tiles.resize(std::size_t(tiles_x * ((ny + tile - 1) / tile)));
@@ -157,6 +166,8 @@ Layout GridLayout(const ShootingProblem& base, const AtlasAxis& x, const AtlasAx
       if (i + 1 < nx) site.neighbours.push_back(j * nx + i + 1);
       if (j > 0) site.neighbours.push_back((j - 1) * nx + i);
       if (j + 1 < ny) site.neighbours.push_back((j + 1) * nx + i);
+      site.check =
+          OnCheckLattice(i % tile, check_spacing) && OnCheckLattice(j % tile, check_spacing);
       layout.tiles[std::size_t((j / tile) * tiles_x + i / tile)].push_back(j * nx + i);
       layout.sites.push_back(std::move(site));
       layout.point_site.push_back(j * nx + i);
@@ -169,7 +180,7 @@ Layout GridLayout(const ShootingProblem& base, const AtlasAxis& x, const AtlasAx
 // One site per distinct distance when the axes are the target x(T), y(T) of a problem with
 // the canonical frame; nullopt otherwise.
 std::optional<Layout> RotationLayout(const ShootingProblem& base, const AtlasAxis& x,
-                                     const AtlasAxis& y, int tile) {
+                                     const AtlasAxis& y, int tile, int check_spacing) {
   const auto& eqs = base.bc.equations();
   const BoundaryEquation &ex = eqs[std::size_t(x.equation)], &ey = eqs[std::size_t(y.equation)];
   if (ex.component + ey.component != 1 || ex.component * ey.component != 0) return std::nullopt;
@@ -205,6 +216,7 @@ std::optional<Layout> RotationLayout(const ShootingProblem& base, const AtlasAxi
     Site site{std::move(entry.first), Eigen::Vector2d(distance, 0.0), {}};
     if (s > 0) site.neighbours.push_back(s - 1);
     if (s + 1 < static_cast<int>(by_distance.size())) site.neighbours.push_back(s + 1);
+    site.check = OnCheckLattice(s % run, check_spacing);
     for (int point : entry.second) layout.point_site[std::size_t(point)] = s;
     if (s % run == 0) layout.tiles.emplace_back();
     layout.tiles.back().push_back(s);
@@ -219,8 +231,13 @@ class Atlas {
         const AtlasOptions& options)
       : problem_(problem), x_(x), y_(y), options_(options) {
     std::optional<Layout> rotated;
-    if (options.use_rotation) rotated = RotationLayout(problem, x, y, options.tile);
-    layout_ = rotated ? std::move(*rotated) : GridLayout(problem, x, y, options.tile);
+    if (options.use_rotation) {
+      rotated = RotationLayout(problem, x, y, options.tile,
+                               options.check_spacing.value_or(kDefaultDistanceCheckSpacing));
+    }
+    layout_ = rotated ? std::move(*rotated)
+                      : GridLayout(problem, x, y, options.tile,
+                                   options.check_spacing.value_or(kDefaultGridCheckSpacing));
     states_.resize(layout_.sites.size());
     labels_.resize(layout_.sites.size());
     for (std::size_t s = 0; s < labels_.size(); ++s) labels_[s] = static_cast<int>(s);
@@ -267,6 +284,12 @@ class Atlas {
     sized.segments = r.structure.total_segments();
     Extremal e = VerifyNodes(sized, r.structure, r.nodes, local_);
     if (!e.converged()) return std::nullopt;
+    return Kept(std::move(e));
+  }
+
+  // A site's or point's extremal as the atlas holds it (options_.keep_trajectories).
+  Extremal Kept(Extremal e) const {
+    if (!options_.keep_trajectories) e.verification.DropTrajectory();
     return e;
   }
 
@@ -376,7 +399,7 @@ class Atlas {
     const GlobalSearchResult found =
         FindExtremals(layout_.sites[std::size_t(site)].problem, search_);
     if (!found.extremals.empty()) {
-      state.extremal = found.extremals.front();
+      state.extremal = Kept(found.extremals.front());
       state.label = site;
       state.reason.clear();
     } else {
@@ -402,7 +425,7 @@ class Atlas {
       std::optional<Extremal> continued = ContinueTo(site, n, it->second, &turned);
       if (!continued) continue;
       SiteState state;
-      state.extremal = std::move(*continued);
+      state.extremal = Kept(std::move(*continued));
       state.source = AtlasSource::kNeighbour;
       state.label = it->second.label;
       state.parent = n;
@@ -441,7 +464,7 @@ class Atlas {
       queue.pop_front();
       std::optional<SiteState> state;
       if (site != seed) state = FromNeighbours(site, first, out.sites, out.solves);
-      if (state && state->probe) {
+      if (state && (state->probe || layout_.sites[std::size_t(site)].check)) {
         SiteState searched = Search(site, out.searches);
         if (searched.energy() < state->energy() * (1.0 - kLower)) state = std::move(searched);
       }
@@ -635,7 +658,7 @@ class Atlas {
       }
       if (to.extremal && !(e.energy() < to.energy() * (1.0 - kLower))) continue;
       SiteState s;
-      s.extremal = std::move(e);
+      s.extremal = Kept(std::move(e));
       s.source = AtlasSource::kImproved, s.label = from.label, s.parent = a;
       s.changed_round = round;
       s.reason.clear();
@@ -787,6 +810,7 @@ class Atlas {
                                          AtlasPointProblem(problem_, x_, y_, p.i, p.j),
                                          local_.verification, stopped)
                        : *s.extremal;
+      if (!options_.keep_trajectories) p.extremal.verification.DropTrajectory();
       p.solved = p.extremal.converged();
       if (!p.solved) p.reason = "the rotated extremal does not verify at this point";
     });
@@ -820,6 +844,17 @@ class Atlas {
 };
 
 }  // namespace
+
+Extremal AtlasPointTrajectory(const ShootingProblem& problem, const AtlasAxis& x,
+                              const AtlasAxis& y, const AtlasPoint& point,
+                              const VerificationOptions& verification) {
+  Extremal e = point.extremal;
+  if (!e.verification.states.empty() || e.nodes.cols() == 0) return e;
+  ShootingProblem sized = AtlasPointProblem(problem, x, y, point.i, point.j);
+  sized.segments = e.structure.total_segments();
+  e.verification = VerifyExtremal(sized, e.structure, e.nodes, verification);
+  return e;
+}
 
 AtlasResult RunAtlas(const ShootingProblem& problem, const AtlasAxis& x, const AtlasAxis& y,
                      const AtlasOptions& options) {

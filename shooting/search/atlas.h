@@ -29,6 +29,10 @@ namespace nauplius::shooting {
 
 inline constexpr int kMaxAtlasAxisPoints = 1001;
 inline constexpr int kDefaultAtlasTile = 8;
+// The check lattice's default spacing: every distance of a rotation-reduced map (a global
+// search per distance), every second site along each axis of a grid.
+inline constexpr int kDefaultDistanceCheckSpacing = 1;
+inline constexpr int kDefaultGridCheckSpacing = 2;
 inline constexpr int kMaxAtlasRounds = 1000;
 
 // One grid axis: the value v_i (i = 0..count−1) moves BC equation `equation` to
@@ -100,9 +104,16 @@ class AtlasCluster {
 struct AtlasOptions {
   GlobalSearchOptions search;    // seeds and fallbacks; search.extremal for the neighbour solves
   int tile = kDefaultAtlasTile;  // tile edge in grid points (runs of `tile` distances)
-  int threads = 2;               // tiles and rounds in parallel (each solve on one thread)
+  // The check lattice: sites whose tile-local indices are multiples of it (along each axis)
+  // are solved by the global search too, and the lower verified extremal kept; 0: none;
+  // nullopt: kDefaultDistanceCheckSpacing or kDefaultGridCheckSpacing.
+  std::optional<int> check_spacing;
+  int threads = 2;  // tiles and rounds in parallel (each solve on one thread)
   int max_rounds = 100;
   bool use_rotation = true;  // one site per distance when the BCs allow it
+  // false: sites and points keep their nodes and verification numbers but not the dense
+  // trajectory, whose memory grows with the map (AtlasPointTrajectory brings one back).
+  bool keep_trajectories = true;
   core::StopToken stop;
   std::function<void(const AtlasProgress&)> progress;
   // Called once per finished tile and round, from one thread at a time, in a deterministic
@@ -156,6 +167,12 @@ struct AtlasResult {
 // `problem` at grid point (i, j): the axes' equations set to their values there.
 ShootingProblem AtlasPointProblem(const ShootingProblem& problem, const AtlasAxis& x,
                                   const AtlasAxis& y, int i, int j);
+
+// The point's extremal with its dense trajectory: verified again on the point's own problem
+// (the same verification that produced its numbers, so they come out the same).
+Extremal AtlasPointTrajectory(const ShootingProblem& problem, const AtlasAxis& x,
+                              const AtlasAxis& y, const AtlasPoint& point,
+                              const VerificationOptions& verification);
 
 // `problem` with any values on the two axes' equations (they are set per point). Throws
 // core::InputError for invalid axes or options.

@@ -253,6 +253,12 @@ VerificationOptions VerificationOptions::TighterThan(double rtol, double atol, b
   return options;
 }
 
+void Verification::DropTrajectory() {
+  std::vector<double>().swap(times);
+  std::vector<Eigen::Matrix<double, 10, 1>>().swap(states);
+  std::vector<int>().swap(arcs);
+}
+
 std::vector<std::string> Verification::unmet_messages() const {
   std::vector<std::string> messages;
   for (const Unmet& u : unmet) messages.push_back(u.message);

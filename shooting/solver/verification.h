@@ -99,6 +99,10 @@ struct Verification {
   std::vector<Eigen::Matrix<double, 10, 1>> states;
   std::vector<int> arcs;
 
+  // Frees the dense trajectory (times, states, arcs); the numbers above stay. For results held
+  // by the thousand (atlas points), whose trajectories are brought back by verifying again.
+  void DropTrajectory();
+
   // Converged except that the legs leave the box.
   bool only_box_unmet() const { return unmet.size() == 1 && unmet[0].kind == UnmetKind::kBox; }
   std::vector<std::string> unmet_messages() const;

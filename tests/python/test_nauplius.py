@@ -340,6 +340,32 @@ def test_plots_draw_into_given_axes(row_a, tmp_path):
     plt.close("all")
 
 
+def test_plot_draws_one_panel_into_an_axes_and_keys_only_what_it_draws(row_a):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (left, right) = plt.subplots(1, 2)
+    assert nauplius.plot(row_a, ax=right, panel="theta1") is fig
+    t, theta1 = max((line.get_data() for line in right.lines), key=lambda d: len(d[0]))
+    assert np.allclose(t, row_a.t) and np.allclose(theta1, row_a.q[:, 3])
+    assert not left.lines  # the caller's other Axes untouched
+    nauplius.plot(row_a, ax=left)  # the body path by default
+    x, y = left.lines[0].get_data()
+    assert np.allclose(x, row_a.q[:, 0]) and np.allclose(y, row_a.q[:, 1])
+    with pytest.raises(ValueError, match="panel must be one of path"):
+        nauplius.plot(row_a, ax=left, panel="velocity")
+    with pytest.raises(ValueError, match="either axes"):
+        nauplius.plot(row_a, ax=left, axes=[left])
+    # Row (a) has no boundary arc: no key of any panel names one.
+    label = nauplius.figure_spec()["style"]["boundary_arc_label"]
+    figure = nauplius.plot(row_a)
+    for a in figure.axes:
+        legend = a.get_legend()
+        texts = [t.get_text() for t in legend.get_texts()] if legend else []
+        assert label not in texts
+    plt.close("all")
+
+
 @pytest.mark.parametrize("script,args,after", [("elastica.py", [], []),
                                                ("energy_map.py", ["3"], ["0.3"]),
                                                ("phi_sweep.py", ["4"], [])])

@@ -79,8 +79,9 @@ def _draw_panel(plt, ax, panel, data, extremal, style, conjugate):
     """One panel of the specification over the trajectory columns `data`."""
     x = data[panel["x_column"]]
     right = ax.twinx() if panel["y2_label"] else None
-    if panel["boundary_arcs"] != "none":
-        resting = boundary_samples(extremal, panel["boundary_arcs"])
+    resting = (boundary_samples(extremal, panel["boundary_arcs"])
+               if panel["boundary_arcs"] != "none" else None)
+    if resting is not None and resting.any():  # no key entry for an arc that is not drawn
         label = style["boundary_arc_label"]
         for curve in panel["curves"]:
             if curve["right_axis"]:
@@ -124,16 +125,20 @@ def _conjugate_times(extremal):
     return [t for t in verdict.get("conjugate_times") or [] if 0 < t <= T]
 
 
-def plot(extremal, file=None, axes=None):
+def plot(extremal, file=None, axes=None, ax=None, panel="path"):
     """The six panels of the command line's figure (`nauplius shoot --plot`): the body path
     with start and end, φ(t), the leg plane with the box, the singular lines S1/S2 and the
     boundary arcs, θ₁(t), θ₂(t), the controls and costates; conjugate times in (0, T] marked
     on the time panels. Returns the figure; with `file` (.png, .svg, .pdf, ...), saves it
     there too. `axes`: six matplotlib Axes to draw into (any shape that flattens to six, e.g.
     from plt.subplots(2, 3) or a subfigure's), in the order above; the figure they belong to
-    gets the title and is the one returned (and saved)."""
+    gets the title and is the one returned (and saved). `ax`: one Axes to draw one panel
+    into, `panel` naming it ("path", "orientation", "legs", "theta1", "theta2", "controls");
+    the figure is left as it is (no title) and returned."""
     plt = _pyplot()
     spec = figure_spec()
+    if ax is not None:
+        return _plot_one_panel(plt, spec, extremal, file, axes, ax, panel)
     if axes is None:
         fig, axes = plt.subplots(2, 3, figsize=(15, 10), layout="constrained")
     axes = list(_np.asarray(axes, dtype=object).ravel())
@@ -147,6 +152,20 @@ def plot(extremal, file=None, axes=None):
     state = "converged" if extremal.converged else "NOT converged"
     fig.suptitle(f"{extremal.bc}   E = {extremal.energy:.8g}   {state}")
     return _saved(plt, fig, file)
+
+
+def _plot_one_panel(plt, spec, extremal, file, axes, ax, panel):
+    if axes is not None:
+        raise ValueError("give either axes (six Axes, the whole figure) or ax (one panel)")
+    if not hasattr(ax, "plot") or not hasattr(ax, "figure"):
+        raise ValueError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
+    names = [p["name"] for p in spec["extremal"]]
+    if panel not in names:
+        raise ValueError(f"panel must be one of {', '.join(names)}, got {panel!r}")
+    chosen = spec["extremal"][names.index(panel)]
+    _draw_panel(plt, ax, chosen, _columns(extremal), extremal, spec["style"],
+                _conjugate_times(extremal))
+    return _saved(plt, ax.figure, file)
 
 
 def _saved(plt, fig, file):

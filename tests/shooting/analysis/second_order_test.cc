@@ -756,6 +756,20 @@ TEST(ElasticaFitTest, RecoversAnEulerElasticaAndRejectsAnotherCurve) {
   EXPECT_FALSE(other.is_elastica());
 }
 
+TEST(ElasticaFitTest, APathOutOfRangeIsNotFittedAndSaysWhy) {
+  // An elastica moved by 1e308 overflows the design matrix; a NaN position is no path.
+  std::vector<PathPoint> far =
+      CurveByArcLength([](double, double x, double y) { return 2 * x - 3 * y + 0.5; }, 2.0, 200);
+  for (PathPoint& p : far) p.x += 1e308, p.y -= 1e308;
+  const EulerElasticaFit overflow = FitCurvature(far);
+  EXPECT_FALSE(overflow.fitted);
+  EXPECT_NE(overflow.message.find("not finite"), std::string::npos) << overflow.message;
+  far[3].x = std::nan("");
+  const EulerElasticaFit nan = FitCurvature(far);
+  EXPECT_FALSE(nan.fitted);
+  EXPECT_EQ(nan.message, "the path is not finite");
+}
+
 TEST(ElasticaFitTest, ExtremalCurvatureMatchesFiniteDifferencesOfThePath) {
   // κ of ExtremalPath (exact velocity and acceleration) against central differences of the
   // positions of the flow, integrated a step ±h from one point (separate integrations from

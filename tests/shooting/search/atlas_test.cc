@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <set>
 
 #include "nauplius/shooting/io/shoot_run.h"
 
@@ -112,6 +113,59 @@ TEST(AtlasTest, FixedHeadingMapIsMirrorSymmetricAndNotAboveColdStarts) {
     EXPECT_NEAR(low, high, 1e-8 * high) << i;
   }
   EXPECT_LE(a.points[3].extremal.energy(), ColdEnergy(g, 1, 1) * (1.0 + 1e-8));
+}
+
+// With the box, the branch a neighbour's continuation brings can be box-active where the
+// unconstrained optimum fits inside the box (small distances): the check lattice's searches
+// must find the lower one. Every point at or below a cold box search at its own target.
+TEST(AtlasTest, BoxMapIsNotAboveColdBoxSearches) {
+  // Measured without the check lattice (check_spacing 0): 11.098 at the innermost distance,
+  // where the cold box search gives 7.021.
+  const Grid g = TargetGrid("phi(T)=phi(0), stroke", -0.4, 0.4, 4, -0.4, 0.4, 4);
+  AtlasOptions o = Options();
+  ShootSettings settings;
+  o.search.extremal = ShootExtremalOptions(settings, true);
+  const AtlasResult a = RunAtlas(g.problem, g.x, g.y, o);
+  ASSERT_EQ(a.status, AtlasStatus::kCompleted) << a.message;
+  EXPECT_TRUE(a.rotation_reduced);
+  std::set<int> checked;
+  for (const AtlasPoint& point : a.points) {
+    if (!checked.insert(point.site).second) continue;
+    ShootingProblem p = g.problem;
+    p.bc.SetValue(g.x.equation, g.x.value(point.i));
+    p.bc.SetValue(g.y.equation, g.y.value(point.j));
+    GlobalSearchOptions search = o.search;
+    const GlobalSearchResult cold = FindExtremals(p, search);
+    ASSERT_FALSE(cold.extremals.empty());
+    EXPECT_LE(point.extremal.energy(), cold.extremals.front().energy() * (1.0 + 1e-8))
+        << point.i << "," << point.j;
+    EXPECT_LE(point.extremal.verification.box_violation, 1e-9);
+  }
+  EXPECT_EQ(checked.size(), 3u);  // distances 0.4·√2/3, 0.4·√10/3, 0.4·√2
+}
+
+// A map that keeps no trajectories (their memory grows with the map) gives each one back,
+// equal to the trajectory of a map that kept them.
+TEST(AtlasTest, TrajectoriesDroppedAndBroughtBackEqualTheKeptOnes) {
+  const Grid g = TargetGrid("phi(T)=phi(0), stroke", 0.1, 0.3, 2, 0.1, 0.1, 1);
+  const AtlasResult kept = RunAtlas(g.problem, g.x, g.y, Options());
+  AtlasOptions o = Options();
+  o.keep_trajectories = false;
+  const AtlasResult dropped = RunAtlas(g.problem, g.x, g.y, o);
+  ASSERT_EQ(kept.status, AtlasStatus::kCompleted) << kept.message;
+  ASSERT_EQ(dropped.status, AtlasStatus::kCompleted) << dropped.message;
+  for (std::size_t k = 0; k < kept.points.size(); ++k) {
+    EXPECT_TRUE(dropped.points[k].extremal.verification.states.empty());
+    const Extremal back = AtlasPointTrajectory(g.problem, g.x, g.y, dropped.points[k],
+                                               o.search.extremal.verification);
+    const auto& want = kept.points[k].extremal.verification;
+    ASSERT_EQ(back.verification.states.size(), want.states.size());
+    ASSERT_FALSE(want.states.empty());
+    EXPECT_EQ(back.verification.times, want.times);
+    for (std::size_t i = 0; i < want.states.size(); ++i)
+      EXPECT_EQ(back.verification.states[i], want.states[i]) << k << " " << i;
+    EXPECT_EQ(back.energy(), want.energy);
+  }
 }
 
 // Cancelled after its second tile, then resumed from the records: the same map, bit for bit.
