@@ -211,9 +211,8 @@ void AddAtlasOptions(CLI::App& command_app, AtlasCommandOptions& atlas_options) 
   command
       ->add_option("--check-every", options->check_every,
                    "The global search also checks every K-th site of a tile along each axis "
-                   "(default: every distance of a rotation-reduced map, every 2nd point of a "
-                   "grid; 0: only each tile's seed)")
-      ->type_name("K");
+                   "(1: every site; 0: only each tile's seed)")
+      ->default_val(shooting::kDefaultAtlasCheckSpacing);
   command
       ->add_option("--max-rounds", options->max_rounds,
                    "Rounds that pass lower branches across tiles (0: none)")

@@ -20,8 +20,8 @@ struct AtlasCommandOptions {
   shooting::GlobalSearchOptions search;
   std::string grid;
   std::optional<std::string> out, plot;
-  std::optional<int> check_every;
-  int tile = shooting::kDefaultAtlasTile, max_rounds = 100, max_iterations = 100;
+  int tile = shooting::kDefaultAtlasTile, check_every = shooting::kDefaultAtlasCheckSpacing,
+      max_rounds = 100, max_iterations = 100;
   bool no_rotation = false, second_order = false;
   double max_seconds = kDefaultSweepSeconds;
 };

@@ -375,10 +375,10 @@ std::string Sweep(const std::optional<std::string>& bc, const std::optional<std:
 // The atlas's JSON (shooting/io/atlas_run.h); out: "" for no folder.
 std::string Atlas(const std::string& bc, const std::string& grid,
                   const std::optional<std::string>& horizon, std::optional<bool> box,
-                  std::optional<int> nodes, const std::string& out, int tile,
-                  std::optional<int> check_every, int max_rounds, bool rotation, bool second_order,
-                  int starts, unsigned seed, int threads, double max_seconds, double rtol,
-                  double atol, const std::string& examples, const py::object& progress) {
+                  std::optional<int> nodes, const std::string& out, int tile, int check_every,
+                  int max_rounds, bool rotation, bool second_order, int starts, unsigned seed,
+                  int threads, double max_seconds, double rtol, double atol,
+                  const std::string& examples, const py::object& progress) {
   if (bc.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw core::InputError("bc: empty boundary conditions (give at least one equation)");
   }

@@ -205,8 +205,7 @@ nlohmann::json Identity(const AtlasProblem& p, const AtlasSettings& s) {
       {"atol", integrator.atol},
       {"max_iterations", s.shoot.max_iterations},
       {"tile", s.atlas.tile},
-      {"check_every",
-       s.atlas.check_spacing ? nlohmann::json(*s.atlas.check_spacing) : nlohmann::json("default")},
+      {"check_every", s.atlas.check_spacing},
       {"rotation", s.atlas.use_rotation},
       {"max_rounds", s.atlas.max_rounds}};
 }

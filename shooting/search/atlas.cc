@@ -64,9 +64,9 @@ void AtlasOptions::Validate() const {
     throw core::InputError(
         fmt::format("--max-rounds must be 0 to {}, got {}", kMaxAtlasRounds, max_rounds));
   }
-  if (check_spacing && (*check_spacing < 0 || *check_spacing > kMaxAtlasAxisPoints)) {
+  if (check_spacing < 0 || check_spacing > kMaxAtlasAxisPoints) {
     throw core::InputError(
-        fmt::format("--check-every must be 0 to {}, got {}", kMaxAtlasAxisPoints, *check_spacing));
+        fmt::format("--check-every must be 0 to {}, got {}", kMaxAtlasAxisPoints, check_spacing));
   }
 }
 
@@ -231,13 +231,10 @@ class Atlas {
         const AtlasOptions& options)
       : problem_(problem), x_(x), y_(y), options_(options) {
     std::optional<Layout> rotated;
-    if (options.use_rotation) {
-      rotated = RotationLayout(problem, x, y, options.tile,
-                               options.check_spacing.value_or(kDefaultDistanceCheckSpacing));
-    }
+    if (options.use_rotation)
+      rotated = RotationLayout(problem, x, y, options.tile, options.check_spacing);
     layout_ = rotated ? std::move(*rotated)
-                      : GridLayout(problem, x, y, options.tile,
-                                   options.check_spacing.value_or(kDefaultGridCheckSpacing));
+                      : GridLayout(problem, x, y, options.tile, options.check_spacing);
     states_.resize(layout_.sites.size());
     labels_.resize(layout_.sites.size());
     for (std::size_t s = 0; s < labels_.size(); ++s) labels_[s] = static_cast<int>(s);

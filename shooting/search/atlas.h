@@ -29,10 +29,7 @@ namespace nauplius::shooting {
 
 inline constexpr int kMaxAtlasAxisPoints = 1001;
 inline constexpr int kDefaultAtlasTile = 8;
-// The check lattice's default spacing: every distance of a rotation-reduced map (a global
-// search per distance), every second site along each axis of a grid.
-inline constexpr int kDefaultDistanceCheckSpacing = 1;
-inline constexpr int kDefaultGridCheckSpacing = 2;
+inline constexpr int kDefaultAtlasCheckSpacing = 2;
 inline constexpr int kMaxAtlasRounds = 1000;
 
 // One grid axis: the value v_i (i = 0..count−1) moves BC equation `equation` to
@@ -105,9 +102,8 @@ struct AtlasOptions {
   GlobalSearchOptions search;    // seeds and fallbacks; search.extremal for the neighbour solves
   int tile = kDefaultAtlasTile;  // tile edge in grid points (runs of `tile` distances)
   // The check lattice: sites whose tile-local indices are multiples of it (along each axis)
-  // are solved by the global search too, and the lower verified extremal kept; 0: none;
-  // nullopt: kDefaultDistanceCheckSpacing or kDefaultGridCheckSpacing.
-  std::optional<int> check_spacing;
+  // are solved by the global search too, and the lower verified extremal kept; 0: none.
+  int check_spacing = kDefaultAtlasCheckSpacing;
   int threads = 2;  // tiles and rounds in parallel (each solve on one thread)
   int max_rounds = 100;
   bool use_rotation = true;  // one site per distance when the BCs allow it

@@ -460,7 +460,7 @@ def _grid_text(grid):
     return ", ".join(parts)
 
 
-def atlas(bc, *, grid, T=None, box=None, nodes=None, out=None, tile=8, check_every=None,
+def atlas(bc, *, grid, T=None, box=None, nodes=None, out=None, tile=8, check_every=2,
           max_rounds=100, rotation=True, second_order=False, starts=128, seed=1, threads=2, max_seconds=0.0,
           rtol=_nauplius.default_shoot_rtol, atol=_nauplius.default_shoot_atol, progress=None):
     """The energy over a grid of targets, as `nauplius atlas`: `bc` names the two axes as
@@ -468,8 +468,7 @@ def atlas(bc, *, grid, T=None, box=None, nodes=None, out=None, tile=8, check_eve
     Y=-1:1:41" or a dict). `out`: a folder that makes the run resumable (run again with the
     same arguments to continue) and receives atlas.csv, atlas.json and extremals/.
     check_every: the global search also checks every K-th site of a tile along each axis
-    (None: every distance of a rotation-reduced map, every 2nd point of a grid; 0: only each
-    tile's seed), as `--check-every`.
+    (1: every site; 0: only each tile's seed), as `--check-every`.
     progress: as in shoot(), with dicts {"stage": "tiles"|"rounds"|"points", "done", "total",
     "solved_sites", "sites", "elapsed", "eta" (None while unknown)}."""
     if not isinstance(bc, str):
@@ -480,7 +479,7 @@ def atlas(bc, *, grid, T=None, box=None, nodes=None, out=None, tile=8, check_eve
         document = _nauplius.atlas(
             bc, _grid_text(grid), horizon, _optional_flag(box, "box"),
             None if nodes is None else _count(nodes, "nodes", 1, 10000), folder,
-            _count(tile, "tile", 1, 1001), None if check_every is None else _count(check_every, "check_every", 0, 1001),
+            _count(tile, "tile", 1, 1001), _count(check_every, "check_every", 0, 1001),
             _count(max_rounds, "max_rounds", 0, 1000),
             bool(rotation), bool(second_order), _count(starts, "starts", 1, 100000),
             _count(seed, "seed", 0, 2**32 - 1), _count(threads, "threads", 1, 64),
