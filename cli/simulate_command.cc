@@ -11,6 +11,7 @@
 #include "nauplius/hamiltonian/prescribed_stroke.h"
 #include "nauplius/shooting/io/csv_table.h"
 #include "nauplius/shooting/io/files.h"
+#include "nauplius/shooting/io/simulate_run.h"
 #include "nauplius/shooting/problem/value_expression.h"
 
 namespace nauplius::cli {
@@ -20,7 +21,7 @@ namespace {
 struct SimulateOptions {
   OutputOptions output;
   IntegrationOptions integration;
-  std::string legs, example, q0 = "0,0,0";
+  std::string legs, example, q0 = "0,0,0", rotational_resistance = "default";
   std::optional<std::string> csv;
   int samples = 50;
 };
@@ -34,23 +35,30 @@ hamiltonian::LegPath LoadLegPath(const SimulateOptions& options) {
     }
     return hamiltonian::TriangleStroke();
   }
-  const shooting::CsvTable table = shooting::ReadCsv(options.legs, "leg file");
-  shooting::RequireColumns(table, {"t", "theta1", "theta2"}, "leg file '" + options.legs + "'");
-  const auto rows = shooting::Columns(table, {"t", "theta1", "theta2"});
-  hamiltonian::LegPath path;
-  path.times.resize(static_cast<Eigen::Index>(rows.size()));
-  path.angles.resize(static_cast<Eigen::Index>(rows.size()), 2);
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    path.times[Eigen::Index(k)] = rows[k][0];
-    path.angles(Eigen::Index(k), 0) = rows[k][1];
-    path.angles(Eigen::Index(k), 1) = rows[k][2];
+  return shooting::LegPathFromCsv(options.legs);
+}
+
+void PrintStroke(const SimulateOptions& options, const nlohmann::json& doc) {
+  const std::vector<double> q = doc["qT"].get<std::vector<double>>();
+  std::string state;
+  for (std::size_t i = 0; i < q.size(); ++i) state += fmt::format("{}{:.12g}", i ? ", " : "", q[i]);
+  std::cout << fmt::format("q(T) = ({})\n", state);
+  std::cout << fmt::format("energy = {:.15g}\n", doc["energy"].get<double>());
+  std::cout << fmt::format("net rotation = {:.15g}\n", doc["net_rotation"].get<double>());
+  std::cout << fmt::format("net displacement = ({:.12g}, {:.12g})\n",
+                           doc["net_displacement"][0].get<double>(),
+                           doc["net_displacement"][1].get<double>());
+  if (doc["legs"].get<int>() != 2 || doc["rotational_resistance"].get<double>() != 2.0) {
+    const int legs = doc["legs"].get<int>();
+    std::cout << fmt::format("model: {} leg{}, rotational resistance M33 = {:.15g}\n", legs,
+                             legs == 1 ? "" : "s", doc["rotational_resistance"].get<double>());
   }
-  try {
-    hamiltonian::ValidateLegPath(path);
-  } catch (const core::InputError& e) {
-    throw core::InputError("leg file '" + options.legs + "': " + e.what());
+  if (options.example == "triangle") {
+    std::cout << fmt::format(
+        "paper (docs/model.md 7): net rotation -pi/6 = {:.15g}, energy 6*pi = {:.15g}, "
+        "final position printed as (0.0071, 0.0019)\n",
+        -std::numbers::pi / 6, 6 * std::numbers::pi);
   }
-  return path;
 }
 
 int RunSimulate(const SimulateOptions& options) {
@@ -64,52 +72,31 @@ int RunSimulate(const SimulateOptions& options) {
     throw core::InputError(fmt::format("--samples must be between 1 and {}", kMaxSamplesPerPiece));
   }
   const hamiltonian::LegPath path = LoadLegPath(options);
-  std::vector<std::vector<double>> rows;
-  const hamiltonian::StrokeResult result = hamiltonian::SimulateStroke(
-      core::SwimmerModel{2}, path, Eigen::Vector3d(pose[0], pose[1], pose[2]),
-      options.integration.ToIntegrator(), options.csv ? options.samples : 0,
-      [&](double t, const double* q, const double* u) {
-        rows.push_back({t, q[0], q[1], q[2], q[3], q[4], u[0], u[1]});
-      });
-  if (!result.status.ok()) {
+  core::SwimmerModel model;
+  model.legs = static_cast<int>(path.angles.cols());
+  model.rotational_resistance =
+      shooting::RotationalResistanceNamed(options.rotational_resistance, model.legs);
+  core::ValidateModel(model);
+  nlohmann::json doc =
+      shooting::SimulateJson(model, path, Eigen::Vector3d(pose[0], pose[1], pose[2]),
+                             options.integration.ToIntegrator(), options.csv ? options.samples : 0);
+  if (doc["status"] != "ok") {
     if (Interrupted()) return kExitInterrupted;
-    const std::string reason = fmt::format("integration failed at t = {:.6g}: {}",
-                                           result.status.t_reached, result.status.message);
-    if (!options.output.text()) {
-      EmitJson(options.output, {{"status", "integration_failed"}, {"reason", reason}});
-    }
-    std::cerr << "nauplius: " << reason << '\n';
+    if (!options.output.text()) EmitJson(options.output, doc);
+    std::cerr << "nauplius: " << doc["reason"].get<std::string>() << '\n';
     return kExitNotConverged;
   }
   if (options.csv) {
-    shooting::WriteCsv(*options.csv, {"t", "x", "y", "phi", "theta1", "theta2", "u1", "u2"}, rows);
+    shooting::WriteCsv(*options.csv, doc["columns"].get<std::vector<std::string>>(),
+                       doc["trajectory"].get<std::vector<std::vector<double>>>());
+    doc.erase("columns");
+    doc.erase("trajectory");
   }
   if (!options.output.text()) {
-    nlohmann::json doc;
-    doc["status"] = "ok";
-    doc["qT"] = JsonArray(result.q_final);
-    doc["energy"] = result.energy;
-    doc["net_rotation"] = result.net_rotation;
-    doc["net_displacement"] = JsonArray(result.net_displacement);
-    doc["T"] = path.times[path.times.size() - 1] - path.times[0];
-    doc["steps"] = result.status.steps;
-    doc["rtol"] = options.integration.rtol;
     EmitJson(options.output, doc);
     return kExitSuccess;
   }
-  const auto& q = result.q_final;
-  std::cout << fmt::format("q(T) = ({:.12g}, {:.12g}, {:.12g}, {:.12g}, {:.12g})\n", q[0], q[1],
-                           q[2], q[3], q[4]);
-  std::cout << fmt::format("energy = {:.15g}\n", result.energy);
-  std::cout << fmt::format("net rotation = {:.15g}\n", result.net_rotation);
-  std::cout << fmt::format("net displacement = ({:.12g}, {:.12g})\n", result.net_displacement[0],
-                           result.net_displacement[1]);
-  if (options.example == "triangle") {
-    std::cout << fmt::format(
-        "paper (docs/model.md 7): net rotation -pi/6 = {:.15g}, energy 6*pi = {:.15g}, "
-        "final position printed as (0.0071, 0.0019)\n",
-        -std::numbers::pi / 6, 6 * std::numbers::pi);
-  }
+  PrintStroke(options, doc);
   return kExitSuccess;
 }
 
@@ -119,8 +106,15 @@ void RegisterSimulateCommand(CLI::App& app, int& exit_status) {
   auto options = std::make_shared<SimulateOptions>();
   CLI::App* command =
       app.add_subcommand("simulate", "Swim with prescribed piecewise-linear leg angles");
-  command->add_option("--legs", options->legs, "Leg path CSV with header t,theta1,theta2")
+  command
+      ->add_option("--legs", options->legs,
+                   "Leg path CSV with header t,theta1,...,thetaN (N = 1..6 legs)")
       ->type_name("FILE.csv");
+  command
+      ->add_option("--rotational-resistance", options->rotational_resistance,
+                   "M33 of the model: default (paper for N <= 3, derived for N >= 4), paper (2), "
+                   "derived (2N/3) or a number > N/2 (docs/model.md 10)")
+      ->default_val("default");
   command->add_option("--example", options->example, "Built-in leg path: triangle")
       ->type_name("NAME");
   command->add_option("--q0", options->q0, "Initial body pose x,y,phi")->default_val("0,0,0");

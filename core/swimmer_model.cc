@@ -1,5 +1,8 @@
 #include "nauplius/core/swimmer_model.h"
 
+#include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -12,9 +15,22 @@ void ValidateModel(const SwimmerModel& model) {
     throw core::InputError("number of legs must be in 1.." + std::to_string(kMaxLegs) + ", got " +
                            std::to_string(model.legs));
   }
-  if (!(model.rotational_resistance > 0.0)) {
-    throw core::InputError("rotational resistance M33 must be positive");
+  if (!(model.rotational_resistance > 0.5 * model.legs) ||
+      !std::isfinite(model.rotational_resistance)) {
+    throw core::InputError(fmt::format(
+        "rotational resistance M33 = {:g} makes M(alpha) singular for {} legs (aligned legs need "
+        "M33 > n/2 = {:g}; derived: 2n/3 = {:g})",
+        model.rotational_resistance, model.legs, 0.5 * model.legs,
+        DerivedRotationalResistance(model.legs)));
   }
+}
+
+SwimmerModel DefaultModel(int legs) {
+  SwimmerModel model;
+  model.legs = legs;
+  model.rotational_resistance =
+      legs <= 3 ? kRotationalResistance : DerivedRotationalResistance(legs);
+  return model;
 }
 
 namespace {

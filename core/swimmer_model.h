@@ -22,9 +22,12 @@ inline constexpr int kY = 1;
 inline constexpr int kPhi = 2;
 inline constexpr int ThetaIndex(int leg) { return 3 + leg; }  // leg = 0..n-1
 
-// The (3,3) entry of M, "2 as printed in the paper for every n" (docs/model.md §2). With it the
-// one- and two-leg closed forms are reproduced exactly; for n > 2 it is kept as printed.
+// The (3,3) entry of M as printed in the paper (docs/model.md (2.2)). With it the one- and
+// two-leg closed forms are reproduced exactly; it is the default for n ≤ 3 (DefaultModel).
 inline constexpr double kRotationalResistance = 2.0;
+// The (3,3) entry resistive-force theory gives for n unit legs on a body of negligible size,
+// Σ_i ∫₀¹ 2 s² ds = 2n/3 (docs/model.md §10): the printed 2 only for n = 3.
+inline constexpr double DerivedRotationalResistance(int legs) { return 2.0 * legs / 3.0; }
 
 // Immutable model description. legs: 1..kMaxLegs.
 struct SwimmerModel {
@@ -34,7 +37,13 @@ struct SwimmerModel {
   int state_dim() const { return 3 + legs; }
 };
 
-// Throws std::invalid_argument when legs is outside 1..kMaxLegs or M33 is not positive.
+// The model of `legs` legs with its default M33: the paper's 2 for n ≤ 3 (the derived value at
+// n = 3), the derived 2n/3 for n ≥ 4, where 2 makes M(α) singular (docs/model.md §10).
+SwimmerModel DefaultModel(int legs);
+
+// Throws std::invalid_argument when legs is outside 1..kMaxLegs or M33 ≤ n/2: M(α) is
+// positive definite at every configuration exactly when M33 > n/2 (aligned legs attain the
+// bound, docs/model.md §10).
 void ValidateModel(const SwimmerModel& model);
 
 // M(α) (upper triangle; M33 constant) and the forcing vectors K_i = (sin α_i, −cos α_i, −2/3)

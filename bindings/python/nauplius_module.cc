@@ -37,6 +37,7 @@
 #include "nauplius/shooting/io/problem_spec.h"
 #include "nauplius/shooting/io/result_json.h"
 #include "nauplius/shooting/io/shoot_run.h"
+#include "nauplius/shooting/io/simulate_run.h"
 #include "nauplius/shooting/problem/value_expression.h"
 #include "nauplius/shooting/search/sweep.h"
 
@@ -418,6 +419,45 @@ std::string Atlas(const std::string& bc, const std::string& grid,
       &mailbox, progress);
 }
 
+// Prescribed leg angles (shooting/io/simulate_run.h): a CSV file, a built-in example or
+// breakpoint times with one column of angles per leg; the run's JSON.
+std::string Simulate(const std::string& file, const std::string& example,
+                     const Eigen::VectorXd& times, const Eigen::MatrixXd& angles,
+                     const Eigen::VectorXd& q0, int samples, const std::string& m33, double rtol,
+                     double atol) {
+  if (q0.size() != 3) throw core::InputError("q0: expected (x, y, phi), 3 values");
+  hamiltonian::LegPath path;
+  if (!example.empty()) {
+    if (example != "triangle") {
+      throw core::InputError("unknown example '" + example + "' (known: triangle)");
+    }
+    path = hamiltonian::TriangleStroke();
+  } else if (!file.empty()) {
+    path = shooting::LegPathFromCsv(file);
+  } else {
+    if (angles.cols() < 1 || angles.cols() > core::kMaxLegs) {
+      throw core::InputError("legs: one column of angles per leg, 1 to " +
+                             std::to_string(core::kMaxLegs) + " legs, got " +
+                             std::to_string(angles.cols()));
+    }
+    if (times.size() != angles.rows()) {
+      throw core::InputError("t: " + std::to_string(times.size()) + " times for " +
+                             std::to_string(angles.rows()) + " rows of leg angles");
+    }
+    path.times = times;
+    path.angles = angles;
+    hamiltonian::ValidateLegPath(path);
+  }
+  core::SwimmerModel model;
+  model.legs = static_cast<int>(path.angles.cols());
+  model.rotational_resistance = shooting::RotationalResistanceNamed(m33, model.legs);
+  core::ValidateModel(model);
+  return shooting::SimulateJson(model, path, Eigen::Vector3d(q0),
+                                Integrator(rtol, atol, "adams", hamiltonian::kDefaultMaxSteps),
+                                samples)
+      .dump();
+}
+
 py::dict Flow(const Eigen::VectorXd& q0, const Eigen::VectorXd& p0, double horizon,
               bool sensitivities, int samples, double rtol, double atol,
               const std::string& method) {
@@ -535,6 +575,9 @@ PYBIND11_MODULE(_nauplius, m) {
   m.def("figure_spec", [] { return shooting::FigureSpecJson().dump(); });
   m.def("flow", &Flow, py::arg("q0"), py::arg("p0"), py::arg("T"), py::arg("sensitivities"),
         py::arg("samples"), py::arg("rtol"), py::arg("atol"), py::arg("method"));
+  m.def("simulate", &Simulate, py::arg("file"), py::arg("example"), py::arg("times"),
+        py::arg("angles"), py::arg("q0"), py::arg("samples"), py::arg("rotational_resistance"),
+        py::arg("rtol"), py::arg("atol"));
   m.def("brackets", &Brackets, py::arg("phi"), py::arg("theta1"), py::arg("theta2"));
   // The CLI's reader of input files (regular files of bounded size; docs/guarantees.md), as
   // bytes: a FIFO, /dev/zero or a missing file is a ValueError, never a hang.

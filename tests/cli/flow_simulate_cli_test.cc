@@ -122,7 +122,16 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"flow --q0 0,0,0,1,4 --p0 1,2,3,4,5 --method rk4", "--method must be"},
         BadInput{"simulate --legs /nonexistent.csv", "cannot read leg file"},
         BadInput{"simulate --legs " + LegFile("bad_header.csv", "time,a,b\n0,1,2\n"),
-                 "header must have the columns t,theta1,theta2"},
+                 "header must have the columns t,theta1,...,thetaN"},
+        BadInput{"simulate --legs " + LegFile("gap.csv", "t,theta1,theta3\n0,0,4\n1,1,4\n"),
+                 "column theta3 without theta2"},
+        BadInput{
+            "simulate --legs " +
+                LegFile("four_paper.csv", "t,theta1,theta2,theta3,theta4\n0,0,1,2,3\n1,1,2,3,4\n") +
+                " --rotational-resistance paper",
+            "makes M(alpha) singular for 4 legs"},
+        BadInput{"simulate --example triangle --rotational-resistance heavy",
+                 "--rotational-resistance must be default, paper, derived or a number"},
         BadInput{"simulate --legs " +
                      LegFile("non_monotone.csv", "t,theta1,theta2\n0,0,4\n1,1,4\n0.5,1,5\n"),
                  "times must increase strictly (row 3)"},

@@ -143,7 +143,7 @@ TEST(GrowthVectorTest, RegularPointsHaveIndependentFirstFiveFields) {
 
 TEST(GrowthVectorTest, ManyLegModelsAreBracketGenerating) {
   for (int legs : {1, 4, 6}) {
-    const SwimmerModel model{legs};
+    const SwimmerModel model = DefaultModel(legs);
     const Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(model.state_dim(), 0.2, 5.1);
     const GrowthVector g = SmallGrowthVector(model, q);
     EXPECT_EQ(g.dims.front(), legs);

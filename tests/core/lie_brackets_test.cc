@@ -122,7 +122,7 @@ Eigen::VectorXd FiniteDifferenceBracket(const SwimmerModel& model, const std::ve
 
 TEST(LieBracketTest, ManyLegBracketsMatchFiniteDifferences) {
   for (int legs : {1, 3, 4}) {
-    const SwimmerModel model{legs};
+    const SwimmerModel model = DefaultModel(legs);
     const Eigen::VectorXd q = Eigen::VectorXd::LinSpaced(model.state_dim(), 0.1, 2.9);
     for (const std::vector<int>& word :
          {std::vector<int>{0, legs - 1}, std::vector<int>{legs - 1, 0, legs - 1}}) {

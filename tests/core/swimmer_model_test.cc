@@ -57,7 +57,7 @@ TEST(SwimmerModelTest, AdjugateSolveMatchesDenseSolveForManyLegs) {
   // w_i = M⁻¹K_i by the adjugate vs Eigen's LDLᵀ on the same M, K, for n = 1..6.
   std::mt19937 rng(11);
   for (int legs : {1, 2, 3, 4, 6}) {
-    const SwimmerModel model{legs};
+    const SwimmerModel model = DefaultModel(legs);
     for (int trial = 0; trial < 100; ++trial) {
       const Eigen::VectorXd q = RandomState(rng, legs);
       const Eigen::Matrix3d m = ResistanceMatrix(model, q);
@@ -133,7 +133,7 @@ TEST(SwimmerModelTest, DualJacobianMatchesCentralDifferences) {
   std::mt19937 rng(13);
   using D = Dual<double, 7>;
   for (int legs : {2, 4}) {
-    const SwimmerModel model{legs};
+    const SwimmerModel model = DefaultModel(legs);
     const int dim = model.state_dim();
     for (int trial = 0; trial < 20; ++trial) {
       const Eigen::VectorXd q = RandomState(rng, legs);
@@ -164,6 +164,27 @@ TEST(SwimmerModelTest, RejectsBadModelsAndSizes) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("5 components"), std::string::npos) << e.what();
   }
+}
+
+// docs/model.md §10: with n aligned legs M(α) has the Schur complement M33 − n/2, so M is
+// singular at M33 = n/2 and indefinite below; the paper's 2 is admissible for n ≤ 3 only.
+TEST(SwimmerModelTest, ResistanceIsPositiveDefiniteExactlyAboveHalfTheLegCount) {
+  for (int legs = 1; legs <= kMaxLegs; ++legs) {
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(3 + legs);
+    q.tail(legs).setConstant(0.7);  // aligned legs
+    SwimmerModel at_bound{legs, 0.5 * legs};
+    EXPECT_THROW(ValidateModel(at_bound), std::invalid_argument) << legs;
+    SwimmerModel above{legs, 0.5 * legs + 1e-3};
+    EXPECT_NO_THROW(ValidateModel(above));
+    const Eigen::Matrix3d m = ResistanceMatrix(above, q);
+    const double schur_determinant = 1e-3 * m.topLeftCorner<2, 2>().determinant();
+    EXPECT_NEAR(m.determinant(), schur_determinant, 1e-9) << legs;
+    const SwimmerModel model = DefaultModel(legs);
+    EXPECT_EQ(model.rotational_resistance, legs <= 3 ? 2.0 : 2.0 * legs / 3.0);
+    EXPECT_EQ(ResistanceMatrix(model, q).llt().info(), Eigen::Success) << legs;
+  }
+  EXPECT_THROW(ValidateModel(SwimmerModel{4, kRotationalResistance}), std::invalid_argument);
+  EXPECT_EQ(DerivedRotationalResistance(3), kRotationalResistance);
 }
 
 }  // namespace

@@ -72,7 +72,7 @@ TEST(ReducedAbnormalFlowTest, PreservesAbnormalConstraints) {
 }
 
 TEST(ReducedAbnormalFlowTest, RequiresTwoLegs) {
-  EXPECT_THROW(ReducedAbnormalFlow(core::SwimmerModel{4}), std::invalid_argument);
+  EXPECT_THROW(ReducedAbnormalFlow(core::DefaultModel(4)), std::invalid_argument);
 }
 
 }  // namespace

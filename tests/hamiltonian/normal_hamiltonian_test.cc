@@ -24,7 +24,7 @@ Eigen::VectorXd RandomZ(std::mt19937& rng, int legs) {
 template <int Legs>
 void CompareWithBruteForceAD(int trials) {
   constexpr int kDim = 2 * (3 + Legs);
-  const core::SwimmerModel model{Legs};
+  const core::SwimmerModel model = core::DefaultModel(Legs);
   const NormalHamiltonian h(model);
   const auto value = [&](const auto* z) { return NormalHamiltonianValue(model, z); };
   std::mt19937 rng(100 + Legs);

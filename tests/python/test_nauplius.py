@@ -368,7 +368,8 @@ def test_plot_draws_one_panel_into_an_axes_and_keys_only_what_it_draws(row_a):
 
 @pytest.mark.parametrize("script,args,after", [("elastica.py", [], []),
                                                ("energy_map.py", ["3"], ["0.3"]),
-                                               ("phi_sweep.py", ["4"], [])])
+                                               ("phi_sweep.py", ["4"], []),
+                                               ("devine_phases.py", ["6"], ["100"])])
 def test_examples_run(script, args, after, tmp_path):
     if not EXAMPLES:
         pytest.skip("NAUPLIUS_PYTHON_EXAMPLES not set")
@@ -627,3 +628,84 @@ def test_errors_name_the_keyword_argument_not_the_flag(call, keyword):
     with pytest.raises(ValueError) as error:
         call()
     assert keyword in str(error.value) and "--" not in str(error.value), str(error.value)
+
+
+def _body_velocity_numpy(phi, theta, u, m33):
+    # docs/model.md (2.1), (2.2) written again from the text: M(α) d(x, y, φ)/dt = Σ u_i K_i.
+    alpha = theta + phi
+    s, c = np.sin(alpha), np.cos(alpha)
+    m = np.array([[np.sum(1 + s * s), -np.sum(s * c), -np.sum(s)],
+                  [-np.sum(s * c), np.sum(1 + c * c), np.sum(c)],
+                  [-np.sum(s), np.sum(c), m33]])
+    k = np.stack([s, -c, np.full_like(s, -2.0 / 3.0)])
+    return np.linalg.solve(m, k @ u)
+
+
+def _simulate_numpy(times, angles, m33, steps_per_piece=40):
+    # Classical RK4 on each linear piece (u constant there), θ exact.
+    pose = np.zeros(3)
+    for j in range(len(times) - 1):
+        h_piece = times[j + 1] - times[j]
+        u = (angles[j + 1] - angles[j]) / h_piece
+        h = h_piece / steps_per_piece
+        for step in range(steps_per_piece):
+            t0 = step * h
+
+            def f(tau, q):
+                return _body_velocity_numpy(q[2], angles[j] + u * tau, u, m33)
+
+            k1 = f(t0, pose)
+            k2 = f(t0 + h / 2, pose + h / 2 * k1)
+            k3 = f(t0 + h / 2, pose + h / 2 * k2)
+            k4 = f(t0 + h, pose + h * k3)
+            pose = pose + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return pose
+
+
+@pytest.mark.parametrize("legs,m33", [(3, "paper"), (4, "derived"), (6, 3.5), (5, "default")])
+def test_simulate_n_legs_matches_an_independent_integration(legs, m33):
+    t = np.linspace(0.0, 2 * np.pi, 41)
+    phases = 2 * np.pi * np.arange(legs) / legs
+    angles = 0.6 * np.cos(t[:, None] + phases) + np.linspace(0.5, 2.5, legs)
+    r = nauplius.simulate(angles, t=t, rotational_resistance=m33, rtol=1e-12, atol=1e-14)
+    value = {"paper": 2.0, "derived": 2.0 * legs / 3.0, "default": 2.0 * legs / 3.0}.get(m33, m33)
+    assert r["legs"] == legs and r["rotational_resistance"] == value
+    pose = _simulate_numpy(t, angles, value)
+    assert np.allclose(r["qT"][:3], pose, rtol=0, atol=1e-9), (r["qT"][:3], pose)
+    assert np.allclose(r["qT"][3:], angles[-1], atol=1e-12)
+    u = np.diff(angles, axis=0) / np.diff(t)[:, None]
+    assert r["energy"] == pytest.approx(np.sum(u ** 2 * np.diff(t)[:, None]), rel=1e-12)
+    assert r["trajectory"].shape[1] == 1 + 3 + 2 * legs
+
+
+def test_simulate_one_leg_periodic_stroke_has_no_net_motion():
+    # One leg: M⁻¹K = (4/9 sin α, −4/9 cos α, −1/9) (docs/model.md (2.4)) — d(x, y, φ) is an
+    # exact differential of α, so a closed stroke returns the body to where it started.
+    t = np.linspace(0.0, 2 * np.pi, 201)
+    r = nauplius.simulate(1.0 + 0.7 * np.sin(t) + 0.3 * np.sin(2 * t), t=t)
+    assert r["legs"] == 1
+    assert abs(r["net_rotation"]) < 1e-9 and np.abs(r["net_displacement"]).max() < 1e-9
+
+
+def test_simulate_reads_n_leg_files_and_refuses_bad_ones(tmp_path):
+    good = tmp_path / "three.csv"
+    good.write_text("t,theta1,theta2,theta3,note\n0,0.5,1,1.5,1\n1,0.7,1.2,1.1,2\n")
+    r = nauplius.simulate(good)
+    assert r["legs"] == 3 and r["qT"][3:] == [0.7, 1.2, 1.1]
+    cli = cli_json("simulate", "--legs", str(good))[0]
+    assert cli["qT"] == r["qT"]
+    for text, message in (("t,theta2\n0,1\n1,2\n", "theta1"),
+                          ("t," + ",".join(f"theta{i}" for i in range(1, 8)) + "\n" +
+                           "0" + ",1" * 7 + "\n1" + ",2" * 7 + "\n", "at most 6 legs")):
+        bad = tmp_path / "bad.csv"
+        bad.write_text(text)
+        with pytest.raises(ValueError, match=message):
+            nauplius.simulate(bad)
+    with pytest.raises(ValueError, match="rotational_resistance"):
+        nauplius.simulate("triangle", rotational_resistance=-1)
+    # The paper's M33 = 2 with four or more legs: M(α) singular where the legs align.
+    t = np.array([0.0, 1.0])
+    with pytest.raises(ValueError, match="singular for 4 legs"):
+        nauplius.simulate(np.ones((2, 4)), t=t, rotational_resistance="paper")
+    with pytest.raises(ValueError, match="t: the breakpoint times"):
+        nauplius.simulate(np.zeros((3, 2)))

@@ -27,7 +27,7 @@ __license__ = "BSD-3-Clause"  # LICENSE at the repository's root
 from . import abnormal  # noqa: F401  (nauplius.abnormal.verify)
 from ._plot import figure_spec, plot, plot_sweep  # noqa: F401
 
-__all__ = ["shoot", "load", "analyze", "sweep", "atlas", "flow", "brackets", "abnormal", "plot",
+__all__ = ["shoot", "load", "analyze", "sweep", "atlas", "flow", "simulate", "brackets", "abnormal", "plot",
            "plot_sweep", "figure_spec", "Extremal", "SweepResult", "AtlasResult", "bc_text"]
 
 import os as _os
@@ -496,6 +496,58 @@ def flow(q0, p0, T=2 * _math.pi, sensitivities=False, samples=200,
     samples = _count(samples, "samples", 1, 10_000_000)
     return _nauplius.flow(_np.asarray(q0, dtype=float), _np.asarray(p0, dtype=float),
                           float(T), bool(sensitivities), samples, rtol, atol, method)
+
+
+def simulate(legs, t=None, q0=(0.0, 0.0, 0.0), samples=50, rotational_resistance="default",
+             rtol=_nauplius.default_flow_rtol, atol=_nauplius.default_flow_atol):
+    """Swimming with prescribed, piecewise-linear leg angles, as `nauplius simulate`, for 1 to
+    6 legs. `legs`: "triangle" (the paper's stroke), a CSV file (columns t, theta1 ... thetaN)
+    or an array of shape (m, N): the N leg angles at the m breakpoint times `t`. q0: the
+    body's (x, y, phi) at the start. rotational_resistance: M33 of the model, "default"
+    ("paper" for N <= 3, "derived" for N >= 4), "paper" (2), "derived" (2N/3, docs/model.md
+    §10) or a number > N/2. Returns a dict: legs, rotational_resistance, qT, energy,
+    net_rotation, net_displacement, T, steps, and with samples > 0 per linear piece "columns"
+    and "trajectory" (an array of rows t, x, y, phi, theta1..N, u1..N). An integration that
+    fails raises RuntimeError with its reason."""
+    file = example = ""
+    times = _np.zeros(0)
+    angles = _np.zeros((0, 0))
+    if isinstance(legs, str) and legs == "triangle":
+        example = legs
+    elif isinstance(legs, (str, _os.PathLike)):
+        file = _os.fspath(legs)
+    else:
+        try:
+            angles = _np.asarray(legs, dtype=float)
+        except (TypeError, ValueError):
+            raise ValueError(f"legs: expected \"triangle\", a CSV file or an (m, N) array of "
+                             f"angles, got {type(legs).__name__}") from None
+        if angles.ndim == 1:
+            angles = angles[:, None]
+        if angles.ndim != 2:
+            raise ValueError(f"legs: expected an (m, N) array of angles, got shape {angles.shape}")
+        if t is None:
+            raise ValueError("t: the breakpoint times of the leg angles are required")
+        try:
+            times = _np.asarray(t, dtype=float).ravel()
+        except (TypeError, ValueError):
+            raise ValueError(f"t: expected numbers, got {type(t).__name__}") from None
+    if t is not None and (file or example):
+        raise ValueError("t: only with an array of leg angles")
+    if not isinstance(rotational_resistance, str):
+        rotational_resistance = _value_text(rotational_resistance, "rotational_resistance")
+    try:
+        pose = _np.asarray(q0, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise ValueError(f"q0: expected (x, y, phi), got {q0!r}") from None
+    result = _json.loads(_nauplius.simulate(
+        file, example, times, angles, pose, _count(samples, "samples", 0, 100000),
+        rotational_resistance, _real(rtol, "rtol"), _real(atol, "atol")))
+    if result["status"] != "ok":
+        raise RuntimeError(result["reason"])
+    if "trajectory" in result:
+        result["trajectory"] = _np.asarray(result["trajectory"], dtype=float)
+    return result
 
 
 def brackets(state):
