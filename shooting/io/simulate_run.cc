@@ -23,8 +23,8 @@ int LegColumnCount(const CsvTable& table, const std::string& where) {
                            std::to_string(core::kMaxLegs) + " legs)");
   }
   if (legs > core::kMaxLegs) {
-    throw core::InputError(
-        fmt::format("{}: at most {} legs (theta1..theta{})", where, core::kMaxLegs, core::kMaxLegs));
+    throw core::InputError(fmt::format("{}: at most {} legs (theta1..theta{})", where,
+                                       core::kMaxLegs, core::kMaxLegs));
   }
   // A leg column after a gap (theta1, theta3) is a mistake, not a leg to leave out.
   for (const std::string& name : table.header) {
@@ -89,14 +89,14 @@ nlohmann::json SimulateJson(const core::SwimmerModel& model, const hamiltonian::
                             int samples_per_piece) {
   std::vector<std::vector<double>> rows;
   const int n = model.legs;
-  const hamiltonian::StrokeResult result = hamiltonian::SimulateStroke(
-      model, path, pose0, integrator, samples_per_piece,
-      [&](double t, const double* q, const double* u) {
-        std::vector<double> row = {t};
-        row.insert(row.end(), q, q + 3 + n);
-        row.insert(row.end(), u, u + n);
-        rows.push_back(std::move(row));
-      });
+  const hamiltonian::StrokeResult result =
+      hamiltonian::SimulateStroke(model, path, pose0, integrator, samples_per_piece,
+                                  [&](double t, const double* q, const double* u) {
+                                    std::vector<double> row = {t};
+                                    row.insert(row.end(), q, q + 3 + n);
+                                    row.insert(row.end(), u, u + n);
+                                    rows.push_back(std::move(row));
+                                  });
   nlohmann::json doc;
   doc["legs"] = n;
   doc["rotational_resistance"] = model.rotational_resistance;
