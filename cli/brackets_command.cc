@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "nauplius/cli/command_support.h"
+#include "nauplius/core/errors.h"
 #include "nauplius/core/growth_vector.h"
 #include "nauplius/core/lie_brackets.h"
 #include "nauplius/shooting/problem/value_expression.h"
@@ -18,7 +19,50 @@ namespace {
 struct BracketsOptions {
   OutputOptions output;
   std::string at;
+  int legs = 0;  // 0: from the number of values in --at
 };
+
+std::string Dims(const std::vector<int>& dims) {
+  std::string text;
+  for (std::size_t i = 0; i < dims.size(); ++i) text += (i ? "," : "") + std::to_string(dims[i]);
+  return text;
+}
+
+// n ≠ 2 legs: the control fields F_i = (M⁻¹K_i, e_i) and the small growth vector of their
+// span (docs/model.md §4, §10); F1..F10 and the singular sets S1, S2 are two-leg notions.
+int RunManyLegBrackets(const BracketsOptions& options, const std::vector<double>& at) {
+  const core::SwimmerModel model = core::DefaultModel(static_cast<int>(at.size()) - 1);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.state_dim());
+  for (std::size_t k = 0; k < at.size(); ++k) q[Eigen::Index(2 + k)] = at[k];
+  const Eigen::MatrixXd fields = core::ControlFields(model, q);
+  const core::GrowthVector growth = core::SmallGrowthVector(model, q);
+  if (!options.output.text()) {
+    nlohmann::json doc;
+    doc["legs"] = model.legs;
+    doc["rotational_resistance"] = model.rotational_resistance;
+    doc["state"] = JsonArray(q);
+    for (int i = 0; i < model.legs; ++i)
+      doc["control_fields"].push_back(JsonArray(Eigen::VectorXd(fields.col(i))));
+    doc["growth_vector"] = growth.dims;
+    doc["full_rank"] = growth.full_rank;
+    doc["rank_tolerance"] = core::kRankTolerance;
+    doc["rank_margins"] = {{"smallest_kept", growth.smallest_kept},
+                           {"largest_dropped", growth.largest_dropped}};
+    EmitJson(options.output, doc);
+    return kExitSuccess;
+  }
+  std::cout << fmt::format("{} legs (M33 = {:g}), state (x, y, phi, theta1..theta{}) = (0, 0",
+                           model.legs, model.rotational_resistance, model.legs);
+  for (double v : at) std::cout << fmt::format(", {:.15g}", v);
+  std::cout << ")\n";
+  for (int i = 0; i < model.legs; ++i) {
+    std::cout << fmt::format("  F{} (x, y, phi) = ({:.15e}, {:.15e}, {:.15e})\n", i + 1,
+                             fields(0, i), fields(1, i), fields(2, i));
+  }
+  std::cout << fmt::format("small growth vector ({}){}\n", Dims(growth.dims),
+                           growth.full_rank ? "   bracket-generating" : "   not full rank");
+  return kExitSuccess;
+}
 
 // Tolerance in ψ for the paper's angle description, only used to cross-check the rank-based
 // set (the two agree away from a ~1e-8 neighbourhood of S1 ∪ S2, see kRankTolerance).
@@ -26,8 +70,23 @@ constexpr double kAngleSetTolerance = 1e-8;
 
 int RunBrackets(const BracketsOptions& options) {
   options.output.Validate();
-  const std::vector<double> at =
-      shooting::ParseNumberList(options.at, "--at", 3, "phi,theta1,theta2");
+  const std::vector<double> any =
+      shooting::ParseNumberList(options.at, "--at", -1, "phi,theta1,...");
+  if (options.legs == 0 && (any.size() < 2 || any.size() > core::kMaxLegs + 1)) {
+    throw core::InputError(
+        fmt::format("--at expects phi and 1 to {} leg angles (phi,theta1,...), got {} values",
+                    core::kMaxLegs, any.size()));
+  }
+  const int legs = options.legs != 0 ? options.legs : static_cast<int>(any.size()) - 1;
+  if (legs < 1 || legs > core::kMaxLegs) {
+    throw core::InputError(fmt::format("--legs must be 1 to {}, got {}", core::kMaxLegs, legs));
+  }
+  if (static_cast<int>(any.size()) != legs + 1) {
+    throw core::InputError(fmt::format("--at: expected {} values (phi,theta1..theta{}), got {}",
+                                       legs + 1, legs, any.size()));
+  }
+  if (legs != 2) return RunManyLegBrackets(options, any);
+  const std::vector<double>& at = any;
   const core::SwimmerModel model;
   Eigen::VectorXd q(5);
   q << 0.0, 0.0, at[0], at[1], at[2];
@@ -72,12 +131,9 @@ int RunBrackets(const BracketsOptions& options) {
   }
   std::cout << fmt::format("\ndet[F1..F5]                              = {:.15e}\n", det);
   std::cout << fmt::format("sin^4(psi/2)(25 cos 2psi + 120 cos psi + 79) = {:.15e}\n", factor);
-  std::string dims;
-  for (std::size_t i = 0; i < growth.dims.size(); ++i) {
-    dims += (i ? "," : "") + std::to_string(growth.dims[i]);
-  }
-  std::cout << fmt::format("small growth vector ({})   set: {}   (paper's angle test: {})\n", dims,
-                           core::SingularSetName(set), core::SingularSetName(set_by_angle));
+  std::cout << fmt::format("small growth vector ({})   set: {}   (paper's angle test: {})\n",
+                           Dims(growth.dims), core::SingularSetName(set),
+                           core::SingularSetName(set_by_angle));
   return kExitSuccess;
 }
 
@@ -89,9 +145,14 @@ void RegisterBracketsCommand(CLI::App& app, int& exit_status) {
       "brackets", "Control fields F1..F10, det[F1..F5], growth vector and singular set");
   command
       ->add_option("--at", options->at,
-                   "State PHI,THETA1,THETA2 (x = y = 0); numbers or expressions with pi")
+                   "State PHI,THETA1,...,THETAN (x = y = 0); numbers or expressions with pi")
       ->required()
       ->type_name("PHI,THETA1,THETA2");
+  command
+      ->add_option("--legs", options->legs,
+                   "Number of legs N = 1..6 (default: from --at; N != 2 gives the control fields "
+                   "and the growth vector)")
+      ->type_name("N");
   AddOutputOptions(*command, options->output);
   command->callback([options, &exit_status] { exit_status = RunBrackets(*options); });
 }

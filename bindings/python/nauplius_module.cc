@@ -512,6 +512,26 @@ py::dict Brackets(double phi, double theta1, double theta2) {
   return out;
 }
 
+// n ≠ 2 legs at (x, y) = 0 and (φ, θ1..θn) = values: the control fields and the growth vector.
+py::dict ManyLegBrackets(const Eigen::VectorXd& values) {
+  if (values.size() < 2 || values.size() > core::kMaxLegs + 1) {
+    throw core::InputError("brackets: state must be (phi, theta1, ..., thetaN), N = 1 to " +
+                           std::to_string(core::kMaxLegs));
+  }
+  const core::SwimmerModel model = core::DefaultModel(static_cast<int>(values.size()) - 1);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(model.state_dim());
+  q.tail(values.size()) = values;
+  const core::GrowthVector growth = core::SmallGrowthVector(model, q);
+  py::dict out;
+  out["legs"] = model.legs;
+  out["rotational_resistance"] = model.rotational_resistance;
+  out["state"] = q;
+  out["control_fields"] = Eigen::MatrixXd(core::ControlFields(model, q));
+  out["growth_vector"] = growth.dims;
+  out["full_rank"] = growth.full_rank;
+  return out;
+}
+
 std::string AbnormalVerify() {
   const abnormal::AbnormalReport report = RunInterruptible(
       0.0, [](const core::StopToken&) { return abnormal::VerifyAbnormalClaims(); });
@@ -578,6 +598,7 @@ PYBIND11_MODULE(_nauplius, m) {
   m.def("simulate", &Simulate, py::arg("file"), py::arg("example"), py::arg("times"),
         py::arg("angles"), py::arg("q0"), py::arg("samples"), py::arg("rotational_resistance"),
         py::arg("rtol"), py::arg("atol"));
+  m.def("many_leg_brackets", &ManyLegBrackets, py::arg("state"));
   m.def("brackets", &Brackets, py::arg("phi"), py::arg("theta1"), py::arg("theta2"));
   // The CLI's reader of input files (regular files of bounded size; docs/guarantees.md), as
   // bytes: a FIFO, /dev/zero or a missing file is a ValueError, never a hang.

@@ -48,6 +48,19 @@ TEST(BracketsCliTest, TextOutputAndJsonFile) {
   EXPECT_NE(text.out.find("small growth vector (2,3,5)"), std::string::npos) << text.out;
 }
 
+// N ≠ 2 legs (docs/model.md §10): the fields and growth vector; the values against finite
+// differences are in tests/python (test_brackets_of_n_legs_against_finite_differences).
+TEST(BracketsCliTest, ManyLegStatesGiveTheirGrowthVector) {
+  const CommandResult r = RunNauplius("brackets --at 0.3,0.7,2.1,4.4,5.0 --json -");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto doc = nlohmann::json::parse(r.out);
+  EXPECT_EQ(doc["legs"], 4);
+  EXPECT_EQ(doc["rotational_resistance"], 8.0 / 3.0);
+  EXPECT_EQ(doc["control_fields"].size(), 4u);
+  EXPECT_EQ(doc["growth_vector"], nlohmann::json({4, 7}));
+  EXPECT_TRUE(doc["full_rank"].get<bool>());
+}
+
 struct BadInput {
   const char* arguments;
   const char* message;
@@ -64,8 +77,10 @@ TEST_P(BracketsBadInputTest, ExitsTwoWithOneLineMessage) {
 
 INSTANTIATE_TEST_SUITE_P(
     Cases, BracketsBadInputTest,
-    ::testing::Values(BadInput{"brackets --at 0,1", "expects 3 comma-separated numbers"},
-                      BadInput{"brackets --at 0,1,2,3", "got 4"},
+    ::testing::Values(BadInput{"brackets --at 0", "expects phi and 1 to 6 leg angles"},
+                      BadInput{"brackets --at 0,1,2,3,4,5,6,7", "got 8 values"},
+                      BadInput{"brackets --legs 3 --at 0,1", "expected 4 values"},
+                      BadInput{"brackets --legs 7 --at 0,1,2", "--legs must be 1 to 6, got 7"},
                       BadInput{"brackets --at 0,abc,2", "'abc' is not a number"},
                       BadInput{"brackets --at 0,nan,2", "'nan' is not a number"},
                       BadInput{"brackets --at 0,1/0,2", "division by zero"},

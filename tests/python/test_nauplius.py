@@ -709,3 +709,46 @@ def test_simulate_reads_n_leg_files_and_refuses_bad_ones(tmp_path):
         nauplius.simulate(np.ones((2, 4)), t=t, rotational_resistance="paper")
     with pytest.raises(ValueError, match="t: the breakpoint times"):
         nauplius.simulate(np.zeros((3, 2)))
+
+
+def _fields_numpy(q, legs, m33):
+    # F_i = (M⁻¹K_i, e_i) from docs/model.md (2.1)–(2.3), written again here.
+    alpha = q[3:] + q[2]
+    s, c = np.sin(alpha), np.cos(alpha)
+    m = np.array([[np.sum(1 + s * s), -np.sum(s * c), -np.sum(s)],
+                  [-np.sum(s * c), np.sum(1 + c * c), np.sum(c)],
+                  [-np.sum(s), np.sum(c), m33]])
+    k = np.stack([s, -c, np.full(legs, -2.0 / 3.0)])
+    return np.vstack([np.linalg.solve(m, k), np.eye(legs)])
+
+
+@pytest.mark.parametrize("legs", [1, 3, 4, 6])
+def test_brackets_of_n_legs_against_finite_differences(legs):
+    rng = np.random.default_rng(legs)
+    angles = rng.uniform(0, 2 * np.pi, legs + 1)
+    b = nauplius.brackets(angles)
+    q = np.concatenate([[0.0, 0.0], angles])
+    m33 = 2.0 if legs <= 3 else 2.0 * legs / 3.0
+    assert b["legs"] == legs and b["rotational_resistance"] == m33
+    fields = _fields_numpy(q, legs, m33)
+    assert np.allclose(b["control_fields"], fields, atol=1e-14)
+    # First brackets [F_i, F_j] = DF_j F_i − DF_i F_j by central differences (error ~1e-11).
+    h = 1e-6
+    jac = np.stack([(_fields_numpy(q + h * e, legs, m33) - _fields_numpy(q - h * e, legs, m33))
+                    / (2 * h) for e in np.eye(3 + legs)], axis=-1)
+    pairs = [(i, j) for i in range(legs) for j in range(i + 1, legs)]
+    brackets = [jac[:, j, :] @ fields[:, i] - jac[:, i, :] @ fields[:, j] for i, j in pairs]
+    level2 = np.column_stack([fields] + brackets)
+    sv = np.linalg.svd(level2, compute_uv=False)
+    rank2 = int(np.sum(sv > 1e-6 * sv[0]))
+    assert b["growth_vector"][0] == legs
+    if legs > 1:
+        assert b["growth_vector"][1] == rank2
+    assert b["full_rank"] == (legs >= 2)
+    if legs == 3:
+        # With M33 = 2 (resistive-force theory's 2n/3 at n = 3) the three brackets are one
+        # vector up to sign: [F1, F2] = −[F1, F3] = [F2, F3], so D² has dimension 4, not 6.
+        assert rank2 == 4 and b["growth_vector"] == [3, 4, 6]
+        assert np.allclose(brackets[0], -brackets[1], atol=1e-8)
+        assert np.allclose(brackets[0], brackets[2], atol=1e-8)
+

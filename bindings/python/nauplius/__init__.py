@@ -551,11 +551,16 @@ def simulate(legs, t=None, q0=(0.0, 0.0, 0.0), samples=50, rotational_resistance
 
 
 def brackets(state):
-    """F1..F10, det[F1..F5], the small growth vector and the singular set at
-    state = (phi, theta1, theta2) (x = y = 0), as `nauplius brackets`."""
-    values = [float(v) for v in state]
+    """At state = (phi, theta1, theta2) (x = y = 0), as `nauplius brackets`: F1..F10,
+    det[F1..F5], the small growth vector and the singular set. With N != 2 legs, state =
+    (phi, theta1, ..., thetaN): the control fields (columns of "control_fields", (3+N, N)),
+    the small growth vector and whether it reaches full rank (docs/model.md §10)."""
+    try:
+        values = [float(v) for v in state]
+    except (TypeError, ValueError):
+        raise ValueError(f"brackets: state must be numbers (phi, theta1, ...), got {state!r}") from None
     if not all(_math.isfinite(v) for v in values):
         raise ValueError(f"brackets: state values must be finite, got {values!r}")
     if len(values) != 3:
-        raise ValueError("brackets: state must be (phi, theta1, theta2)")
+        return _nauplius.many_leg_brackets(_np.asarray(values, dtype=float))
     return _nauplius.brackets(*values)
