@@ -15,6 +15,7 @@ foreach(name
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/CornerStroke
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/PerimeterStroke
     Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/OpenLegs
+    Families/BoxFamilyTest.AtOrBelowTheInteriorPointTranscription/OpenEndOnAFace
     GlobalSearchSymmetryTest.RotatedAndMirroredTargetsGiveTheSameEnergy
     GlobalSearchFarTargetTest.FourTimesTheElasticaDistanceConvergesWithDefaults
     SecondOrderTest.FixedEndpointVerdictChangesAtTheConjugateTime

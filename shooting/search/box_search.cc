@@ -123,15 +123,18 @@ class BoxSearch {
   }
 
   // The distinct screening solutions within refine_window of the lowest (at most max_refined)
-  // refined to twice the grid; then those within the energy window of the lowest refined one,
-  // lowest first, while they can still lead below the lowest verified extremal, shot (B9).
+  // refined to twice the grid (or kept as they are where that does not converge); then those within
+  // the energy window of the lowest refined one, lowest first, while they can still lead below the
+  // lowest verified extremal, shot (B9).
   void ShootDistinct() {
     std::vector<std::pair<std::string, DirectSolution>> refined;
     for (const auto* screened :
          Distinct(screened_, settings_.refine_window, settings_.max_refined)) {
       if (Stopped()) return;
       DirectSolution finer = Refined(screened->second);
-      if (finer.converged) refined.emplace_back(screened->first, std::move(finer));
+      // A refinement that stops short (an iteration limit) leaves the screening solution,
+      // still a guess for the shooting: dropping it can leave the box stage with nothing.
+      refined.emplace_back(screened->first, finer.converged ? std::move(finer) : screened->second);
     }
     int shot = 0;
     for (const auto* candidate : Distinct(refined, request_.energy_window, settings_.max_shot)) {

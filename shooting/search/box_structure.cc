@@ -162,6 +162,11 @@ std::optional<ArcStructure> Repaired(const ArcStructure& structure, const Extrem
   return WithoutArc(structure, shortest, horizon, segments);
 }
 
+bool LeavesTheBox(const Extremal& e) {
+  return std::any_of(e.verification.unmet.begin(), e.verification.unmet.end(),
+                     [](const Unmet& u) { return u.kind == UnmetKind::kBox; });
+}
+
 // Solved to its target, or stalled close to it, and failing only tolerances that shorter
 // segments fix (with a stall, also a box violation of the stall's size).
 bool WorthRefining(const Extremal& e) {
@@ -290,6 +295,56 @@ void AddEndFaceChanges(const ShootingProblem& problem, const Extremal& e, int se
   (void)segments;
 }
 
+// The direct path's closest approach to a face among its nodes not resting on one (within
+// kNearFace), on an interior arc of `structure`: a boundary arc over ±1 % of T there, or an
+// end face at t = 0 or T. A constrained optimum that touches a face between the direct nodes,
+// or ends just short of the face flag's tolerance, reads as one interior arc whose extremal
+// then leaves the box. nullopt when no node comes that close.
+std::optional<ArcStructure> WithArcAtClosestApproach(const ShootingProblem& problem,
+                                                     const DirectSolution& direct,
+                                                     const ArcStructure& structure, int segments,
+                                                     std::string& what) {
+  const double horizon = problem.horizon, half_width = 0.01 * horizon;
+  double closest = kNearFace;
+  std::optional<ArcStructure> out;
+  for (const Face& face : BoxFaces()) {
+    for (Eigen::Index k = 0; k < direct.q.cols(); ++k) {
+      if (direct.on_face(face.leg, k) != 0) continue;
+      const double h = face.inward() * (direct.q(3 + face.leg, k) - face.bound());
+      if (!(h < closest)) continue;
+      const double t = direct.times[k];
+      const int a = ArcAt(structure, t, horizon);
+      if (structure.arcs[a].kind != ArcKind::kInterior) continue;
+      ArcStructure added = structure;
+      const bool end_node = k == 0 || k + 1 == direct.q.cols();
+      if (end_node) {
+        // At an end the leg rests on the face at that instant only: an end face, when the
+        // BC leaves that end value free.
+        const bool at_end = k != 0;
+        const int c = 3 + face.leg;
+        if (at_end ? problem.bc.fixed_at_end(c) : problem.bc.fixed_at_start(c)) continue;
+        added.end_faces.push_back({at_end, face});
+      } else {
+        const double from = std::max(structure.arc_start(a, horizon), t - half_width);
+        const double to = std::min(structure.arc_end(a, horizon), t + half_width);
+        if (!(to - from > 1e-3 * horizon)) continue;
+        added = WithBoundaryArc(structure, a, face, from, to, horizon, segments);
+      }
+      try {
+        added.Validate(horizon);
+      } catch (const core::InputError&) {
+        continue;
+      }
+      closest = h;
+      out = std::move(added);
+      what = fmt::format("{} added at t = {:.4g} (direct path within {:.2g})",
+                         end_node ? face.name() + " at the end" : "boundary arc on " + face.name(),
+                         t, h);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<NeighbourStructure> NeighbouringStructures(const ShootingProblem& problem,
@@ -344,6 +399,7 @@ BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolutio
   BoxExtremal out;
   ArcStructure structure = ArcStructureFromDirect(problem, direct, segments);
   int repairs = 0;
+  bool touch_tried = false;  // WithArcAtClosestApproach, once
   for (int attempt = 0; attempt <= 2 * kMaxBoxRepairs; ++attempt) {
     double fit = 0.0;
     const Nodes guess = EstimateShootingNodes(problem, structure, direct, &fit);
@@ -372,6 +428,10 @@ BoxExtremal SolveBoxExtremal(const ShootingProblem& problem, const DirectSolutio
       what = fmt::format("refined to {} segments", next->total_segments());
     } else if (repairs++ < std::min(max_repairs, kMaxBoxRepairs)) {
       next = Repaired(structure, out.extremal, problem.horizon, segments, what);
+      if (!next && !touch_tried && LeavesTheBox(out.extremal)) {
+        touch_tried = true;
+        next = WithArcAtClosestApproach(problem, direct, structure, segments, what);
+      }
     }
     if (!next) return out;
     out.attempts.back().outcome += "; " + what;

@@ -425,7 +425,8 @@ class BoxFamilyTest : public ::testing::TestWithParam<BoxFamily> {};
 TEST_P(BoxFamilyTest, AtOrBelowTheInteriorPointTranscription) {
   // Other BC families whose unconstrained optimum leaves the box (φ fixed at both ends with a
   // displacement; fixed leg angles; a stroke that hugs the corner (π, π); a stroke whose legs
-  // run along all four faces with rounded corners; open legs): the cold
+  // run along all four faces with rounded corners; open legs; open legs whose end value rests
+  // on a face): the cold
   // start converges to a verified multi-arc extremal with the right multiplier signs, at or
   // below the interior-point transcription from two loop starts at N = 100, 200 and 400
   // (feasible strokes inside the box, up to the RK4 pose error), and at or below each chain's
@@ -475,7 +476,9 @@ INSTANTIATE_TEST_SUITE_P(
                       BoxFamily{"PerimeterStroke", "x(T)=0.6, y(T)=0.05, phi(T)=phi(0), stroke"},
                       BoxFamily{"OpenLegs",
                                 "x(T)=0.2, y(T)=0, phi(0)=0, phi(T)=0, theta1(0)=1, "
-                                "theta2(0)=5, theta1(T)=2, theta2(T)=4"}),
+                                "theta2(0)=5, theta1(T)=2, theta2(T)=4"},
+                      // θ1(T) ends on the face θ1 = π, just off the direct path's face flag.
+                      BoxFamily{"OpenEndOnAFace", "x(T)=0.08, y(T)=0.02, phi(0)=0, phi(T)=-1.6"}),
     [](const ::testing::TestParamInfo<BoxFamily>& info) { return info.param.name; });
 
 }  // namespace
