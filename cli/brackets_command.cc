@@ -22,6 +22,14 @@ struct BracketsOptions {
   int legs = 0;  // 0: from the number of values in --at
 };
 
+// The growth vector's entries of both JSON documents.
+void AddGrowthJson(const core::GrowthVector& growth, nlohmann::json& doc) {
+  doc["growth_vector"] = growth.dims;
+  doc["rank_tolerance"] = core::kRankTolerance;
+  doc["rank_margins"] = {{"smallest_kept", growth.smallest_kept},
+                         {"largest_dropped", growth.largest_dropped}};
+}
+
 std::string Dims(const std::vector<int>& dims) {
   std::string text;
   for (std::size_t i = 0; i < dims.size(); ++i) text += (i ? "," : "") + std::to_string(dims[i]);
@@ -43,11 +51,8 @@ int RunManyLegBrackets(const BracketsOptions& options, const std::vector<double>
     doc["state"] = JsonArray(q);
     for (int i = 0; i < model.legs; ++i)
       doc["control_fields"].push_back(JsonArray(Eigen::VectorXd(fields.col(i))));
-    doc["growth_vector"] = growth.dims;
+    AddGrowthJson(growth, doc);
     doc["full_rank"] = growth.full_rank;
-    doc["rank_tolerance"] = core::kRankTolerance;
-    doc["rank_margins"] = {{"smallest_kept", growth.smallest_kept},
-                           {"largest_dropped", growth.largest_dropped}};
     EmitJson(options.output, doc);
     return kExitSuccess;
   }
@@ -105,16 +110,13 @@ int RunBrackets(const BracketsOptions& options) {
     for (int k = 0; k < 10; ++k) f[core::PaperFieldName(k)] = JsonArray(fields.col(k));
     doc["fields"] = f;
     doc["det"] = det;
-    doc["growth_vector"] = growth.dims;
     doc["set"] = core::SingularSetName(set);
     doc["convention"] = core::kBracketConvention;
     doc["psi"] = psi;
     doc["set_by_angle"] = core::SingularSetName(set_by_angle);
     doc["det_paper_factor"] = factor;
     doc["det_over_paper_factor"] = factor != 0.0 ? nlohmann::json(det / factor) : nlohmann::json();
-    doc["rank_tolerance"] = core::kRankTolerance;
-    doc["rank_margins"] = {{"smallest_kept", growth.smallest_kept},
-                           {"largest_dropped", growth.largest_dropped}};
+    AddGrowthJson(growth, doc);
     EmitJson(options.output, doc);
     return kExitSuccess;
   }

@@ -72,26 +72,18 @@ int RunSimulate(const SimulateOptions& options) {
     throw core::InputError(fmt::format("--samples must be between 1 and {}", kMaxSamplesPerPiece));
   }
   const hamiltonian::LegPath path = LoadLegPath(options);
-  core::SwimmerModel model;
-  model.legs = static_cast<int>(path.angles.cols());
-  model.rotational_resistance =
-      shooting::RotationalResistanceNamed(options.rotational_resistance, model.legs);
-  core::ValidateModel(model);
-  nlohmann::json doc =
-      shooting::SimulateJson(model, path, Eigen::Vector3d(pose[0], pose[1], pose[2]),
-                             options.integration.ToIntegrator(), options.csv ? options.samples : 0);
+  const core::SwimmerModel model = shooting::StrokeModel(path, options.rotational_resistance);
+  const shooting::StrokeRun run =
+      shooting::SimulateRun(model, path, Eigen::Vector3d(pose[0], pose[1], pose[2]),
+                            options.integration.ToIntegrator(), options.csv ? options.samples : 0);
+  const nlohmann::json& doc = run.summary;
   if (doc["status"] != "ok") {
     if (Interrupted()) return kExitInterrupted;
     if (!options.output.text()) EmitJson(options.output, doc);
     std::cerr << "nauplius: " << doc["reason"].get<std::string>() << '\n';
     return kExitNotConverged;
   }
-  if (options.csv) {
-    shooting::WriteCsv(*options.csv, doc["columns"].get<std::vector<std::string>>(),
-                       doc["trajectory"].get<std::vector<std::vector<double>>>());
-    doc.erase("columns");
-    doc.erase("trajectory");
-  }
+  if (options.csv) shooting::WriteCsv(*options.csv, run.columns, run.rows);
   if (!options.output.text()) {
     EmitJson(options.output, doc);
     return kExitSuccess;

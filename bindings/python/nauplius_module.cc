@@ -420,11 +420,12 @@ std::string Atlas(const std::string& bc, const std::string& grid,
 }
 
 // Prescribed leg angles (shooting/io/simulate_run.h): a CSV file, a built-in example or
-// breakpoint times with one column of angles per leg; the run's JSON.
-std::string Simulate(const std::string& file, const std::string& example,
-                     const Eigen::VectorXd& times, const Eigen::MatrixXd& angles,
-                     const Eigen::VectorXd& q0, int samples, const std::string& m33, double rtol,
-                     double atol) {
+// breakpoint times with one column of angles per leg; the run's JSON summary, the trajectory's
+// column names and its rows.
+py::tuple Simulate(const std::string& file, const std::string& example,
+                   const Eigen::VectorXd& times, const Eigen::MatrixXd& angles,
+                   const Eigen::VectorXd& q0, int samples, const std::string& m33, double rtol,
+                   double atol) {
   if (q0.size() != 3) throw core::InputError("q0: expected (x, y, phi), 3 values");
   hamiltonian::LegPath path;
   if (!example.empty()) {
@@ -448,14 +449,16 @@ std::string Simulate(const std::string& file, const std::string& example,
     path.angles = angles;
     hamiltonian::ValidateLegPath(path);
   }
-  core::SwimmerModel model;
-  model.legs = static_cast<int>(path.angles.cols());
-  model.rotational_resistance = shooting::RotationalResistanceNamed(m33, model.legs);
-  core::ValidateModel(model);
-  return shooting::SimulateJson(model, path, Eigen::Vector3d(q0),
-                                Integrator(rtol, atol, "adams", hamiltonian::kDefaultMaxSteps),
-                                samples)
-      .dump();
+  const shooting::StrokeRun run = shooting::SimulateRun(
+      shooting::StrokeModel(path, m33), path, Eigen::Vector3d(q0),
+      Integrator(rtol, atol, "adams", hamiltonian::kDefaultMaxSteps), samples);
+  Eigen::MatrixXd trajectory(static_cast<Eigen::Index>(run.rows.size()),
+                             static_cast<Eigen::Index>(run.columns.size()));
+  for (std::size_t r = 0; r < run.rows.size(); ++r) {
+    for (std::size_t c = 0; c < run.columns.size(); ++c)
+      trajectory(Eigen::Index(r), Eigen::Index(c)) = run.rows[r][c];
+  }
+  return py::make_tuple(run.summary.dump(), run.columns, trajectory);
 }
 
 py::dict Flow(const Eigen::VectorXd& q0, const Eigen::VectorXd& p0, double horizon,

@@ -28,9 +28,10 @@ int LegColumnCount(const CsvTable& table, const std::string& where) {
   }
   // A leg column after a gap (theta1, theta3) is a mistake, not a leg to leave out.
   for (const std::string& name : table.header) {
-    if (name.size() > 5 && name.compare(0, 5, "theta") == 0 &&
-        name.find_first_not_of("0123456789", 5) == std::string::npos &&
-        std::stoi(name.substr(5)) > legs) {
+    const bool numbered = name.size() > 5 && name.compare(0, 5, "theta") == 0 &&
+                          name.find_first_not_of("0123456789", 5) == std::string::npos;
+    // More than three digits is beyond any leg (and beyond what std::stoi may hold).
+    if (numbered && (name.size() > 8 || std::stoi(name.substr(5)) > legs)) {
       throw core::InputError(fmt::format("{}: column {} without {}", where, name, ThetaName(legs)));
     }
   }
@@ -83,11 +84,19 @@ double RotationalResistanceNamed(const std::string& choice, int legs) {
   return value;
 }
 
-nlohmann::json SimulateJson(const core::SwimmerModel& model, const hamiltonian::LegPath& path,
-                            const Eigen::Vector3d& pose0,
-                            const hamiltonian::IntegratorOptions& integrator,
-                            int samples_per_piece) {
-  std::vector<std::vector<double>> rows;
+core::SwimmerModel StrokeModel(const hamiltonian::LegPath& path, const std::string& choice) {
+  core::SwimmerModel model;
+  model.legs = static_cast<int>(path.angles.cols());
+  model.rotational_resistance = RotationalResistanceNamed(choice, model.legs);
+  core::ValidateModel(model);
+  return model;
+}
+
+StrokeRun SimulateRun(const core::SwimmerModel& model, const hamiltonian::LegPath& path,
+                      const Eigen::Vector3d& pose0,
+                      const hamiltonian::IntegratorOptions& integrator, int samples_per_piece) {
+  StrokeRun run;
+  std::vector<std::vector<double>>& rows = run.rows;
   const int n = model.legs;
   const hamiltonian::StrokeResult result =
       hamiltonian::SimulateStroke(model, path, pose0, integrator, samples_per_piece,
@@ -97,14 +106,14 @@ nlohmann::json SimulateJson(const core::SwimmerModel& model, const hamiltonian::
                                     row.insert(row.end(), u, u + n);
                                     rows.push_back(std::move(row));
                                   });
-  nlohmann::json doc;
+  nlohmann::json& doc = run.summary;
   doc["legs"] = n;
   doc["rotational_resistance"] = model.rotational_resistance;
   if (!result.status.ok()) {
     doc["status"] = "integration_failed";
     doc["reason"] = fmt::format("integration failed at t = {:.6g}: {}", result.status.t_reached,
                                 result.status.message);
-    return doc;
+    return run;
   }
   doc["status"] = "ok";
   doc["qT"] = Row(result.q_final);
@@ -114,14 +123,10 @@ nlohmann::json SimulateJson(const core::SwimmerModel& model, const hamiltonian::
   doc["T"] = path.times[path.times.size() - 1] - path.times[0];
   doc["steps"] = result.status.steps;
   doc["rtol"] = integrator.rtol;
-  if (samples_per_piece > 0) {
-    std::vector<std::string> columns = {"t", "x", "y", "phi"};
-    for (int leg = 0; leg < n; ++leg) columns.push_back(ThetaName(leg));
-    for (int leg = 0; leg < n; ++leg) columns.push_back("u" + std::to_string(leg + 1));
-    doc["columns"] = columns;
-    doc["trajectory"] = rows;
-  }
-  return doc;
+  run.columns = {"t", "x", "y", "phi"};
+  for (int leg = 0; leg < n; ++leg) run.columns.push_back(ThetaName(leg));
+  for (int leg = 0; leg < n; ++leg) run.columns.push_back("u" + std::to_string(leg + 1));
+  return run;
 }
 
 }  // namespace nauplius::shooting

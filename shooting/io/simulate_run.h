@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "nauplius/core/stop_token.h"
 #include "nauplius/core/swimmer_model.h"
@@ -24,12 +25,22 @@ hamiltonian::LegPath LegPathFromCsv(const std::string& file);
 // Throws core::InputError otherwise (core::ValidateModel then checks M33 > n/2).
 double RotationalResistanceNamed(const std::string& choice, int legs);
 
-// {"status": "ok" | "integration_failed", "reason", "legs", "rotational_resistance", "qT",
-//  "energy", "net_rotation", "net_displacement", "T", "steps", "rtol", and with
-//  samples_per_piece > 0 "columns" (t, x, y, phi, theta1..N, u1..N) and "trajectory" rows}.
-nlohmann::json SimulateJson(const core::SwimmerModel& model, const hamiltonian::LegPath& path,
-                            const Eigen::Vector3d& pose0,
-                            const hamiltonian::IntegratorOptions& integrator,
-                            int samples_per_piece);
+// The model of `path`'s legs with M33 named by `choice` (RotationalResistanceNamed), checked
+// by core::ValidateModel.
+core::SwimmerModel StrokeModel(const hamiltonian::LegPath& path, const std::string& choice);
+
+// A prescribed stroke's outcome: `summary` is {"status": "ok" | "integration_failed",
+// "reason", "legs", "rotational_resistance", "qT", "energy", "net_rotation",
+// "net_displacement", "T", "steps", "rtol"}; with samples_per_piece > 0 the trajectory rows
+// (t, x, y, phi, theta1..N, u1..N, named by `columns`), kept out of the JSON so that a long
+// CSV is not built as JSON first.
+struct StrokeRun {
+  nlohmann::json summary;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+};
+StrokeRun SimulateRun(const core::SwimmerModel& model, const hamiltonian::LegPath& path,
+                      const Eigen::Vector3d& pose0,
+                      const hamiltonian::IntegratorOptions& integrator, int samples_per_piece);
 
 }  // namespace nauplius::shooting

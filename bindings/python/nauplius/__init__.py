@@ -540,13 +540,15 @@ def simulate(legs, t=None, q0=(0.0, 0.0, 0.0), samples=50, rotational_resistance
         pose = _np.asarray(q0, dtype=float).ravel()
     except (TypeError, ValueError):
         raise ValueError(f"q0: expected (x, y, phi), got {q0!r}") from None
-    result = _json.loads(_nauplius.simulate(
+    summary, columns, trajectory = _nauplius.simulate(
         file, example, times, angles, pose, _count(samples, "samples", 0, 100000),
-        rotational_resistance, _real(rtol, "rtol"), _real(atol, "atol")))
+        rotational_resistance, _real(rtol, "rtol"), _real(atol, "atol"))
+    result = _json.loads(summary)
     if result["status"] != "ok":
         raise RuntimeError(result["reason"])
-    if "trajectory" in result:
-        result["trajectory"] = _np.asarray(result["trajectory"], dtype=float)
+    if len(trajectory):
+        result["columns"] = list(columns)
+        result["trajectory"] = _np.asarray(trajectory, dtype=float)
     return result
 
 
