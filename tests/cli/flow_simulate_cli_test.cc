@@ -126,6 +126,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"simulate --legs " + LegFile("gap.csv", "t,theta1,theta3\n0,0,4\n1,1,4\n"),
                  "column theta3 without theta2"},
         BadInput{
+            "simulate --legs " + LegFile("huge.csv", "t,theta1,theta99999999999\n0,0,4\n1,1,4\n"),
+            "column theta99999999999 without theta2"},
+        BadInput{
             "simulate --legs " +
                 LegFile("four_paper.csv", "t,theta1,theta2,theta3,theta4\n0,0,1,2,3\n1,1,2,3,4\n") +
                 " --rotational-resistance paper",
